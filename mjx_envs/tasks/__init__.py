@@ -1,0 +1,6 @@
+"""One module per task; `TASK_CLASSES` maps Meta-World names to env classes."""
+
+from mjx_envs.tasks.drawer_close import DrawerClose
+from mjx_envs.tasks.drawer_open import DrawerOpen
+
+TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose)}
