@@ -72,6 +72,31 @@ class TaskSpec:
     max_contacts: int = 16  # per world, sizes Warp's contact buffer
 
 
+def where_state(cond: jax.Array, new: State, old: State) -> State:
+    """`new` where cond else `old`, per env. MJX data merges through `Data.where`, which leaves
+    the fields Warp shares across worlds alone (a plain tree-map would batch them)."""
+    pick = lambda a, b: jnp.where(cond, a, b)  # noqa: E731
+    return State(data=old.data.where(cond, new.data), obs=pick(new.obs, old.obs),
+                 reward=pick(new.reward, old.reward), done=pick(new.done, old.done),
+                 metrics=jax.tree.map(pick, new.metrics, old.metrics),
+                 info=jax.tree.map(pick, new.info, old.info))
+
+
+def batch_axes(state: State) -> State:
+    """vmap axes for a State: 0 everywhere but for the Data fields Warp keeps unbatched."""
+    data = state.data
+    if data.impl != mjx.Impl.WARP:
+        data_axes = 0
+    else:
+        from mujoco.mjx._src.types import tree_path_to_attr_str
+        from mujoco.mjx.warp import types as warp_types
+
+        shared = warp_types._BATCH_DIM["Data"]  # noqa: SLF001 - MJX's own table of batched fields
+        data_axes = jax.tree_util.tree_map_with_path(
+            lambda p, _: 0 if shared.get(tree_path_to_attr_str(p), True) else None, data)
+    return State(data=data_axes, obs=0, reward=0, done=0, metrics=0, info=0)
+
+
 class FrankaTaskEnv:
     """Base class of the Franka Meta-World tasks; see the module docstring."""
 
@@ -193,7 +218,7 @@ class FrankaTaskEnv:
         obs = jnp.concatenate([current, state.obs[:18], self.goal_pos(task)])
         reward, metrics = self.evaluate(data, obs, a, task)
         keep = lambda new, old: jnp.where(diverged, old, new)  # noqa: E731
-        data = jax.tree.map(keep, data, prev)
+        data = data.where(diverged, prev)
         obs = keep(obs, state.obs)
         metrics = {k: keep(jnp.asarray(v, jnp.float32), jnp.zeros((), jnp.float32))
                    for k, v in metrics.items()}

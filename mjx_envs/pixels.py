@@ -75,8 +75,11 @@ class Renderer:
 
 
 def _single(renderer: Renderer, data: mjx.Data) -> jax.Array:
-    batched = jax.tree.map(lambda x: x[None], data)
-    return renderer.render_batch(batched)[0]
+    # unbatched MJX-Warp calls run as one world
+    rc = renderer._rc.pytree()  # noqa: SLF001
+    d = mjx.refit_bvh(renderer._mx, data, rc)  # noqa: SLF001
+    packed, _, _ = mjx.render(renderer._mx, d, rc)  # noqa: SLF001
+    return renderer._unpack(packed)[0]  # noqa: SLF001
 
 
 def _render_single(renderer: Renderer, data: mjx.Data) -> jax.Array:
@@ -90,6 +93,32 @@ def _render_single(renderer: Renderer, data: mjx.Data) -> jax.Array:
     def _(axis_size, in_batched, d):
         raise ValueError(
             f"a pixel env from mjx_envs.make() renders exactly one world, but it was vmapped "
-            f"over {axis_size}; use mjx_envs.make_vec(task, num_envs={axis_size}, obs='pixels')")
+            f"over {axis_size}; batched pixel envs come through make_vec")
 
     return f(data)
+
+
+class PixelEnv:
+    """One env with 84x84 RGB observations (uint8 [84, 84, 3]); the 39-float state stays in
+    `info["state_obs"]`. Renders exactly one world: vmapping it raises (use make_vec)."""
+
+    def __init__(self, env: FrankaTaskEnv):
+        self.env = env
+        self.renderer = Renderer(env, num_worlds=1)
+
+    def __getattr__(self, name):
+        return getattr(self.env, name)
+
+    @property
+    def observation_shape(self) -> tuple[int, int, int]:
+        return (self.renderer.size, self.renderer.size, 3)
+
+    def reset(self, key):
+        s = self.env.reset(key)
+        return s.replace(obs=self.renderer.render_one(s.data), info=s.info | {"state_obs": s.obs})
+
+    def step(self, state, action):
+        inner = state.replace(obs=state.info["state_obs"],
+                              info={k: v for k, v in state.info.items() if k != "state_obs"})
+        s = self.env.step(inner, action)
+        return s.replace(obs=self.renderer.render_one(s.data), info=s.info | {"state_obs": s.obs})

@@ -1,0 +1,87 @@
+"""Meta-World tasks on a Franka Panda as pure, vectorizable MuJoCo MJX envs.
+
+    env = mjx_envs.make("drawer-open")                 # one env; batch with jax.vmap
+    venv = mjx_envs.make_vec("drawer-open", 1024, obs="pixels")   # the paper's setting
+"""
+
+from __future__ import annotations
+
+import jax
+
+from mjx_envs.base import FrankaTaskEnv, State, TaskSpec
+from mjx_envs.tasks import TASK_CLASSES
+from mjx_envs.vec import VecEnv
+
+TASKS: tuple[str, ...] = tuple(TASK_CLASSES)
+OBS_MODES = ("state", "pixels")
+IMPLS = ("jax", "warp")
+
+
+def canonical_task(task: str) -> str:
+    """'drawer-open-v3' and 'drawer-open' name the same task."""
+    name = task[:-3] if task.endswith("-v3") else task
+    if name not in TASK_CLASSES:
+        raise ValueError(f"unknown task {task!r}; known tasks: {', '.join(TASKS)}")
+    return name
+
+
+def default_impl(obs: str = "state") -> str:
+    """Warp on GPUs (about 9x the JAX backend there) and always for pixels; JAX on CPUs, where
+    it measured faster (see README)."""
+    if obs == "pixels":
+        return "warp"
+    return "warp" if jax.default_backend() == "gpu" else "jax"
+
+
+def _check(task: str, obs: str, impl: str | None) -> tuple[str, str]:
+    name = canonical_task(task)
+    if obs not in OBS_MODES:
+        raise ValueError(f"obs must be one of {OBS_MODES}, got {obs!r}")
+    impl = default_impl(obs) if impl is None else impl
+    if impl not in IMPLS:
+        raise ValueError(f"impl must be one of {IMPLS}, got {impl!r}")
+    if obs == "pixels" and impl != "warp":
+        raise ValueError("obs='pixels' needs impl='warp': only MJX's Warp backend renders")
+    return name, impl
+
+
+def make(task: str, *, obs: str = "state", impl: str | None = None, **overrides):
+    """One env of `task`. `overrides` go to the task class (solver_iterations, ls_iterations,
+    max_worlds). With obs="pixels" the env renders exactly one world: vmapping it raises; use
+    `make_vec` for batches."""
+    name, impl = _check(task, obs, impl)
+    cls = TASK_CLASSES[name]
+    _check_overrides(cls, overrides)
+    env = cls(impl=impl, **overrides)
+    if obs == "pixels":
+        from mjx_envs.pixels import PixelEnv
+        return PixelEnv(env)
+    return env
+
+
+def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int = 2,
+             frame_stack: int = 3, horizon: int | None = None, impl: str | None = None,
+             **overrides) -> VecEnv:
+    """`num_envs` envs of `task` in the paper's training setting (action repeat 2, 3 stacked
+    84x84 frames for pixels, the task's horizon in env steps: 125, or 175 for bin-picking and
+    button-press-topdown), auto-reset. frame_stack only applies to pixels."""
+    name, impl = _check(task, obs, "jax" if impl is None and obs == "state" else impl)
+    if not isinstance(num_envs, int) or num_envs < 1:
+        raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+    cls = TASK_CLASSES[name]
+    _check_overrides(cls, overrides)
+    overrides.setdefault("max_worlds", num_envs)
+    env = cls(impl=impl, **overrides)
+    return VecEnv(env, num_envs, obs=obs, action_repeat=action_repeat, frame_stack=frame_stack,
+                  horizon=env.horizon if horizon is None else horizon)
+
+
+def _check_overrides(cls, overrides: dict) -> None:
+    allowed = ("solver_iterations", "ls_iterations", "max_worlds")
+    bad = sorted(set(overrides) - set(allowed))
+    if bad:
+        raise ValueError(f"unsupported option(s) {bad} for {cls.spec.name}; allowed: {allowed}")
+
+
+__all__ = ["TASKS", "make", "make_vec", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
+           "canonical_task", "default_impl"]

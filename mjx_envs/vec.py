@@ -1,0 +1,102 @@
+"""`make_vec`: the paper's training setting as one batched env.
+
+`VecEnv.reset(key)` returns a State batched over `num_envs`; `VecEnv.step(state, actions)` takes
+actions of shape [num_envs, 4]. Inside: each env is ActionRepeat(EpisodeLimit(task)), vmapped;
+finished envs are reset in place (`AutoReset.merge`), with the reset computed only on steps where
+some env finished; pixels are rendered for the whole batch by one Warp render context sized for
+`num_envs`, and stacked over `frame_stack` frames (uint8 [num_envs, 84, 84, 3 * frame_stack]).
+With pixels, the 39-float state stays in `info["state_obs"]` (priors and success detectors read
+it) and `info["final_obs"]` holds the true last frame stack of a finished episode.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+
+from mjx_envs.base import ACTION_SIZE, State, batch_axes
+from mjx_envs.pixels import Renderer
+from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeLimit, _strip
+
+
+class VecEnv:
+    def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
+                 horizon: int):
+        if env.impl == "warp":
+            # Warp shares some Data fields across worlds; vmapping reset/step over them needs
+            # per-field vmap axes, which MJX 3.17's Data pytree rejects as a prefix. Until that
+            # is solved, batch the JAX backend (pixels need Warp, so they are single-env only).
+            raise ValueError("make_vec supports impl='jax' only for now (Warp batching is not "
+                             "done yet); pixel observations are available through make() for "
+                             "one env")
+        if num_envs < 1:
+            raise ValueError(f"num_envs must be >= 1, got {num_envs}")
+        if frame_stack < 1:
+            raise ValueError(f"frame_stack must be >= 1, got {frame_stack}")
+        self.task_env = env
+        self.num_envs = int(num_envs)
+        self.obs_mode = obs
+        self.action_repeat = int(action_repeat)
+        self.frame_stack = int(frame_stack)
+        self.horizon = int(horizon)
+        self._inner = ActionRepeat(EpisodeLimit(env, horizon), action_repeat)
+        self._auto = AutoReset(self._inner)
+        self.renderer = Renderer(env, num_envs) if obs == "pixels" else None
+        # vmap axes: Warp keeps some Data fields shared across worlds (unbatched)
+        self._axes = batch_axes(jax.eval_shape(env.reset, jax.random.key(0)))
+
+    @property
+    def observation_shape(self) -> tuple[int, ...]:
+        if self.renderer is None:
+            return (self.task_env.observation_size,)
+        return (self.renderer.size, self.renderer.size, 3 * self.frame_stack)
+
+    @property
+    def action_size(self) -> int:
+        return ACTION_SIZE
+
+    def reset(self, key: jax.Array) -> State:
+        s = jax.vmap(self._auto.reset, out_axes=self._axes)(
+            jax.random.split(key, self.num_envs))
+        if self.renderer is None:
+            return s
+        stack = jnp.tile(self.renderer.render_batch(s.data), (1, 1, 1, self.frame_stack))
+        return s.replace(obs=stack, info=s.info | {"state_obs": s.obs, "final_obs": stack})
+
+    def step(self, state: State, action: jax.Array) -> State:
+        action = jnp.asarray(action)
+        if action.shape != (self.num_envs, ACTION_SIZE):
+            raise ValueError(f"actions must have shape ({self.num_envs}, {ACTION_SIZE}), "
+                             f"got {action.shape}")
+        if state.done.shape != (self.num_envs,):
+            raise ValueError(f"state is batched over {state.done.shape}, this VecEnv over "
+                             f"({self.num_envs},)")
+        pixels = self.renderer is not None
+        inner = state.replace(obs=state.info["state_obs"]) if pixels else state
+        inner = inner.replace(info={k: v for k, v in inner.info.items() if k != "state_obs"})
+        ax = self._axes
+        stepped = jax.vmap(self._inner.step, in_axes=(ax, 0), out_axes=ax)(_strip(inner), action)
+        keys = jax.vmap(jax.random.split)(inner.info["rng"])
+        any_done = jnp.any(stepped.done > 0)
+        fresh = jax.lax.cond(
+            any_done, lambda: jax.vmap(self._inner.reset, out_axes=ax)(keys[:, 1]),
+            lambda: stepped)
+        merged = jax.vmap(AutoReset.merge, in_axes=(ax, ax, ax, 0), out_axes=ax)(
+            inner, stepped, fresh, keys[:, 0])
+        if not pixels:
+            return merged
+        done = (stepped.done > 0)[:, None, None, None]
+        size = 3
+        # the true last frame of finished episodes: rendered only on steps where one finished
+        last = jax.lax.cond(any_done, lambda: self.renderer.render_batch(stepped.data),
+                            lambda: state.obs[..., -size:])
+        final_stack = jnp.concatenate([state.obs[..., size:], last], axis=-1)
+        frame = self.renderer.render_batch(merged.data)
+        rolled = jnp.concatenate([state.obs[..., size:], frame], axis=-1)
+        stack = jnp.where(done, jnp.tile(frame, (1, 1, 1, self.frame_stack)), rolled)
+        info = merged.info | {"state_obs": merged.obs,
+                              "final_obs": jnp.where(done, final_stack, stack)}
+        return merged.replace(obs=stack, info=info)
+
+
+__all__ = ["VecEnv", "AUTO_RESET_KEYS"]

@@ -1,0 +1,1 @@
+"""Foundation priors (policy, value, success); land with their own issue."""
