@@ -1,0 +1,68 @@
+"""The README's main job for now: vectorized envs driven by Meta-World's own scripted policy
+(numpy, on the host), printing success rate and env steps/s."""
+
+from __future__ import annotations
+
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import mjx_envs
+
+POLICIES = {"drawer-open": "SawyerDrawerOpenV3Policy", "drawer-close": "SawyerDrawerCloseV3Policy"}
+
+
+def scripted_policy(task: str):
+    """Meta-World's scripted expert for `task` (reads our 39-float observations)."""
+    from metaworld import policies
+
+    name = mjx_envs.canonical_task(task)
+    if name not in POLICIES:
+        raise ValueError(f"no scripted policy mapped for {name!r}")
+    return getattr(policies, POLICIES[name])()
+
+
+def scripted_success_rate(task: str, episodes: int, seed: int = 0) -> float:
+    """Fraction of `episodes` random resets (one env, horizon of the task) in which Meta-World's
+    scripted policy reaches success at some step."""
+    env = mjx_envs.make(task)
+    policy = scripted_policy(task)
+    reset, step = jax.jit(env.reset), jax.jit(env.step)
+    wins = 0
+    for ep in range(episodes):
+        s = reset(jax.random.key(seed * 100_000 + ep))
+        ok = False
+        for _ in range(env.horizon):
+            s = step(s, jnp.asarray(policy.get_action(np.asarray(s.obs, np.float64)),
+                                    jnp.float32))
+            ok = ok or bool(s.metrics["success"] > 0)
+            if ok:
+                break
+        wins += ok
+    return wins / episodes
+
+
+def demo(task: str = "drawer-close", num_envs: int = 4, episodes: int = 1) -> dict:
+    venv = mjx_envs.make_vec(task, num_envs, obs="state", action_repeat=1)
+    policy = scripted_policy(task)
+    reset, step = jax.jit(venv.reset), jax.jit(venv.step)
+    s = reset(jax.random.key(0))
+    t0 = time.perf_counter()
+    s = step(s, jnp.zeros((num_envs, 4)))
+    jax.block_until_ready(s)
+    compile_s = time.perf_counter() - t0
+    success = np.zeros(num_envs)
+    t0 = time.perf_counter()
+    n_steps = 0
+    for _ in range(episodes * venv.horizon - 1):
+        obs = np.asarray(s.obs, np.float64)
+        a = np.stack([policy.get_action(o) for o in obs]).astype(np.float32)
+        s = step(s, jnp.asarray(a))
+        success = np.maximum(success, np.asarray(s.metrics["success"]))
+        n_steps += num_envs
+    jax.block_until_ready(s)
+    return {"task": venv.task_env.spec.name, "num_envs": num_envs, "success_rate":
+            float(success.mean()), "env_steps_per_s": n_steps / (time.perf_counter() - t0),
+            "compile_s": compile_s, "device": str(jax.devices()[0])}

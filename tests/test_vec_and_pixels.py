@@ -1,0 +1,50 @@
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import mjx_envs
+
+
+@pytest.fixture(scope="module")
+def venv():
+    v = mjx_envs.make_vec("drawer-close", 2, obs="state", action_repeat=2, horizon=4)
+    return v, jax.jit(v.reset), jax.jit(v.step)
+
+
+def test_vec_time_limit_and_auto_reset(venv):
+    v, reset, step = venv
+    s = reset(jax.random.key(0))
+    assert s.obs.shape == (2, 39)
+    assert not np.allclose(np.asarray(s.obs[0, 4:7]), np.asarray(s.obs[1, 4:7]))  # per-env draws
+    a = jnp.tile(jnp.array([[0.0, -1.0, 0.0, -1.0]]), (2, 1))
+    s1 = step(s, a)  # 2 env steps
+    assert (np.asarray(s1.done) == 0).all() and (np.asarray(s1.info["steps"]) == 2).all()
+    s2 = step(s1, a)  # 4 env steps: horizon reached -> truncated and reset
+    assert (np.asarray(s2.done) == 1).all() and (np.asarray(s2.info["truncation"]) == 1).all()
+    assert (np.asarray(s2.info["steps"]) == 0).all()
+    # the observation is the new episode's first; the old one's last is kept
+    np.testing.assert_allclose(np.asarray(s2.obs[:, 18:36]), np.asarray(s2.obs[:, :18]))
+    assert not np.allclose(np.asarray(s2.info["final_obs"]), np.asarray(s2.obs))
+    np.testing.assert_allclose(np.asarray(s2.info["episode_return"]),
+                               np.asarray(s1.reward + s2.reward), rtol=1e-5)
+
+
+def test_vec_rejects_wrong_batch(venv):
+    v, reset, _ = venv
+    s = reset(jax.random.key(0))
+    with pytest.raises(ValueError, match="actions must have shape"):
+        jax.eval_shape(v.step, s, jnp.zeros((3, 4)))
+
+
+def test_pixel_env_single_world_and_vmap_error():
+    env = mjx_envs.make("drawer-open", obs="pixels")
+    s = jax.jit(env.reset)(jax.random.key(0))
+    assert s.obs.shape == (84, 84, 3) and s.obs.dtype == jnp.uint8
+    assert s.info["state_obs"].shape == (39,)
+    img = np.asarray(s.obs)
+    assert img.std() > 5  # a real picture, not a blank buffer
+    s2 = jax.jit(env.step)(s, jnp.array([1.0, 0.0, 0.0, 0.0]))
+    assert s2.obs.shape == (84, 84, 3)
+    with pytest.raises(ValueError, match="renders exactly one world"):
+        jax.vmap(env.reset)(jax.random.split(jax.random.key(0), 2))
