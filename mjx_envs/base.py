@@ -82,21 +82,6 @@ def where_state(cond: jax.Array, new: State, old: State) -> State:
                  info=jax.tree.map(pick, new.info, old.info))
 
 
-def batch_axes(state: State) -> State:
-    """vmap axes for a State: 0 everywhere but for the Data fields Warp keeps unbatched."""
-    data = state.data
-    if data.impl != mjx.Impl.WARP:
-        data_axes = 0
-    else:
-        from mujoco.mjx._src.types import tree_path_to_attr_str
-        from mujoco.mjx.warp import types as warp_types
-
-        shared = warp_types._BATCH_DIM["Data"]  # noqa: SLF001 - MJX's own table of batched fields
-        data_axes = jax.tree_util.tree_map_with_path(
-            lambda p, _: 0 if shared.get(tree_path_to_attr_str(p), True) else None, data)
-    return State(data=data_axes, obs=0, reward=0, done=0, metrics=0, info=0)
-
-
 class FrankaTaskEnv:
     """Base class of the Franka Meta-World tasks; see the module docstring."""
 

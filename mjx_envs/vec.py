@@ -14,7 +14,7 @@ from __future__ import annotations
 import jax
 import jax.numpy as jnp
 
-from mjx_envs.base import ACTION_SIZE, State, batch_axes
+from mjx_envs.base import ACTION_SIZE, State
 from mjx_envs.pixels import Renderer
 from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeLimit, _strip
 
@@ -22,13 +22,6 @@ from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeL
 class VecEnv:
     def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
                  horizon: int):
-        if env.impl == "warp":
-            # Warp shares some Data fields across worlds; vmapping reset/step over them needs
-            # per-field vmap axes, which MJX 3.17's Data pytree rejects as a prefix. Until that
-            # is solved, batch the JAX backend (pixels need Warp, so they are single-env only).
-            raise ValueError("make_vec supports impl='jax' only for now (Warp batching is not "
-                             "done yet); pixel observations are available through make() for "
-                             "one env")
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         if frame_stack < 1:
@@ -42,8 +35,6 @@ class VecEnv:
         self._inner = ActionRepeat(EpisodeLimit(env, horizon), action_repeat)
         self._auto = AutoReset(self._inner)
         self.renderer = Renderer(env, num_envs) if obs == "pixels" else None
-        # vmap axes: Warp keeps some Data fields shared across worlds (unbatched)
-        self._axes = batch_axes(jax.eval_shape(env.reset, jax.random.key(0)))
 
     @property
     def observation_shape(self) -> tuple[int, ...]:
@@ -56,7 +47,7 @@ class VecEnv:
         return ACTION_SIZE
 
     def reset(self, key: jax.Array) -> State:
-        s = jax.vmap(self._auto.reset, out_axes=self._axes)(
+        s = jax.vmap(self._auto.reset)(
             jax.random.split(key, self.num_envs))
         if self.renderer is None:
             return s
@@ -74,14 +65,15 @@ class VecEnv:
         pixels = self.renderer is not None
         inner = state.replace(obs=state.info["state_obs"]) if pixels else state
         inner = inner.replace(info={k: v for k, v in inner.info.items() if k != "state_obs"})
-        ax = self._axes
-        stepped = jax.vmap(self._inner.step, in_axes=(ax, 0), out_axes=ax)(_strip(inner), action)
+        # Default vmap axes also serve Warp: MJX's custom_vmap rules keep the fields Warp shares
+        # across worlds (contacts, constraint rows) unbatched, and Data.where merges around them.
+        stepped = jax.vmap(self._inner.step)(_strip(inner), action)
         keys = jax.vmap(jax.random.split)(inner.info["rng"])
         any_done = jnp.any(stepped.done > 0)
         fresh = jax.lax.cond(
-            any_done, lambda: jax.vmap(self._inner.reset, out_axes=ax)(keys[:, 1]),
+            any_done, lambda: jax.vmap(self._inner.reset)(keys[:, 1]),
             lambda: stepped)
-        merged = jax.vmap(AutoReset.merge, in_axes=(ax, ax, ax, 0), out_axes=ax)(
+        merged = jax.vmap(AutoReset.merge)(
             inner, stepped, fresh, keys[:, 0])
         if not pixels:
             return merged

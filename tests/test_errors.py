@@ -26,8 +26,8 @@ def test_task_names_accept_v3_suffix():
 def test_make_vec_rejects_bad_sizes():
     with pytest.raises(ValueError, match="num_envs"):
         mjx_envs.make_vec("drawer-open", 0)
-    with pytest.raises(ValueError, match="impl='jax' only"):
-        mjx_envs.make_vec("drawer-open", 2, impl="warp")
+    with pytest.raises(ValueError, match="frame_stack"):
+        mjx_envs.make_vec("drawer-open", 2, frame_stack=0)
 
 
 def test_wrong_action_shape_fails_before_compile():

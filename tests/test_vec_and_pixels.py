@@ -48,3 +48,34 @@ def test_pixel_env_single_world_and_vmap_error():
     assert s2.obs.shape == (84, 84, 3)
     with pytest.raises(ValueError, match="renders exactly one world"):
         jax.vmap(env.reset)(jax.random.split(jax.random.key(0), 2))
+
+
+def test_warp_vec_state_matches_jax_backend():
+    """The Warp batch path (shared contact buffers, Data.where resets) simulates what JAX does."""
+    a = jnp.tile(jnp.array([[0.5, 0.3, -0.2, 1.0]]), (2, 1))
+    hands = {}
+    for impl in ("jax", "warp"):
+        v = mjx_envs.make_vec("drawer-open", 2, impl=impl, horizon=4)
+        s = jax.jit(v.reset)(jax.random.key(3))
+        step = jax.jit(v.step)
+        s = step(step(s, a), a)  # horizon hit on the 2nd call: envs reset in place
+        hands[impl] = (np.asarray(s.info["final_obs"][:, :3]), np.asarray(s.obs))
+        assert (np.asarray(s.done) == 1).all()
+        if impl == "warp":
+            assert s.data._impl.contact__type.ndim == 1  # shared across worlds, not batched
+    np.testing.assert_allclose(hands["warp"][0], hands["jax"][0], atol=2e-3)
+    np.testing.assert_allclose(hands["warp"][1], hands["jax"][1], atol=2e-3)
+
+
+def test_vec_pixels_frame_stack():
+    v = mjx_envs.make_vec("drawer-open", 2, obs="pixels", horizon=4)
+    s = jax.jit(v.reset)(jax.random.key(0))
+    assert s.obs.shape == (2, 84, 84, 9) and s.obs.dtype == jnp.uint8
+    assert s.info["state_obs"].shape == (2, 39)
+    first = np.asarray(s.obs)
+    np.testing.assert_array_equal(first[..., :3], first[..., 6:])  # reset: 3 copies
+    step = jax.jit(v.step)
+    s1 = step(s, jnp.tile(jnp.array([[1.0, 0.0, 0.0, 0.0]]), (2, 1)))
+    o1 = np.asarray(s1.obs)
+    np.testing.assert_array_equal(o1[..., :6], first[..., 3:])  # rolled by one frame
+    assert np.abs(o1[..., 6:].astype(int) - first[..., 6:]).sum() > 0  # the hand moved
