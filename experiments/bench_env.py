@@ -12,17 +12,13 @@ import mjx_envs
 
 
 def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "state",
-              steps: int = 20) -> dict:
+              steps: int = 20, action_repeat: int = 1) -> dict:
+    """One env step = one Meta-World step (5 physics substeps). With action_repeat=1 every env
+    step of a pixel env renders a frame (the worst case; training renders every 2nd)."""
     if steps < 1:
         raise ValueError(f"steps must be >= 1, got {steps}")
-    if obs == "pixels":
-        env = mjx_envs.make(task, obs="pixels")
-        if num_envs != 1:
-            raise ValueError("pixels are benchmarked for one env until batched rendering lands")
-        reset, step, batch = env.reset, env.step, ()
-    else:
-        env = mjx_envs.make_vec(task, num_envs, obs=obs, impl=impl, action_repeat=1)
-        reset, step, batch = env.reset, env.step, (num_envs,)
+    env = mjx_envs.make_vec(task, num_envs, obs=obs, impl=impl, action_repeat=action_repeat)
+    reset, step, batch = env.reset, env.step, (num_envs,)
 
     def rollout(state, key):
         def body(s, k):
@@ -41,8 +37,8 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "
     out = compiled(out[0], jax.random.key(2))
     jax.block_until_ready(out)
     run_s = time.perf_counter() - t0
-    n = max(1, num_envs)
-    return {"task": mjx_envs.canonical_task(task), "num_envs": n, "obs": obs,
-            "impl": env.task_env.impl if obs == "state" else "warp",
+    n = num_envs * action_repeat
+    return {"task": mjx_envs.canonical_task(task), "num_envs": num_envs, "obs": obs,
+            "impl": env.task_env.impl, "action_repeat": action_repeat,
             "env_steps_per_s": n * steps / run_s, "compile_s": compile_s, "timed_steps": steps,
             "device": str(jax.devices()[0]), "backend": jax.default_backend()}
