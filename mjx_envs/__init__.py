@@ -6,13 +6,16 @@
 
 from __future__ import annotations
 
-import jax
 
-from mjx_envs.base import FrankaTaskEnv, State, TaskSpec
+from mjx_envs.base import ACTION_SIZE, OBS_SIZE, FrankaTaskEnv, State, TaskSpec
 from mjx_envs.tasks import TASK_CLASSES
 from mjx_envs.vec import VecEnv
 
 TASKS: tuple[str, ...] = tuple(TASK_CLASSES)
+# The paper's eight simulated tasks; a task's index here is its id in 8-way task embeddings.
+PAPER_TASKS: tuple[str, ...] = ("bin-picking", "button-press-topdown", "door-open",
+                                "door-unlock", "drawer-close", "drawer-open", "hammer",
+                                "window-close")
 OBS_MODES = ("state", "pixels")
 IMPLS = ("jax", "warp")
 
@@ -25,12 +28,24 @@ def canonical_task(task: str) -> str:
     return name
 
 
+def task_id(task: str) -> int:
+    """Index of `task` in PAPER_TASKS (accepts the -v3 suffix)."""
+    name = task[:-3] if task.endswith("-v3") else task
+    if name not in PAPER_TASKS:
+        raise ValueError(f"unknown task {task!r}; the paper's tasks: {', '.join(PAPER_TASKS)}")
+    return PAPER_TASKS.index(name)
+
+
 def default_impl(obs: str = "state") -> str:
-    """Warp on GPUs (about 9x the JAX backend there) and always for pixels; JAX on CPUs, where
-    it measured faster (see README)."""
-    if obs == "pixels":
-        return "warp"
-    return "warp" if jax.default_backend() == "gpu" else "jax"
+    """Warp wherever it is installed: it alone renders pixels, and it measured faster on both
+    devices for batched rollouts (README: on this 2-core CPU, a jitted 16-env scan ran 160
+    env steps/s with Warp vs 1.5 with JAX, and compiled in 8 s vs 136 s). JAX otherwise."""
+    del obs
+    try:
+        import warp  # noqa: F401
+    except ImportError:
+        return "jax"
+    return "warp"
 
 
 def _check(task: str, obs: str, impl: str | None) -> tuple[str, str]:
@@ -65,7 +80,7 @@ def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int
     """`num_envs` envs of `task` in the paper's training setting (action repeat 2, 3 stacked
     84x84 frames for pixels, the task's horizon in env steps: 125, or 175 for bin-picking and
     button-press-topdown), auto-reset. frame_stack only applies to pixels."""
-    name, impl = _check(task, obs, "jax" if impl is None and obs == "state" else impl)
+    name, impl = _check(task, obs, impl)
     if not isinstance(num_envs, int) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
     cls = TASK_CLASSES[name]
@@ -83,5 +98,5 @@ def _check_overrides(cls, overrides: dict) -> None:
         raise ValueError(f"unsupported option(s) {bad} for {cls.spec.name}; allowed: {allowed}")
 
 
-__all__ = ["TASKS", "make", "make_vec", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
+__all__ = ["TASKS", "PAPER_TASKS", "task_id", "OBS_SIZE", "ACTION_SIZE", "make", "make_vec", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
            "canonical_task", "default_impl"]

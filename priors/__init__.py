@@ -1,1 +1,91 @@
-"""Foundation priors (policy, value, success); land with their own issue."""
+"""Foundation priors for FAC, swappable by name (see `priors.base` for the interface).
+
+    policy  = priors.make_policy("expert+discretize+uniform(0.2)")
+    value   = priors.make_value("oracle")
+    success = priors.make_success("noisy(0.017,0.099)")
+
+Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `none`; followed by
+`+`-joined corruptions `discretize`, `uniform(p)`, `invert(p)`. Value priors: `oracle`,
+`oracle(scale)`, `none`. Success priors: `ground_truth`, `noisy(fp,fn)`, `none`.
+"""
+
+from __future__ import annotations
+
+import re
+
+import jax.numpy as jnp
+
+from priors.base import (PolicyPrior, PriorInput, SuccessPrior, ValuePrior, act, init_carry,
+                         prior_input, reset_carry, success, value)
+from priors.corruptions import apply_corruptions
+from priors.experts import EXPERTS, expert_action
+from priors import plan
+from priors.plan import plan_policy
+from priors.success_priors import ground_truth, no_success, noisy
+from priors.value_priors import no_value, oracle
+
+POLICY_PRIORS = ("expert", "plan", "none")
+VALUE_PRIORS = ("oracle", "none")
+SUCCESS_PRIORS = ("ground_truth", "noisy", "none")
+_CALL = re.compile(r"^(\w+)(?:\(([^)]*)\))?$")
+
+
+def expert_policy() -> PolicyPrior:
+    """Meta-World's scripted experts ported to JAX, picked per row by task id."""
+    return PolicyPrior(params=(), act_fn=lambda p, inp, c, k: (expert_action(inp.state,
+                                                                           inp.task_id), c),
+                       name="expert")
+
+
+def no_policy() -> PolicyPrior:
+    """`none`: zero action, and FAC drops the prior KL term (the paper's 'w/o policy prior')."""
+    return PolicyPrior(params=(), act_fn=lambda p, inp, c, k: (jnp.zeros(
+        inp.batch_shape + (4,)), c), name="none", active=False)
+
+
+def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list[float]]:
+    m = _CALL.match(spec.strip())
+    if not m or m.group(1) not in known:
+        raise ValueError(f"unknown {what} prior {spec!r}; known: {', '.join(known)}")
+    args = [a for a in (m.group(2) or "").split(",") if a.strip()]
+    try:
+        return m.group(1), [float(a) for a in args]
+    except ValueError:
+        raise ValueError(f"{what} prior {spec!r}: arguments must be numbers") from None
+
+
+def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
+    """`task` (optional) checks that the prior covers it."""
+    base, *corruptions = spec.split("+")
+    name, args = _split_call(base, POLICY_PRIORS, "policy")
+    if args:
+        raise ValueError(f"policy prior {name!r} takes no arguments")
+    if task is not None and name == "expert":
+        from mjx_envs import canonical_task
+        if canonical_task(task) not in EXPERTS:
+            raise ValueError(f"no expert for {task!r} yet; experts: {sorted(EXPERTS)}")
+    prior = {"expert": expert_policy, "plan": plan_policy, "none": no_policy}[name]()
+    return apply_corruptions(prior, corruptions)
+
+
+def make_value(spec: str = "oracle") -> ValuePrior:
+    name, args = _split_call(spec, VALUE_PRIORS, "value")
+    if name == "none":
+        return no_value()
+    return oracle(*args)
+
+
+def make_success(spec: str = "ground_truth") -> SuccessPrior:
+    name, args = _split_call(spec, SUCCESS_PRIORS, "success")
+    if name == "noisy":
+        if len(args) != 2:
+            raise ValueError("noisy success prior needs two rates: noisy(fp,fn)")
+        return noisy(*args)
+    if args:
+        raise ValueError(f"success prior {name!r} takes no arguments")
+    return ground_truth() if name == "ground_truth" else no_success()
+
+
+__all__ = ["PolicyPrior", "ValuePrior", "SuccessPrior", "PriorInput", "prior_input", "act",
+           "init_carry", "reset_carry", "value", "success", "make_policy", "make_value",
+           "make_success", "POLICY_PRIORS", "VALUE_PRIORS", "SUCCESS_PRIORS"]

@@ -1,0 +1,87 @@
+"""The paper's policy-prior corruptions (Sec. 4.3), composable over any policy prior.
+
+- `discretize`: each action dimension rounded to {-1, 0, +1} (deterministic).
+- `uniform(p)`: per step, with probability p the whole 4-d action is replaced by U[-1, 1]^4.
+- `invert(p)`:  per step, with probability p the whole action's sign is flipped (-1 -> +1).
+p applies per step (one draw per env per step, all dimensions together): that is how a noisy
+foundation model errs, a whole wrong command, not one wrong coordinate.
+"""
+
+from __future__ import annotations
+
+import re
+
+import jax
+import jax.numpy as jnp
+
+from priors.base import PolicyPrior
+
+
+def discretize_action(a: jax.Array) -> jax.Array:
+    return jnp.round(jnp.clip(a, -1.0, 1.0))
+
+
+def uniform_action(a: jax.Array, p: float, key: jax.Array) -> jax.Array:
+    k_flip, k_rand = jax.random.split(key)
+    replace = jax.random.bernoulli(k_flip, p, a.shape[:-1])[..., None]
+    return jnp.where(replace, jax.random.uniform(k_rand, a.shape, minval=-1.0, maxval=1.0), a)
+
+
+def invert_action(a: jax.Array, p: float, key: jax.Array) -> jax.Array:
+    flip = jax.random.bernoulli(key, p, a.shape[:-1])[..., None]
+    return jnp.where(flip, -a, a)
+
+
+def _wrap(prior: PolicyPrior, name: str, fn) -> PolicyPrior:
+    inner = prior.act_fn
+
+    def act_fn(params, inp, carry, key):
+        k_inner, k_noise = jax.random.split(key)
+        a, carry = inner(params, inp, carry, k_inner)
+        return fn(jnp.clip(a, -1.0, 1.0), k_noise), carry
+
+    return prior.replace(act_fn=act_fn, name=f"{prior.name}+{name}")
+
+
+def _prob(p, what: str) -> float:
+    p = float(p)
+    if not 0.0 <= p <= 1.0:
+        raise ValueError(f"{what}(p) needs 0 <= p <= 1, got {p}")
+    return p
+
+
+def discretize(prior: PolicyPrior) -> PolicyPrior:
+    return _wrap(prior, "discretize", lambda a, k: discretize_action(a))
+
+
+def uniform(prior: PolicyPrior, p: float) -> PolicyPrior:
+    p = _prob(p, "uniform")
+    return _wrap(prior, f"uniform({p:g})", lambda a, k: uniform_action(a, p, k))
+
+
+def invert(prior: PolicyPrior, p: float) -> PolicyPrior:
+    p = _prob(p, "invert")
+    return _wrap(prior, f"invert({p:g})", lambda a, k: invert_action(a, p, k))
+
+
+CORRUPTIONS = {"discretize": discretize, "uniform": uniform, "invert": invert}
+_TERM = re.compile(r"^(\w+)(?:\(([^)]*)\))?$")
+
+
+def apply_corruptions(prior: PolicyPrior, terms: list[str]) -> PolicyPrior:
+    """terms like ["discretize", "uniform(0.2)"], applied left to right."""
+    for term in terms:
+        m = _TERM.match(term.strip())
+        if not m or m.group(1) not in CORRUPTIONS:
+            raise ValueError(f"unknown corruption {term!r}; known: discretize, uniform(p), "
+                             "invert(p)")
+        name, arg = m.group(1), m.group(2)
+        if name == "discretize":
+            if arg:
+                raise ValueError("discretize takes no argument")
+            prior = discretize(prior)
+        else:
+            if not arg:
+                raise ValueError(f"{name} needs a probability, e.g. {name}(0.2)")
+            prior = CORRUPTIONS[name](prior, arg)
+    return prior

@@ -1,0 +1,116 @@
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import mjx_envs
+import priors
+from priors.experts import EXPERTS
+
+N = 20_000
+
+
+def _inp(task="drawer-open", n=N, seed=0):
+    rng = np.random.default_rng(seed)
+    state = rng.uniform(-0.5, 1.0, (n, mjx_envs.OBS_SIZE)).astype(np.float32)
+    return priors.prior_input(state, task, env_success=rng.uniform(size=n) < 0.5)
+
+
+@pytest.mark.parametrize("task", sorted(EXPERTS))
+def test_expert_matches_metaworld_policy(task):
+    from experiments.demo import POLICIES, scripted_policy
+    if task not in POLICIES:
+        pytest.skip(f"no Meta-World policy mapped for {task}")
+    inp = _inp(task, n=200, seed=1)
+    ours, _ = jax.jit(priors.act)(priors.make_policy("expert", task), inp, (), jax.random.key(0))
+    ref = scripted_policy(task)
+    theirs = np.stack([np.clip(ref.get_action(s.astype(np.float64)), -1, 1)
+                       for s in np.asarray(inp.state)])
+    np.testing.assert_allclose(np.asarray(ours), theirs, atol=1e-5)
+
+
+def test_corruption_rates_per_step():
+    inp = _inp()
+    clean, _ = priors.act(priors.make_policy("expert"), inp, (), jax.random.key(0))
+    clean = np.asarray(clean)
+    disc, _ = priors.act(priors.make_policy("expert+discretize"), inp, (), jax.random.key(0))
+    assert set(np.unique(np.asarray(disc))) <= {-1.0, 0.0, 1.0}
+    np.testing.assert_array_equal(np.asarray(disc), np.round(clean))
+    for p in (0.2, 0.5):
+        inv, _ = priors.act(priors.make_policy(f"expert+invert({p})"), inp, (), jax.random.key(1))
+        flipped = np.all(np.isclose(np.asarray(inv), -clean), -1) & np.any(clean != 0, -1)
+        kept = np.all(np.isclose(np.asarray(inv), clean), -1)
+        assert (flipped | kept).all()
+        assert abs(flipped[np.any(clean != 0, -1)].mean() - p) < 0.02
+        uni, _ = priors.act(priors.make_policy(f"expert+uniform({p})"), inp, (), jax.random.key(2))
+        replaced = ~np.all(np.isclose(np.asarray(uni), clean), -1)  # whole rows, not dims
+        assert abs(replaced.mean() - p) < 0.02
+
+
+def test_corruptions_compose_and_reject_bad_specs():
+    p = priors.make_policy("expert+discretize+uniform(0.2)+invert(0.5)")
+    assert p.name == "expert+discretize+uniform(0.2)+invert(0.5)"
+    for bad, msg in [("expert+flip(0.2)", "unknown corruption"), ("expert+uniform", "needs a"),
+                     ("expert+invert(1.5)", "0 <= p <= 1"), ("oracle", "unknown policy prior")]:
+        with pytest.raises(ValueError, match=msg):
+            priors.make_policy(bad)
+
+
+def test_noisy_success_rates():
+    inp = _inp()
+    truth = np.asarray(inp.env_success) > 0.5
+    out = np.asarray(jax.jit(priors.success)(priors.make_success("noisy(0.017,0.099)"), inp,
+                                             jax.random.key(3)))
+    assert set(np.unique(out)) <= {0.0, 1.0}
+    assert abs(out[~truth].mean() - 0.017) < 0.006  # false positives
+    assert abs(1 - out[truth].mean() - 0.099) < 0.012  # false negatives
+    gt = priors.success(priors.make_success("ground_truth"), inp, jax.random.key(0))
+    np.testing.assert_array_equal(np.asarray(gt), truth.astype(np.float32))
+    assert not priors.make_success("none").active
+    with pytest.raises(ValueError, match="two rates"):
+        priors.make_success("noisy(0.1)")
+
+
+def test_oracle_value_rises_towards_goal():
+    v = priors.make_value("oracle")
+    s = np.zeros((3, 39), np.float32)
+    s[:, 36:39] = [0.0, 0.5, 0.1]  # goal
+    s[0, 4:7], s[0, 0:3] = [0.0, 0.9, 0.1], [0.0, 0.6, 0.2]   # hand away from the handle
+    s[1, 4:7], s[1, 0:3] = [0.0, 0.9, 0.1], [0.0, 0.9, 0.1]   # hand at the handle
+    s[2, 4:7], s[2, 0:3] = [0.0, 0.6, 0.1], [0.0, 0.6, 0.1]   # handle pulled towards the goal
+    vals = np.asarray(priors.value(v, priors.prior_input(s, "drawer-open")))
+    assert vals[0] < vals[1] < vals[2] <= 0
+    assert np.all(np.asarray(priors.value(priors.make_value("none"),
+                                          priors.prior_input(s, "drawer-open"))) == 0)
+
+
+def test_plan_prior_steps_through_skills():
+    plan = priors.plan.plan_policy({"drawer-open": """
+        release steps 2
+        move_to obj1 0 0 0.1 tol 0.01 gain 5
+        grasp
+    """})
+    s = np.zeros((2, 39), np.float32)
+    s[:, 4:7] = [0.1, 0.8, 0.1]
+    s[1, 0:3] = [0.1, 0.8, 0.2]  # env 1's hand is already at the move_to target
+    inp = priors.prior_input(s, "drawer-open")
+    carry = priors.init_carry(plan, inp)
+    act = jax.jit(priors.act)
+    skills = []
+    for _ in range(4):
+        a, carry = act(plan, inp, carry, jax.random.key(0))
+        skills.append(np.asarray(carry["skill"]))
+    # release lasts 2 steps; env 1 then finishes the move at once, env 0 never gets there
+    np.testing.assert_array_equal(np.stack(skills), [[0, 0], [1, 1], [1, 2], [1, 2]])
+    assert np.asarray(a)[1, 3] == 1.0 and np.asarray(a)[0, 3] == -1.0
+    np.testing.assert_allclose(np.asarray(a)[0, :3], np.clip(5 * np.array([0.1, 0.8, 0.2]), -1, 1))
+    done = jnp.array([1.0, 0.0])
+    carry = priors.reset_carry(plan, carry, inp, done)
+    np.testing.assert_array_equal(np.asarray(carry["skill"]), [0, 2])
+
+
+def test_plan_parse_errors():
+    with pytest.raises(ValueError, match="line 2"):
+        priors.plan.parse_plan("grasp\nmove_to moon 0 0 0\n")
+    with pytest.raises(ValueError, match="unknown option"):
+        priors.plan.parse_plan("grasp speed 3")
