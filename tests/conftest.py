@@ -9,7 +9,7 @@ import mjx_envs
 @functools.cache
 def compiled(task: str):
     """One jitted (env, reset, step) per task, shared by the whole session (CPU compiles are slow)."""
-    env = mjx_envs.make(task, impl="jax")
+    env = mjx_envs.make(task)  # the default backend (Warp here: compiles in seconds)
     return env, jax.jit(env.reset), jax.jit(env.step)
 
 

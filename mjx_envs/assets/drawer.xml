@@ -27,7 +27,7 @@
           <geom class="drawer" pos="0.092 0 0.008" size="0.008 0.074 0.052" mass="0.04" contype="0" conaffinity="0"/>
           <geom class="drawer" pos="0 0 -0.052" size="0.1 0.09 0.008" mass="0.04" contype="0" conaffinity="0"/>
           <geom name="handle_left" class="drawer" type="capsule" euler="1.571 0 0" pos="-0.05 -0.12 0" size="0.009 0.03" mass="0.06" contype="0" rgba="0.75 0.75 0.75 1"/>
-          <geom name="handle" class="drawer" type="capsule" euler="0 1.57 0" pos="0 -0.15 0" size="0.009 0.05" mass="0.06" contype="0" rgba="0.75 0.75 0.75 1"/>
+          <geom name="handle" class="drawer" type="box" pos="0 -0.15 0" size="0.05 0.009 0.009" mass="0.06" contype="0" rgba="0.75 0.75 0.75 1"/>
           <geom name="handle_right" class="drawer" type="capsule" euler="1.57 0 0" pos="0.05 -0.12 0" size="0.009 0.03" mass="0.06" contype="0" rgba="0.75 0.75 0.75 1"/>
         </body>
       </body>
