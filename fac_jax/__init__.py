@@ -1,1 +1,9 @@
-"""FAC agent (Foundation-guided Actor-Critic); the agent lands with its own issue."""
+"""FAC (Foundation-guided Actor-Critic) on a DrQ-v2 backbone, in JAX.
+
+    from fac_jax import TrainConfig, make_train, preset
+"""
+
+from fac_jax.config import AgentConfig, PriorConfig, TrainConfig, preset
+from fac_jax.train import TrainState, make_train
+
+__all__ = ["AgentConfig", "PriorConfig", "TrainConfig", "preset", "make_train", "TrainState"]

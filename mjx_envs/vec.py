@@ -6,7 +6,8 @@ finished envs are reset in place (`AutoReset.merge`), with the reset computed on
 some env finished; pixels are rendered for the whole batch by one Warp render context sized for
 `num_envs`, and stacked over `frame_stack` frames (uint8 [num_envs, 84, 84, 3 * frame_stack]).
 With pixels, the 39-float state stays in `info["state_obs"]` (priors and success detectors read
-it) and `info["final_obs"]` holds the true last frame stack of a finished episode.
+it) and `info["final_obs"]` holds the true last frame stack of a finished episode
+(`info["final_state_obs"]` its state).
 """
 
 from __future__ import annotations
@@ -52,7 +53,8 @@ class VecEnv:
         if self.renderer is None:
             return s
         stack = jnp.tile(self.renderer.render_batch(s.data), (1, 1, 1, self.frame_stack))
-        return s.replace(obs=stack, info=s.info | {"state_obs": s.obs, "final_obs": stack})
+        return s.replace(obs=stack, info=s.info | {"state_obs": s.obs, "final_state_obs": s.obs,
+                                                   "final_obs": stack})
 
     def step(self, state: State, action: jax.Array) -> State:
         action = jnp.asarray(action)
@@ -64,7 +66,8 @@ class VecEnv:
                              f"({self.num_envs},)")
         pixels = self.renderer is not None
         inner = state.replace(obs=state.info["state_obs"]) if pixels else state
-        inner = inner.replace(info={k: v for k, v in inner.info.items() if k != "state_obs"})
+        inner = inner.replace(info={k: v for k, v in inner.info.items()
+                                    if k not in ("state_obs", "final_state_obs")})
         # Default vmap axes also serve Warp: MJX's custom_vmap rules keep the fields Warp shares
         # across worlds (contacts, constraint rows) unbatched, and Data.where merges around them.
         stepped = jax.vmap(self._inner.step)(_strip(inner), action)
@@ -86,7 +89,7 @@ class VecEnv:
         frame = self.renderer.render_batch(merged.data)
         rolled = jnp.concatenate([state.obs[..., size:], frame], axis=-1)
         stack = jnp.where(done, jnp.tile(frame, (1, 1, 1, self.frame_stack)), rolled)
-        info = merged.info | {"state_obs": merged.obs,
+        info = merged.info | {"state_obs": merged.obs, "final_state_obs": merged.info["final_obs"],
                               "final_obs": jnp.where(done, final_stack, stack)}
         return merged.replace(obs=stack, info=info)
 

@@ -1,0 +1,133 @@
+"""The FAC agent on DrQ-v2: parameters, acting, and one gradient update (critic then actor).
+
+Read with `losses.py`, which holds the paper's equations.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import optax
+from flax import struct
+
+from fac_jax import losses
+from fac_jax.config import AgentConfig
+from fac_jax.networks import Actor, Critic, Encoder, random_shift
+
+
+@struct.dataclass
+class HParams:
+    """Float hyper-parameters as arrays, so one program vmaps over a grid of them."""
+
+    lr: jax.Array
+    lam: jax.Array
+    alpha: jax.Array
+    beta: jax.Array
+    gamma: jax.Array
+    tau: jax.Array
+
+    @classmethod
+    def from_config(cls, a: AgentConfig) -> "HParams":
+        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
+        return cls(lr=f(a.lr), lam=f(a.lam), alpha=f(a.alpha), beta=f(a.beta),
+                   gamma=f(a.gamma), tau=f(a.tau))
+
+
+@struct.dataclass
+class AgentState:
+    encoder: dict
+    actor: dict
+    critic: dict
+    critic_target: dict
+    encoder_opt: optax.OptState
+    actor_opt: optax.OptState
+    critic_opt: optax.OptState
+
+
+class Networks:
+    """The modules of one config; `pixels` adds the conv encoder (identity for state)."""
+
+    def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int = 4):
+        self.cfg, self.pixels = cfg, pixels
+        self.encoder = Encoder() if pixels else None
+        self.actor = Actor(action_dim, cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
+        self.critic = Critic(cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
+        self.optimizer = optax.inject_hyperparams(optax.adam)(learning_rate=1e-4)
+
+    def encode(self, params, obs):
+        return self.encoder.apply(params, obs) if self.pixels else obs
+
+    def init(self, key, obs_example, hp: HParams) -> AgentState:
+        k1, k2, k3 = jax.random.split(key, 3)
+        obs = obs_example[None]
+        enc = self.encoder.init(k1, obs) if self.pixels else {}
+        h = self.encode(enc, obs)
+        actor = self.actor.init(k2, h)
+        critic = self.critic.init(k3, h, jnp.zeros((1, 4)))
+        opt = lambda p: self._opt_init(p, hp.lr)  # noqa: E731
+        return AgentState(encoder=enc, actor=actor, critic=critic, critic_target=critic,
+                          encoder_opt=opt(enc), actor_opt=opt(actor), critic_opt=opt(critic))
+
+    def _opt_init(self, params, lr):
+        state = self.optimizer.init(params)
+        state.hyperparams["learning_rate"] = lr
+        return state
+
+    def mean_action(self, agent: AgentState, obs):
+        return self.actor.apply(agent.actor, self.encode(agent.encoder, obs))
+
+    def min_q(self, agent: AgentState, obs, action):
+        q1, q2 = self.critic.apply(agent.critic, self.encode(agent.encoder, obs), action)
+        return jnp.minimum(q1, q2)
+
+
+def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: dict,
+           key: jax.Array, std, use_prior) -> tuple[AgentState, dict]:
+    """One DrQ-v2 step: the critic (and encoder) on n-step targets, then the actor on
+    -min Q + alpha L_succ + beta L_reg with features detached, then the target EMA."""
+    cfg = nets.cfg
+    k_aug1, k_aug2, k_aug3, k_next, k_pi = jax.random.split(key, 5)
+    obs, next_obs, succ_obs = batch["obs"], batch["next_obs"], succ["obs"]
+    if nets.pixels:
+        obs, next_obs = random_shift(k_aug1, obs), random_shift(k_aug2, next_obs)
+        succ_obs = random_shift(k_aug3, succ_obs)
+
+    def critic_loss_fn(params):
+        enc, critic = params
+        h = nets.encode(enc, obs)
+        h_next = jax.lax.stop_gradient(nets.encode(enc, next_obs))
+        mu_next = nets.actor.apply(agent.actor, h_next)
+        a_next = losses.sample_clipped(k_next, mu_next, std, cfg.std_clip)
+        tq1, tq2 = nets.critic.apply(agent.critic_target, h_next, a_next)
+        y = jax.lax.stop_gradient(losses.nstep_target(batch["return"], batch["discount"], tq1, tq2))
+        q1, q2 = nets.critic.apply(critic, h, batch["action"])
+        loss = losses.critic_loss(q1, q2, y, batch["valid"])
+        return loss, (h, {"critic_loss": loss, "q": q1.mean(), "target_q": y.mean()})
+
+    (_, (h, c_metrics)), (g_enc, g_critic) = jax.value_and_grad(critic_loss_fn, has_aux=True)(
+        (agent.encoder, agent.critic))
+    critic, critic_opt = _apply(nets, agent.critic, agent.critic_opt, g_critic, hp.lr)
+    enc, enc_opt = _apply(nets, agent.encoder, agent.encoder_opt, g_enc, hp.lr)
+    h = jax.lax.stop_gradient(h)
+    h_succ = jax.lax.stop_gradient(nets.encode(agent.encoder, succ_obs))
+
+    def actor_loss_fn(actor):
+        mu = nets.actor.apply(actor, h)
+        a = losses.sample_clipped(k_pi, mu, std, cfg.std_clip)
+        q1, q2 = nets.critic.apply(critic, h, a)
+        succ_mu = nets.actor.apply(actor, h_succ)
+        return losses.actor_loss(jnp.minimum(q1, q2), mu, std, batch["prior_action"], succ_mu,
+                                 succ["action"], succ["valid"], hp.alpha, hp.beta, use_prior)
+
+    (a_loss, a_metrics), g_actor = jax.value_and_grad(actor_loss_fn, has_aux=True)(agent.actor)
+    actor, actor_opt = _apply(nets, agent.actor, agent.actor_opt, g_actor, hp.lr)
+    target = optax.incremental_update(critic, agent.critic_target, hp.tau)
+    agent = AgentState(encoder=enc, actor=actor, critic=critic, critic_target=target,
+                       encoder_opt=enc_opt, actor_opt=actor_opt, critic_opt=critic_opt)
+    return agent, c_metrics | a_metrics | {"actor_loss": a_loss}
+
+
+def _apply(nets, params, opt_state, grads, lr):
+    opt_state.hyperparams["learning_rate"] = lr
+    updates, opt_state = nets.optimizer.update(grads, opt_state, params)
+    return optax.apply_updates(params, updates), opt_state

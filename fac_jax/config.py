@@ -1,0 +1,126 @@
+"""FAC configuration: frozen dataclasses with the paper's defaults (Sec. 3.2, App. B, DrQ-v2)."""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass, field
+
+
+@dataclass(frozen=True)
+class PriorConfig:
+    """Priors by name (see `priors`): e.g. policy="expert+discretize+uniform(0.2)"."""
+
+    policy: str = "expert"
+    value: str = "oracle"
+    success: str = "ground_truth"
+
+
+@dataclass(frozen=True)
+class AgentConfig:
+    """DrQ-v2 backbone plus FAC's terms. Float fields are also `HParams` (vmappable)."""
+
+    lr: float = 1e-4
+    batch_size: int = 256
+    nstep: int = 3
+    gamma: float = 0.99
+    tau: float = 0.01
+    feature_dim: int = 50
+    hidden_dim: int = 1024
+    std_init: float = 1.0
+    std_final: float = 0.1
+    std_steps: int = 100_000  # agent steps of the linear schedule (DrQ-v2 `linear(1,.1,100000)`)
+    std_clip: float = 0.3
+    constant_std: float | None = None  # real-robot option: 0.1
+    layernorm_mlp: bool = False  # real-robot option: LayerNorm in every MLP layer
+    lam: float = 100.0  # lambda on the success reward
+    alpha: float = 1.0  # weight of L_succ (success-buffer imitation)
+    beta: float = 1.0  # weight of L_reg (KL to the policy prior)
+    reward: str = "fac"  # "fac": lam*M_R + gamma*M_V(s') - M_V(s); "env": dense reward; "success": M_R
+    use_success_buffer: bool = True
+    q_filter: bool = False  # real-robot option: act with the prior when its min-Q is larger
+    utd: float = 0.5  # gradient updates per agent step (DrQ-v2 updates every 2nd step)
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    task: str = "drawer-open"
+    obs: str = "state"
+    impl: str | None = None
+    num_envs: int = 16
+    action_repeat: int = 2
+    frame_stack: int = 3
+    frames: int = 100_000  # env steps (agent steps x action repeat), as DrQ-v2 and the paper
+    seed_frames: int = 4000
+    warmup_prior_episodes: int = 0  # real-robot option: act with the prior for N episodes
+    replay_size: int = 1_000_000  # transitions, split evenly over envs
+    success_buffer_episodes: int = 256
+    eval_every_frames: int = 10_000
+    eval_episodes: int = 10
+    seed: int = 1
+    agent: AgentConfig = field(default_factory=AgentConfig)
+    prior: PriorConfig = field(default_factory=PriorConfig)
+
+
+PRESETS: dict[str, dict] = {
+    "fac": {},
+    "drqv2": {"agent.reward": "env", "agent.use_success_buffer": False, "prior.policy": "none",
+              "prior.value": "none", "prior.success": "none"},
+    "drqv2-success": {"agent.reward": "success", "agent.lam": 1.0,
+                      "agent.use_success_buffer": False, "prior.policy": "none",
+                      "prior.value": "none"},
+    "no-policy-prior": {"prior.policy": "none"},
+    "no-value-prior": {"prior.value": "none"},
+    "no-success-prior": {"prior.success": "none"},
+    "no-success-buffer": {"agent.use_success_buffer": False},
+    "real-robot": {"agent.utd": 20.0, "agent.layernorm_mlp": True, "agent.q_filter": True,
+                   "agent.constant_std": 0.1, "agent.feature_dim": 512, "frame_stack": 1,
+                   "action_repeat": 1},
+}
+
+
+def replace_path(cfg, path: str, value):
+    """cfg with the dotted field `path` ("agent.lam") set to value."""
+    head, _, rest = path.partition(".")
+    names = {f.name for f in dataclasses.fields(cfg)}
+    if head not in names:
+        raise ValueError(f"unknown config field {path!r}")
+    if rest:
+        return dataclasses.replace(cfg, **{head: replace_path(getattr(cfg, head), rest, value)})
+    return dataclasses.replace(cfg, **{head: value})
+
+
+def preset(name: str, cfg: TrainConfig | None = None) -> TrainConfig:
+    if name not in PRESETS:
+        raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}")
+    cfg = TrainConfig() if cfg is None else cfg
+    for path, value in PRESETS[name].items():
+        cfg = replace_path(cfg, path, value)
+    return cfg
+
+
+def validate(cfg: TrainConfig) -> None:
+    """Every check that can fail, before anything is built or compiled."""
+    import mjx_envs
+    import priors
+
+    mjx_envs.canonical_task(cfg.task)
+    if cfg.obs not in ("state", "pixels"):
+        raise ValueError(f"obs must be 'state' or 'pixels', got {cfg.obs!r}")
+    a = cfg.agent
+    if a.reward not in ("fac", "env", "success"):
+        raise ValueError(f"agent.reward must be fac, env or success, got {a.reward!r}")
+    for name in ("num_envs", "action_repeat", "frame_stack", "frames", "replay_size"):
+        if getattr(cfg, name) < 1:
+            raise ValueError(f"{name} must be >= 1, got {getattr(cfg, name)}")
+    updates = a.utd * cfg.num_envs
+    if updates < 1 or abs(updates - round(updates)) > 1e-9:
+        raise ValueError(f"agent.utd * num_envs must be a whole number >= 1 (updates per "
+                         f"iteration of all envs); got {a.utd} * {cfg.num_envs}")
+    per_env = cfg.replay_size // cfg.num_envs
+    if per_env < a.nstep + cfg.frame_stack + 2:
+        raise ValueError(f"replay_size {cfg.replay_size} leaves {per_env} rows per env; too few")
+    if a.batch_size < 1 or a.nstep < 1:
+        raise ValueError("batch_size and nstep must be >= 1")
+    priors.make_policy(cfg.prior.policy, cfg.task)
+    priors.make_value(cfg.prior.value)
+    priors.make_success(cfg.prior.success)
