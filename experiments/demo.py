@@ -11,7 +11,11 @@ import numpy as np
 
 import mjx_envs
 
-POLICIES = {"drawer-open": "SawyerDrawerOpenV3Policy", "drawer-close": "SawyerDrawerCloseV3Policy"}
+POLICIES = {"drawer-open": "SawyerDrawerOpenV3Policy", "drawer-close": "SawyerDrawerCloseV3Policy",
+            "button-press-topdown": "SawyerButtonPressTopdownV3Policy",
+            "window-close": "SawyerWindowCloseV3Policy", "door-open": "SawyerDoorOpenV3Policy",
+            "door-unlock": "SawyerDoorUnlockV3Policy", "hammer": "SawyerHammerV3Policy",
+            "bin-picking": "SawyerBinPickingV3Policy"}
 
 
 def scripted_policy(task: str):

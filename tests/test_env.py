@@ -26,10 +26,11 @@ def test_state_obs_shapes_and_layout(task):
 def test_reset_ranges_respected(task):
     env, _, _ = compiled(task)
     tasks = jax.vmap(env.sample_task)(jax.random.split(jax.random.key(3), 500))
-    pos = np.asarray(tasks["drawer_pos"])
+    pos = np.asarray(tasks["drawer_pos"] if "drawer_pos" in tasks else tasks["obj_init_pos"])
     low, high = np.array(env.spec.obj_low), np.array(env.spec.obj_high)
     assert (pos >= low - 1e-6).all() and (pos <= high + 1e-6).all()
-    assert pos[:, 0].std() > 0.04  # actually randomised over the 20 cm range
+    i = int(np.argmax(high - low))  # actually randomised over the widest range
+    assert pos[:, i].std() > 0.2 * (high - low)[i]
 
 
 def test_same_key_same_trajectory(task):

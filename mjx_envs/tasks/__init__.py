@@ -1,6 +1,7 @@
 """One module per task; `TASK_CLASSES` maps Meta-World names to env classes."""
 
+from mjx_envs.tasks.button_press_topdown import ButtonPressTopdown
 from mjx_envs.tasks.drawer_close import DrawerClose
 from mjx_envs.tasks.drawer_open import DrawerOpen
 
-TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose)}
+TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose, ButtonPressTopdown)}

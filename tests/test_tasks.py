@@ -1,0 +1,94 @@
+"""The Meta-World tasks ported after the drawers (issue #3): resets, success, rewards, obs."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import mjx_envs
+from experiments.demo import scripted_policy
+from tests.conftest import compiled
+
+NEW_TASKS = [t for t in ("button-press-topdown", "window-close", "door-open", "door-unlock",
+                         "hammer", "bin-picking") if t in mjx_envs.TASKS]
+# Meta-World's v2 rewards are at most 10 for these tasks.
+REWARD_MAX = 10.0
+
+
+@pytest.fixture(params=NEW_TASKS)
+def new_task(request):
+    return request.param
+
+
+def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
+    """Where Meta-World's obs[4:7] is at reset, from the sampled object position."""
+    if task == "button-press-topdown":  # button body origin (box origin) + 19.3 cm
+        return init + np.array([0.0, 0.0, 0.193])
+    raise KeyError(task)
+
+
+def test_reset_ranges_respected(new_task):
+    env, reset, _ = compiled(new_task)
+    keys = jax.random.split(jax.random.key(11), 400)
+    tasks = jax.vmap(env.sample_task)(keys)
+    pos = np.asarray(tasks["obj_init_pos"])
+    low, high = np.array(env.spec.obj_low), np.array(env.spec.obj_high)
+    assert (pos >= low - 1e-6).all() and (pos <= high + 1e-6).all()
+    for i in np.flatnonzero(high - low > 0):  # every randomised axis spans its range
+        assert pos[:, i].min() < low[i] + 0.1 * (high - low)[i]
+        assert pos[:, i].max() > high[i] - 0.1 * (high - low)[i]
+    # the simulated objects are where the draw put them
+    for k in keys[:3]:
+        s = reset(k)
+        init = np.asarray(s.info["task"]["obj_init_pos"])
+        np.testing.assert_allclose(np.asarray(s.obs[4:7]), _obj_obs_at_reset(new_task, init),
+                                   atol=2e-3)
+        np.testing.assert_allclose(np.asarray(s.obs[36:39]),
+                                   np.asarray(s.info["task"]["target_pos"]), atol=1e-6)
+
+
+def test_state_obs_shape(new_task):
+    env, reset, step = compiled(new_task)
+    s = reset(jax.random.key(0))
+    assert s.obs.shape == (39,) and s.obs.dtype == jnp.float32
+    s = step(s, jnp.array([0.0, 1.0, 0.0, -1.0]))
+    assert s.obs.shape == (39,) and np.isfinite(np.asarray(s.obs)).all()
+
+
+def test_no_success_when_idling(new_task):
+    _, reset, step = compiled(new_task)
+    for key in (0, 1):
+        s = reset(jax.random.key(key))
+        assert float(s.metrics["success"]) == 0.0
+        for _ in range(15):
+            s = step(s, jnp.array([0.0, 0.0, 0.0, -1.0]))
+            assert float(s.metrics["success"]) == 0.0
+            assert 0.0 <= float(s.reward) <= REWARD_MAX
+
+
+def test_scripted_policy_succeeds_with_valid_rewards(new_task):
+    env, reset, step = compiled(new_task)
+    policy = scripted_policy(new_task)
+    for key in (5, 6):
+        s = reset(jax.random.key(key))
+        rewards, success = [], False
+        for _ in range(env.horizon):
+            a = policy.get_action(np.asarray(s.obs, np.float64))
+            s = step(s, jnp.asarray(a, jnp.float32))
+            rewards.append(float(s.reward))
+            assert float(s.metrics["diverged"]) == 0.0
+            if float(s.metrics["success"]) > 0:
+                success = True
+                break
+        assert success, f"{new_task}: scripted policy failed on key {key}"
+        r = np.array(rewards)
+        assert np.isfinite(r).all() and (r >= 0).all() and (r <= REWARD_MAX + 1e-4).all()
+        assert r[-1] > r[0]  # the dense reward grows as the task gets done
+
+
+def test_pixels_obs(new_task):
+    env = mjx_envs.make(new_task, obs="pixels")
+    s = jax.jit(env.reset)(jax.random.key(0))
+    assert s.obs.shape == (84, 84, 3) and s.obs.dtype == jnp.uint8
+    assert s.info["state_obs"].shape == (39,)
+    assert np.asarray(s.obs).std() > 5
