@@ -24,6 +24,8 @@ def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
     """Where Meta-World's obs[4:7] is at reset, from the sampled object position."""
     if task == "button-press-topdown":  # button body origin (box origin) + 19.3 cm
         return init + np.array([0.0, 0.0, 0.193])
+    if task == "window-close":  # handle site of the sash slid 0.2 open
+        return init + np.array([0.21, -0.095, 0.0])
     raise KeyError(task)
 
 

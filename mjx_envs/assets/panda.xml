@@ -39,7 +39,9 @@
                   <geom class="panda_vis" type="cylinder" size="0.04 0.05" pos="0 0 0.057"/>
                   <body name="hand" gravcomp="1" pos="0 0 0.107" quat="0.9238795 0 0 -0.3826834">
                     <inertial pos="0 0 0.03" mass="0.73" diaginertia="0.002 0.0005 0.002"/>
-                    <geom class="panda_vis" type="box" size="0.02 0.1 0.03" pos="0 0 0.03" rgba="0.95 0.95 0.95 1"/>
+                    <!-- hand_shell: visual only; a task may give it explicit contact pairs with the
+                         few object geoms that Meta-World's Sawyer pushes with its hand body -->
+                    <geom name="hand_shell" class="panda_vis" type="box" size="0.02 0.1 0.03" pos="0 0 0.03" rgba="0.95 0.95 0.95 1"/>
                     <!-- collision for the housing's underside around the finger mounts only: it
                          catches handles above the short Panda fingers, while the 20 cm housing
                          stays visual so it does not bump into drawer cases and door frames -->

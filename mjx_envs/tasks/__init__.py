@@ -3,5 +3,7 @@
 from mjx_envs.tasks.button_press_topdown import ButtonPressTopdown
 from mjx_envs.tasks.drawer_close import DrawerClose
 from mjx_envs.tasks.drawer_open import DrawerOpen
+from mjx_envs.tasks.window_close import WindowClose
 
-TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose, ButtonPressTopdown)}
+TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose, ButtonPressTopdown,
+                                               WindowClose)}
