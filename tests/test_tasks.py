@@ -26,6 +26,8 @@ def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
         return init + np.array([0.0, 0.0, 0.193])
     if task == "window-close":  # handle site of the sash slid 0.2 open
         return init + np.array([0.21, -0.095, 0.0])
+    if task == "door-open":  # Meta-World's handle geom frame on the closed door
+        return init + np.array([-0.185 + 0.3757, -0.1 - 0.1071, 0.0])
     raise KeyError(task)
 
 
