@@ -28,6 +28,8 @@ def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
         return init + np.array([0.21, -0.095, 0.0])
     if task == "door-open":  # Meta-World's handle geom frame on the closed door
         return init + np.array([-0.185 + 0.3757, -0.1 - 0.1071, 0.0])
+    if task == "door-unlock":  # lockStartUnlock site of the lock bar turned down (locked)
+        return init + np.array([0.0 - 0.01, -0.118 - 0.04, 0.061 - 0.09])
     raise KeyError(task)
 
 
