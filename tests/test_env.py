@@ -26,7 +26,7 @@ def test_state_obs_shapes_and_layout(task):
 def test_reset_ranges_respected(task):
     env, _, _ = compiled(task)
     tasks = jax.vmap(env.sample_task)(jax.random.split(jax.random.key(3), 500))
-    pos = np.asarray(tasks["drawer_pos"] if "drawer_pos" in tasks else tasks["obj_init_pos"])
+    pos = np.asarray(tasks.get("drawer_pos", tasks.get("rand_vec", tasks.get("obj_init_pos"))))
     low, high = np.array(env.spec.obj_low), np.array(env.spec.obj_high)
     assert (pos >= low - 1e-6).all() and (pos <= high + 1e-6).all()
     i = int(np.argmax(high - low))  # actually randomised over the widest range

@@ -30,6 +30,8 @@ def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
         return init + np.array([-0.185 + 0.3757, -0.1 - 0.1071, 0.0])
     if task == "door-unlock":  # lockStartUnlock site of the lock bar turned down (locked)
         return init + np.array([0.0 - 0.01, -0.118 - 0.04, 0.061 - 0.09])
+    if task == "bin-picking":  # the cube's centre, resting on the start bin's floor
+        return init
     raise KeyError(task)
 
 
@@ -37,7 +39,7 @@ def test_reset_ranges_respected(new_task):
     env, reset, _ = compiled(new_task)
     keys = jax.random.split(jax.random.key(11), 400)
     tasks = jax.vmap(env.sample_task)(keys)
-    pos = np.asarray(tasks["obj_init_pos"])
+    pos = np.asarray(tasks.get("rand_vec", tasks["obj_init_pos"]))  # the raw uniform draw
     low, high = np.array(env.spec.obj_low), np.array(env.spec.obj_high)
     assert (pos >= low - 1e-6).all() and (pos <= high + 1e-6).all()
     for i in np.flatnonzero(high - low > 0):  # every randomised axis spans its range

@@ -1,5 +1,6 @@
 """One module per task; `TASK_CLASSES` maps Meta-World names to env classes."""
 
+from mjx_envs.tasks.bin_picking import BinPicking
 from mjx_envs.tasks.button_press_topdown import ButtonPressTopdown
 from mjx_envs.tasks.door_open import DoorOpen
 from mjx_envs.tasks.door_unlock import DoorUnlock
@@ -8,4 +9,4 @@ from mjx_envs.tasks.drawer_open import DrawerOpen
 from mjx_envs.tasks.window_close import WindowClose
 
 TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose, ButtonPressTopdown,
-                                               WindowClose, DoorOpen, DoorUnlock)}
+                                               WindowClose, DoorOpen, DoorUnlock, BinPicking)}
