@@ -1,9 +1,14 @@
-"""`fac` command line: `fac env-info`, `fac bench env`, `fac demo`."""
+"""`fac` command line: `fac train`, `fac env-info`, `fac bench env`, `fac demo`.
+
+`fac train [--preset P] [--out DIR] [--resume DIR] [config flags]`: the config flags are
+generated from `fac_jax.config.TrainConfig` (e.g. --task, --obs, --frames, --num-envs, --seed,
+--agent.lam, --prior.policy "expert+invert(0.2)"); `fac train --help` lists them all."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 
 
@@ -39,6 +44,7 @@ def _demo(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="fac", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
+    sub.add_parser("train", help="train FAC or a baseline (fac train --help)")
     sub.add_parser("env-info", help="tasks, JAX backend and devices").set_defaults(fn=_env_info)
     bench = sub.add_parser("bench", help="benchmarks (print JSON lines)")
     bsub = bench.add_subparsers(dest="what", required=True)
@@ -58,7 +64,42 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
+def _train(argv: list[str]) -> int:
+    import tyro
+
+    from fac_jax import config as C
+    from fac_jax import runner
+
+    pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--preset", default="fac", choices=tuple(C.PRESETS))
+    pre.add_argument("--out", default=None)
+    pre.add_argument("--resume", default=None, metavar="DIR")
+    pre.add_argument("--no-video", action="store_true")
+    known, rest = pre.parse_known_args(argv)
+    if known.resume:
+        if rest:
+            raise SystemExit(f"fac train --resume DIR takes the run's own config; got {rest}")
+        with open(os.path.join(known.resume, "config.json")) as f:
+            cfg = C.config_from_dict(json.load(f))
+        out = known.resume
+    else:
+        cfg = tyro.cli(C.TrainConfig, default=C.preset(known.preset), args=rest,
+                       prog="fac train", description="Train FAC (or a baseline preset: "
+                       f"{', '.join(C.PRESETS)}; pass --preset NAME before other flags)")
+        out = known.out or os.path.join("runs", f"{cfg.task}-{known.preset}-s{cfg.seed}")
+    try:
+        runner.train(cfg, out, resume=bool(known.resume), video=not known.no_video)
+    except (ValueError, FileExistsError, FileNotFoundError) as e:
+        print(f"fac train: error: {e}", file=sys.stderr)
+        return 2
+    print(json.dumps({"out": out}))
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv and argv[0] == "train":
+        return _train(argv[1:])
     args = build_parser().parse_args(argv)
     return args.fn(args)
 

@@ -124,3 +124,11 @@ def validate(cfg: TrainConfig) -> None:
     priors.make_policy(cfg.prior.policy, cfg.task)
     priors.make_value(cfg.prior.value)
     priors.make_success(cfg.prior.success)
+
+
+def config_from_dict(d: dict) -> TrainConfig:
+    """Inverse of dataclasses.asdict (config.json -> TrainConfig)."""
+    d = dict(d)
+    d["agent"] = AgentConfig(**d.get("agent", {}))
+    d["prior"] = PriorConfig(**d.get("prior", {}))
+    return TrainConfig(**d)

@@ -43,15 +43,27 @@ class TrainState:
     key: jax.Array
 
 
-def make_train(cfg: TrainConfig):
-    """-> (init(key, hparams=None), run(train_state, num_iterations), evaluate(ts, key))."""
+def make_train(cfg: TrainConfig, num_runs: int = 1):
+    """-> (init(key, hparams=None), run(train_state, num_iterations), evaluate(ts, key)).
+
+    `num_runs`: how many runs you will vmap `init`/`run`/`evaluate` over (seeds x float
+    hyper-parameters). It sizes the Warp contact buffer, which all worlds of a program share,
+    and makes env resets unconditional (lax.cond under vmap would be a select anyway)."""
     validate(cfg)
+    if num_runs < 1:
+        raise ValueError(f"num_runs must be >= 1, got {num_runs}")
+    if num_runs > 1 and cfg.obs == "pixels":
+        # the Warp render context is built for one run's worlds; vmapped pixel runs would
+        # need it sized for all of them
+        raise ValueError("vmapping pixel runs (num_runs > 1) is not supported yet; run pixel "
+                         "seeds as separate programs")
     a = cfg.agent
     pixels = cfg.obs == "pixels"
-    venv = mjx_envs.make_vec(cfg.task, cfg.num_envs, obs=cfg.obs, impl=cfg.impl,
-                             action_repeat=cfg.action_repeat, frame_stack=cfg.frame_stack)
-    eval_env = mjx_envs.make_vec(cfg.task, cfg.eval_episodes, obs=cfg.obs, impl=cfg.impl,
-                                 action_repeat=cfg.action_repeat, frame_stack=cfg.frame_stack)
+    batched = dict(obs=cfg.obs, impl=cfg.impl, action_repeat=cfg.action_repeat,
+                   frame_stack=cfg.frame_stack, lazy_reset=num_runs == 1)
+    venv = mjx_envs.make_vec(cfg.task, cfg.num_envs, max_worlds=cfg.num_envs * num_runs, **batched)
+    eval_env = mjx_envs.make_vec(cfg.task, cfg.eval_episodes,
+                                 max_worlds=cfg.eval_episodes * num_runs, **batched)
     nets = Networks(a, pixels)
     tid = mjx_envs.task_id(cfg.task)
     n_env = cfg.num_envs

@@ -22,7 +22,7 @@ from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeL
 
 class VecEnv:
     def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
-                 horizon: int):
+                 horizon: int, lazy_reset: bool = True):
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         if frame_stack < 1:
@@ -33,6 +33,10 @@ class VecEnv:
         self.action_repeat = int(action_repeat)
         self.frame_stack = int(frame_stack)
         self.horizon = int(horizon)
+        # lazy: resets computed (lax.cond) only on steps where an env finished. Under an outer
+        # vmap (seeds) that cond turns into a select whose constants Warp's custom_vmap
+        # rejects, so batched runs pass lazy_reset=False and reset every step instead.
+        self.lazy_reset = bool(lazy_reset)
         self._inner = ActionRepeat(EpisodeLimit(env, horizon), action_repeat)
         self._auto = AutoReset(self._inner)
         self.renderer = Renderer(env, num_envs) if obs == "pixels" else None
@@ -73,9 +77,8 @@ class VecEnv:
         stepped = jax.vmap(self._inner.step)(_strip(inner), action)
         keys = jax.vmap(jax.random.split)(inner.info["rng"])
         any_done = jnp.any(stepped.done > 0)
-        fresh = jax.lax.cond(
-            any_done, lambda: jax.vmap(self._inner.reset)(keys[:, 1]),
-            lambda: stepped)
+        reset = lambda: jax.vmap(self._inner.reset)(keys[:, 1])  # noqa: E731
+        fresh = jax.lax.cond(any_done, reset, lambda: stepped) if self.lazy_reset else reset()
         merged = jax.vmap(AutoReset.merge)(
             inner, stepped, fresh, keys[:, 0])
         if not pixels:
@@ -83,8 +86,9 @@ class VecEnv:
         done = (stepped.done > 0)[:, None, None, None]
         size = 3
         # the true last frame of finished episodes: rendered only on steps where one finished
-        last = jax.lax.cond(any_done, lambda: self.renderer.render_batch(stepped.data),
-                            lambda: state.obs[..., -size:])
+        render_last = lambda: self.renderer.render_batch(stepped.data)  # noqa: E731
+        last = (jax.lax.cond(any_done, render_last, lambda: state.obs[..., -size:])
+                if self.lazy_reset else render_last())
         final_stack = jnp.concatenate([state.obs[..., size:], last], axis=-1)
         frame = self.renderer.render_batch(merged.data)
         rolled = jnp.concatenate([state.obs[..., size:], frame], axis=-1)

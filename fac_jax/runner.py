@@ -1,0 +1,185 @@
+"""The host loop around `make_train`: logging, evaluation, checkpoints, plot and video. The
+only place with side effects; the training itself is the pure `run`.
+
+Outputs in `out/`: config.json, metrics.csv, TensorBoard events (tb/), success.png,
+eval.gif, checkpoint.npz (full TrainState, buffers included; `resume=True` continues from it
+and ends where the uninterrupted run would have, bitwise on CPU).
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import os
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from fac_jax.config import TrainConfig, validate
+from fac_jax.train import make_train
+
+CSV_FIELDS = ("frames", "eval_success_rate", "eval_return", "wall_time_s", "train_episodes",
+              "train_success_rate", "critic_loss", "actor_loss", "l_reg", "l_succ", "q",
+              "reward", "prior_success", "success_buffer", "diverged")
+
+
+def save_checkpoint(path: str, ts, iteration: int, wall: float) -> None:
+    leaves = jax.tree.leaves(ts)
+    arrays = {f"l{i}": np.asarray(jax.random.key_data(x) if _is_key(x) else x)
+              for i, x in enumerate(leaves)}
+    tmp = path + ".tmp.npz"
+    np.savez(tmp, iteration=iteration, wall=wall, **arrays)
+    os.replace(tmp, path)  # atomic: a kill mid-save keeps the previous checkpoint
+
+
+def load_checkpoint(path: str, template):
+    with np.load(path) as z:
+        leaves, treedef = jax.tree.flatten(template)
+        new = []
+        for i, x in enumerate(leaves):
+            v = z[f"l{i}"]
+            new.append(jax.random.wrap_key_data(jnp.asarray(v)) if _is_key(x) else
+                       jnp.asarray(v, dtype=x.dtype))
+        return jax.tree.unflatten(treedef, new), int(z["iteration"]), float(z["wall"])
+
+
+def _is_key(x) -> bool:
+    return hasattr(x, "dtype") and jax.dtypes.issubdtype(x.dtype, jax.dtypes.prng_key)
+
+
+def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = True,
+          progress: bool = True, stop_after_chunks: int | None = None) -> list[dict]:
+    """Runs (or resumes) `cfg` into `out`; returns the metrics rows. `stop_after_chunks`
+    stops early as a kill would (tests use it)."""
+    validate(cfg)
+    os.makedirs(out, exist_ok=True)
+    cfg_path = os.path.join(out, "config.json")
+    cfg_json = json.dumps(dataclasses.asdict(cfg), indent=2, sort_keys=True)
+    ckpt = os.path.join(out, "checkpoint.npz")
+    if resume:
+        if not os.path.exists(ckpt):
+            raise FileNotFoundError(f"--resume: no checkpoint in {out}")
+        with open(cfg_path) as f:
+            if json.loads(f.read()) != json.loads(cfg_json):
+                raise ValueError(f"--resume: {cfg_path} differs from this config")
+    elif os.path.exists(ckpt):
+        raise FileExistsError(f"{out} holds a run; pass --resume or choose another --out")
+    with open(cfg_path, "w") as f:
+        f.write(cfg_json)
+
+    init, run, evaluate = make_train(cfg)
+    per_iter = run.frames_per_iteration
+    chunk = max(1, cfg.eval_every_frames // per_iter)
+    total = math.ceil(cfg.frames / per_iter)
+    run_j = jax.jit(run, static_argnums=1, donate_argnums=0)
+    eval_j = jax.jit(evaluate)
+    ts = jax.jit(init)(jax.random.key(cfg.seed))
+    it, wall0 = 0, 0.0
+    rows = _read_rows(os.path.join(out, "metrics.csv")) if resume else []
+    if resume:
+        ts, it, wall0 = load_checkpoint(ckpt, ts)
+        rows = [r for r in rows if int(r["frames"]) <= it * per_iter]
+    writer = _tb(out)
+    t0 = time.perf_counter() - wall0
+    chunks = 0
+    while it < total and (stop_after_chunks is None or chunks < stop_after_chunks):
+        chunks += 1
+        n = min(chunk, total - it)
+        ts, m = run_j(ts, n)
+        it += n
+        ev = jax.device_get(eval_j(ts, jax.random.fold_in(jax.random.key(cfg.seed + 1), it)))
+        m = jax.device_get(m)
+        upd = m["updated"] > 0
+        done = m["episodes_done"].sum()
+        row = {"frames": it * per_iter, "eval_success_rate": float(ev["eval_success_rate"]),
+               "eval_return": float(ev["eval_return"]), "wall_time_s": time.perf_counter() - t0,
+               "train_episodes": int(done),
+               "train_success_rate": float(m["episode_success"].sum() / max(done, 1)),
+               "reward": float(m["reward"].mean()), "prior_success": float(m["prior_success"].mean()),
+               "success_buffer": int(m["success_buffer"][-1]), "diverged": int(m["diverged"].sum())}
+        for k in ("critic_loss", "actor_loss", "l_reg", "l_succ", "q"):
+            row[k] = float(m[k][upd].mean()) if upd.any() else float("nan")
+        rows.append(row)
+        _write_rows(os.path.join(out, "metrics.csv"), rows)
+        if writer is not None:
+            for k, v in row.items():
+                if k != "frames":
+                    writer.add_scalar(k, v, row["frames"])
+            writer.flush()
+        save_checkpoint(ckpt, ts, it, row["wall_time_s"])
+        if progress:
+            print(json.dumps({k: round(v, 4) if isinstance(v, float) else v
+                              for k, v in row.items()}), flush=True)
+    if it < total:
+        return rows
+    _plot(rows, os.path.join(out, "success.png"), cfg.task)
+    if video:
+        _video(cfg, ts, os.path.join(out, "eval.gif"))
+    return rows
+
+
+def _read_rows(path):
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def _write_rows(path, rows):
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k) for k in CSV_FIELDS})
+    os.replace(tmp, path)
+
+
+def _tb(out):
+    try:
+        from tensorboardX import SummaryWriter
+    except ImportError:
+        return None
+    return SummaryWriter(os.path.join(out, "tb"))
+
+
+def _plot(rows, path, task):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(4, 3), dpi=120)
+    ax.plot([r["frames"] for r in rows], [r["eval_success_rate"] for r in rows], marker="o")
+    ax.set(xlabel="frames", ylabel="success rate", title=task, ylim=(-0.05, 1.05))
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _video(cfg: TrainConfig, ts, path):
+    """One evaluation episode (actor mean) seen by the corner camera, as a GIF."""
+    import imageio
+
+    import mjx_envs
+    from fac_jax.agent import Networks
+
+    env = mjx_envs.make_vec(cfg.task, 1, obs="pixels", action_repeat=cfg.action_repeat,
+                            frame_stack=cfg.frame_stack)
+    nets = Networks(cfg.agent, cfg.obs == "pixels")
+    pixels = cfg.obs == "pixels"
+
+    def body(s, _):
+        obs = s.obs if pixels else s.info["state_obs"]
+        s = env.step(s, nets.mean_action(ts.agent, obs))
+        return s, s.info["final_obs"][0, ..., -3:]
+
+    steps = -(-env.horizon // cfg.action_repeat)
+    s0 = env.reset(jax.random.key(cfg.seed + 2))
+    _, frames = jax.jit(lambda s: jax.lax.scan(body, s, None, length=steps))(s0)
+    frames = np.concatenate([np.asarray(s0.obs[0, ..., -3:])[None], np.asarray(frames)])
+    imageio.mimsave(path, list(frames), duration=0.05)

@@ -1,0 +1,88 @@
+"""FAC end to end on CPU at toy sizes: the loop runs, learns something finite, vmaps over
+seeds, and resumes bitwise."""
+
+import csv
+import dataclasses
+
+import jax
+import numpy as np
+import pytest
+
+from fac_jax import AgentConfig, TrainConfig, make_train, preset
+from fac_jax import config as C
+from fac_jax import runner
+
+TINY = TrainConfig(task="drawer-open", num_envs=2, seed_frames=8, replay_size=400,
+                   eval_episodes=2, success_buffer_episodes=4, frames=48, eval_every_frames=24,
+                   agent=AgentConfig(batch_size=8, hidden_dim=32, feature_dim=8))
+
+
+def test_bad_configs_fail_before_compile():
+    for cfg, msg in [
+        (dataclasses.replace(TINY, agent=dataclasses.replace(TINY.agent, utd=0.25)), "whole number"),
+        (C.replace_path(TINY, "prior.policy", "expert+flip"), "unknown corruption"),
+        (dataclasses.replace(TINY, obs="rgb"), "obs must be"),
+        (C.replace_path(TINY, "agent.reward", "dense"), "agent.reward"),
+    ]:
+        with pytest.raises(ValueError, match=msg):
+            make_train(cfg)
+    with pytest.raises(ValueError, match="unknown preset"):
+        preset("sac")
+    with pytest.raises(ValueError, match="unknown config field"):
+        C.replace_path(TINY, "agent.lambda", 1.0)
+
+
+def test_presets_set_the_paper_baselines():
+    d = preset("drqv2")
+    assert d.agent.reward == "env" and d.prior.policy == "none" and not d.agent.use_success_buffer
+    assert preset("drqv2-success").agent.reward == "success"
+    assert preset("no-value-prior").prior.value == "none"
+    assert C.config_from_dict(dataclasses.asdict(preset("real-robot"))) == preset("real-robot")
+
+
+@pytest.fixture(scope="module")
+def tiny_vmapped():
+    init, run, _ = make_train(TINY, num_runs=3)
+    keys = jax.random.split(jax.random.key(0), 2)
+    keys = jax.numpy.stack([keys[0], keys[0], keys[1]])  # seeds A, A, B
+    ts = jax.jit(jax.vmap(init))(keys)
+    ts, m = jax.jit(jax.vmap(run, in_axes=(0, None)), static_argnums=1)(ts, 8)
+    return ts, jax.device_get(m)
+
+
+def test_loop_runs_updates_and_fills_buffers(tiny_vmapped):
+    ts, m = tiny_vmapped
+    assert (m["updated"][:, -1] == 1).all() and (m["updated"][:, 0] == 0).all()  # seed frames
+    for k in ("critic_loss", "actor_loss", "l_reg", "q"):
+        assert np.isfinite(m[k]).all(), k
+    assert (m["l_reg"][:, -1] > 0).all()  # the expert prior regularizes the actor
+    assert (np.asarray(ts.replay.size) == 8).all() and (np.asarray(ts.agent_steps) == 8).all()
+
+
+def test_vmapped_seeds_differ_and_repeat(tiny_vmapped):
+    ts, m = tiny_vmapped
+    w = jax.tree.leaves(ts.agent.actor)[0]
+    np.testing.assert_array_equal(np.asarray(w[0]), np.asarray(w[1]))  # same seed, same run
+    assert not np.allclose(np.asarray(w[0]), np.asarray(w[2]))
+    np.testing.assert_array_equal(m["critic_loss"][0], m["critic_loss"][1])
+
+
+def test_resume_ends_where_the_uninterrupted_run_does(tmp_path):
+    full, cut = tmp_path / "full", tmp_path / "cut"
+    rows = runner.train(TINY, str(full), video=False, progress=False)
+    runner.train(TINY, str(cut), video=False, progress=False, stop_after_chunks=1)  # "killed"
+    with pytest.raises(FileExistsError):
+        runner.train(TINY, str(cut), video=False, progress=False)
+    resumed = runner.train(TINY, str(cut), resume=True, video=False, progress=False)
+    assert [r["frames"] for r in rows] == [r["frames"] for r in resumed] == [24, 48]
+    for a, b in zip(rows, resumed):
+        for k in ("eval_success_rate", "eval_return", "critic_loss", "actor_loss", "reward"):
+            assert a[k] == b[k] or (np.isnan(a[k]) and np.isnan(b[k])), k
+    with np.load(full / "checkpoint.npz") as x, np.load(cut / "checkpoint.npz") as y:
+        for k in x.files:
+            if k != "wall":
+                np.testing.assert_array_equal(x[k], y[k])
+    with open(full / "metrics.csv") as f:
+        header = next(csv.reader(f))
+    assert {"frames", "eval_success_rate", "eval_return", "wall_time_s", "critic_loss"} <= set(header)
+    assert (full / "success.png").exists() and (full / "config.json").exists()
