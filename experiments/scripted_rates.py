@@ -8,16 +8,19 @@ from __future__ import annotations
 import argparse
 import json
 
+import mjx_envs
 from experiments.demo import POLICIES, scripted_success_rate
 
 # Meta-World's own test thresholds for its Sawyer tasks (no noise), from METAWORLD.md.
-METAWORLD_SAWYER = {"drawer-open": 0.99, "drawer-close": 0.99}
+METAWORLD_SAWYER = {"drawer-open": 0.99, "drawer-close": 0.99, "button-press-topdown": 0.95,
+                    "window-close": 0.98, "door-open": 0.94, "door-unlock": 1.0, "hammer": 1.0,
+                    "bin-picking": 0.98}
 
 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--episodes", type=int, default=50)
-    p.add_argument("--tasks", nargs="*", default=list(POLICIES))
+    p.add_argument("--tasks", nargs="*", default=[t for t in POLICIES if t in mjx_envs.TASKS])
     args = p.parse_args()
     for task in args.tasks:
         rate = scripted_success_rate(task, args.episodes, seed=1)

@@ -1,0 +1,94 @@
+"""hammer: pick up the hammer and drive the nail into the block
+(metaworld/envs/sawyer_hammer_v3.py).
+
+NOT REGISTERED in TASK_CLASSES: Meta-World's scripted policy fails with the Franka (0/1 on the
+probe reset). It approaches with grab effort 0, which keeps the Sawyer's force-driven fingers
+open but puts the Franka's position-driven fingers half closed, at a 4 cm gap: exactly the
+handle's diameter, so the pads land on top of the handle and then close above it. With a
+Meta-World-like command (a3 <= 0 open) the grasp works but the 1.8 cm wide Panda pads (the
+Sawyer's are 9 cm) cannot hold the 1 kg head's torque: the hammer pitches and slides in the
+grip (2/10 successes). The model, reset and reward below are complete and kept for that work.
+"""
+
+from __future__ import annotations
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from mjx_envs import reward_utils
+from mjx_envs.base import FrankaTaskEnv, TaskSpec
+from mjx_envs.tasks.caging import gripper_caging_reward
+
+HANDLE_LENGTH = 0.14
+HEAD_FROM_HAMMER = np.array([0.16, 0.06, 0.0], np.float32)
+# The hammer at rest on the table: rocked back on its head onto the handle's end, as in
+# Meta-World after its reset pop (origin 2.84 cm up, pitched -3.4 degrees).
+REST_Z = 0.0284
+REST_QUAT = np.array([0.99955769, 0.0, -0.02973660, 0.0], np.float32)
+
+
+class Hammer(FrankaTaskEnv):
+    spec = TaskSpec(name="hammer", xml="hammer.xml", hand_init=(0.0, 0.4, 0.2),
+                    hand_low=(-0.5, 0.40, 0.05), hand_high=(0.5, 1.0, 0.5),
+                    obj_low=(-0.1, 0.4, 0.0), obj_high=(0.1, 0.5, 0.0), max_contacts=48)
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        m = self.mj_model
+        self._qadr_hammer = int(m.jnt_qposadr[m.joint("hammer_free").id])
+        self._qadr_nail = int(m.jnt_qposadr[m.joint("NailSlideJoint").id])
+        self._hammer = m.body("hammer").id
+        self._nail = m.body("nail_link").id
+        box = m.body("box").pos
+        self._goal = (box + m.site("goal").pos).astype(np.float32)
+
+    def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
+        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
+        hammer = jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+        return {"obj_init_pos": hammer, "target_pos": jnp.asarray(self._goal)}
+
+    def init_qpos(self, qpos, task):
+        pos = task["obj_init_pos"] + jnp.array([0.0, 0.0, REST_Z])
+        a = self._qadr_hammer
+        return (qpos.at[a:a + 3].set(pos).at[a + 3:a + 7].set(jnp.asarray(REST_QUAT))
+                .at[self._qadr_nail].set(0.0))
+
+    def object_obs(self, data, task):
+        return jnp.concatenate([data.xpos[self._hammer], data.xquat[self._hammer],
+                                data.xpos[self._nail], data.xquat[self._nail]])
+
+    def goal_pos(self, task):
+        return task["target_pos"]
+
+    def evaluate(self, data, obs, action, task):
+        """v2 reward: (2 * grab + 6 * head at the nail) * upright; 10 on success if > 5."""
+        hand, hammer = obs[:3], obs[4:7]
+        head = hammer + HEAD_FROM_HAMMER
+        # grasp anywhere along the handle: its x snaps to the hand's when within half its length
+        threshed = hammer.at[0].set(jnp.where(jnp.abs(hammer[0] - hand[0]) < HANDLE_LENGTH / 2,
+                                              hand[0], hammer[0]))
+        upright = jnp.maximum(1.0 - jnp.linalg.norm(obs[7:11] - jnp.array([1.0, 0, 0, 0])) / 0.4,
+                              0.0)
+        grab = gripper_caging_reward(self, data, action, threshed, task["obj_init_pos"],
+                                     obj_radius=0.015, pad_success_thresh=0.02,
+                                     object_reach_radius=0.01, xz_thresh=0.01,
+                                     high_density=True)
+        in_place = 0.1 * (head[2] > 0.02) + 0.9 * reward_utils.tolerance(
+            jnp.linalg.norm(task["target_pos"] - head), bounds=(0.0, 0.02), margin=0.2,
+            sigmoid="long_tail")
+        reward = (2.0 * grab + 6.0 * in_place) * upright
+        nail = data.qpos[self._qadr_nail]
+        success = nail > 0.09
+        reward = jnp.where(success & (reward > 5.0), 10.0, reward)
+        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
+        return reward, {
+            "success": f(success),
+            "near_object": f(upright),
+            "grasp_success": f(grab >= 0.5),
+            "grasp_reward": f(grab),
+            "in_place_reward": f(in_place),
+            "obj_to_target": f(0.1 - nail),  # Meta-World reports 0 here
+            "unscaled_reward": f(reward),
+        }
+
