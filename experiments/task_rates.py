@@ -64,7 +64,9 @@ def expert_rate_batched(task: str, episodes: int, seed: int = 0, env_fns=None) -
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--episodes", type=int, default=50)
-    p.add_argument("--tasks", nargs="*", default=[t for t in ("button-press-topdown", "window-close", "door-open", "door-unlock", "hammer", "bin-picking") if t in mjx_envs.TASKS])
+    new = ("button-press-topdown", "window-close", "door-open", "door-unlock", "hammer",
+           "bin-picking")
+    p.add_argument("--tasks", nargs="*", default=[t for t in new if t in mjx_envs.TASKS])
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--which", choices=("both", "scripted", "expert"), default="both")
     args = p.parse_args()
