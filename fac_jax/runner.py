@@ -73,8 +73,11 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
 
     init, run, evaluate = make_train(cfg)
     per_iter = run.frames_per_iteration
-    chunk = max(1, cfg.eval_every_frames // per_iter)
-    total = math.ceil(cfg.frames / per_iter)
+    # evaluation intervals of equal length (one compiled program): the run may end up to
+    # one iteration per interval past cfg.frames
+    n_evals = max(1, math.ceil(cfg.frames / cfg.eval_every_frames))
+    chunk = max(1, math.ceil(math.ceil(cfg.frames / per_iter) / n_evals))
+    total = chunk * n_evals
     run_j = jax.jit(run, static_argnums=1, donate_argnums=0)
     eval_j = jax.jit(evaluate)
     ts = jax.jit(init)(jax.random.key(cfg.seed))

@@ -4,7 +4,8 @@
     value   = priors.make_value("oracle")
     success = priors.make_success("noisy(0.017,0.099)")
 
-Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `none`; followed by
+Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `distilled:PATH`
+(BC network, `python -m priors.distilled`), `none`; followed by
 `+`-joined corruptions `discretize`, `uniform(p)`, `invert(p)`. Value priors: `oracle`,
 `oracle(scale)`, `none`. Success priors: `ground_truth`, `noisy(fp,fn)`, `none`.
 """
@@ -55,8 +56,12 @@ def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list
 
 
 def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
-    """`task` (optional) checks that the prior covers it."""
+    """`task` (optional) checks that the prior covers it. `distilled:PATH` loads weights
+    trained by `python -m priors.distilled`."""
     base, *corruptions = spec.split("+")
+    if base.startswith("distilled:"):
+        from priors.distilled import load
+        return apply_corruptions(load(base.split(":", 1)[1]), corruptions)
     name, args = _split_call(base, POLICY_PRIORS, "policy")
     if args:
         raise ValueError(f"policy prior {name!r} takes no arguments")

@@ -114,3 +114,26 @@ def test_plan_parse_errors():
         priors.plan.parse_plan("grasp\nmove_to moon 0 0 0\n")
     with pytest.raises(ValueError, match="unknown option"):
         priors.plan.parse_plan("grasp speed 3")
+
+
+def test_distilled_prior_trains_saves_and_loads(tmp_path):
+    from flax import serialization
+
+    from priors import distilled
+    rng = np.random.default_rng(0)
+    states = rng.uniform(-1, 1, (512, 39)).astype(np.float32)
+    task_ids = rng.integers(0, 8, 512).astype(np.int32)
+    actions = np.clip(states[:, :4] * 0.8, -1, 1) * (1 - 2 * (task_ids[:, None] % 2))
+    params, loss = distilled.train(states, actions, task_ids, epochs=100, batch=128)
+    assert loss < 0.04 < 0.2 < np.mean(np.square(actions))  # fits a task-dependent map
+    path = tmp_path / "d.msgpack"
+    path.write_bytes(serialization.to_bytes(params))
+    prior = priors.make_policy(f"distilled:{path}+invert(0.5)")
+    inp = priors.PriorInput(state=jnp.asarray(states), task_id=jnp.asarray(task_ids),
+                            env_success=jnp.zeros(512))
+    clean, _ = priors.act(priors.make_policy(f"distilled:{path}"), inp, (), jax.random.key(0))
+    assert np.mean(np.square(np.asarray(clean) - actions)) < 0.04
+    noisy, _ = priors.act(prior, inp, (), jax.random.key(0))
+    assert not np.allclose(np.asarray(noisy), np.asarray(clean))
+    with pytest.raises(ValueError, match="no weights"):
+        priors.make_policy(f"distilled:{tmp_path / 'missing.msgpack'}")

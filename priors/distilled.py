@@ -1,0 +1,135 @@
+"""`distilled` policy prior: a small task-conditioned network trained by behaviour cloning on
+rollouts of a noisy prior, standing in for the paper's diffusion-distilled prior (App. C.2:
+conditioned on an 8-way one-hot task embedding; AdamW, lr 5e-4, weight decay 1e-4, cosine
+schedule, gradient norm 1, batch 256). It reads the 39-float state.
+
+    python -m priors.distilled --tasks drawer-open drawer-close --out distilled.msgpack
+    priors.make_policy("distilled:distilled.msgpack")
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+
+import flax.linen as nn
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+from flax import serialization
+
+import mjx_envs
+from priors.base import PolicyPrior, act, init_carry, prior_input
+
+HIDDEN = (256, 256)
+DEFAULT_SOURCE = "expert+uniform(0.5)"
+
+
+class DistilledNet(nn.Module):
+    @nn.compact
+    def __call__(self, state, task_id):
+        onehot = jax.nn.one_hot(task_id, len(mjx_envs.PAPER_TASKS))
+        x = jnp.concatenate([state, onehot], axis=-1)
+        for h in HIDDEN:
+            x = nn.relu(nn.Dense(h)(x))
+        return jnp.tanh(nn.Dense(mjx_envs.ACTION_SIZE)(x))
+
+
+def distilled_policy(params) -> PolicyPrior:
+    net = DistilledNet()
+    return PolicyPrior(params=params, name="distilled",
+                       act_fn=lambda p, inp, c, k: (net.apply(p, inp.state, inp.task_id), c))
+
+
+def load(path: str) -> PolicyPrior:
+    if not os.path.exists(path):
+        raise ValueError(f"distilled prior: no weights at {path!r}; train them with "
+                         "`python -m priors.distilled --out PATH`")
+    template = DistilledNet().init(jax.random.key(0), jnp.zeros((1, mjx_envs.OBS_SIZE)),
+                                   jnp.zeros((1,), jnp.int32))
+    with open(path, "rb") as f:
+        return distilled_policy(serialization.from_bytes(template, f.read()))
+
+
+def collect(task: str, source: str, episodes: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
+    """(states [N, 39], actions [N, 4]) from `episodes` rollouts of the `source` prior; the
+    labels are the noisy actions it took."""
+    from priors import make_policy
+
+    prior = make_policy(source, task)
+    venv = mjx_envs.make_vec(task, episodes, action_repeat=1)
+    tid = mjx_envs.task_id(task)
+
+    def rollout(key):
+        s = venv.reset(key)
+        carry = init_carry(prior, prior_input(s.obs, tid))
+
+        def body(c, k):
+            s, carry = c
+            a, carry = act(prior, prior_input(s.obs, tid), carry, k)
+            return (venv.step(s, a), carry), (s.obs, a)
+
+        _, (obs, acts) = jax.lax.scan(body, (s, carry), jax.random.split(key, venv.horizon))
+        return obs, acts
+
+    obs, acts = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
+    return obs.reshape(-1, obs.shape[-1]), acts.reshape(-1, acts.shape[-1])
+
+
+def train(states, actions, task_ids, *, epochs: int = 300, batch: int = 256, lr: float = 5e-4,
+          seed: int = 0):
+    """Behaviour cloning (MSE on the mean action) with the paper's optimiser settings."""
+    n = len(states)
+    steps_per_epoch = max(1, n // batch)
+    total = epochs * steps_per_epoch
+    opt = optax.chain(optax.clip_by_global_norm(1.0),
+                      optax.adamw(optax.cosine_decay_schedule(lr, total), weight_decay=1e-4))
+    net = DistilledNet()
+    params = net.init(jax.random.key(seed), states[:1], task_ids[:1])
+    state = opt.init(params)
+    data = tuple(map(jnp.asarray, (states, actions, task_ids)))
+
+    @jax.jit
+    def epoch(carry, key):
+        def step(c, idx):
+            p, s = c
+            x, y, t = (d[idx] for d in data)
+            loss, g = jax.value_and_grad(lambda q: jnp.mean(jnp.square(net.apply(q, x, t) - y)))(p)
+            upd, s = opt.update(g, s, p)
+            return (optax.apply_updates(p, upd), s), loss
+
+        perm = jax.random.permutation(key, n)[: steps_per_epoch * batch]
+        return jax.lax.scan(step, carry, perm.reshape(steps_per_epoch, batch))
+
+    carry, losses = (params, state), None
+    for e in range(epochs):
+        carry, losses = epoch(carry, jax.random.key(seed * 7919 + e))
+    return carry[0], float(losses[-1])
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description="Train the distilled policy prior by BC.")
+    p.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
+    p.add_argument("--source", default=DEFAULT_SOURCE, help="prior whose rollouts are cloned")
+    p.add_argument("--episodes", type=int, default=50, help="rollouts per task")
+    p.add_argument("--epochs", type=int, default=300)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True)
+    a = p.parse_args(argv)
+    xs, ys, ts = [], [], []
+    for t in a.tasks:
+        x, y = collect(t, a.source, a.episodes, a.seed)
+        xs.append(x), ys.append(y), ts.append(np.full(len(x), mjx_envs.task_id(t), np.int32))
+    params, loss = train(np.concatenate(xs), np.concatenate(ys), np.concatenate(ts),
+                         epochs=a.epochs, seed=a.seed)
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    with open(a.out, "wb") as f:
+        f.write(serialization.to_bytes(params))
+    print(json.dumps({"out": a.out, "tasks": a.tasks, "source": a.source,
+                      "samples": int(sum(len(x) for x in xs)), "final_bc_loss": loss}))
+
+
+if __name__ == "__main__":
+    main()
