@@ -80,8 +80,9 @@ def make_train(cfg: TrainConfig, num_runs: int = 1):
     def final_state_obs(s):
         return s.info["final_state_obs"] if pixels else s.info["final_obs"]
 
-    def prior_in(state39, success=None):
-        return priors.prior_input(state39, tid, env_success=success)
+    def prior_in(state39, success=None, frames=None):
+        return priors.prior_input(state39, tid, env_success=success,
+                                  pixels=frames if pixels else None)
 
     def init(key, hparams: HParams | None = None) -> TrainState:
         hp = HParams.from_config(a) if hparams is None else hparams
@@ -110,7 +111,7 @@ def make_train(cfg: TrainConfig, num_runs: int = 1):
         s = ts.env_state
         frames = ts.agent_steps * frames_per_iter
         std = std_at(ts.agent_steps * n_env)
-        inp = prior_in(state_obs(s))
+        inp = prior_in(state_obs(s), frames=s.obs)
         prior_a, carry = priors.act(ts.policy_prior, inp, ts.prior_carry, k_prior)
         mu = nets.mean_action(ts.agent, s.obs)
         action = losses.sample_clipped(k_act, mu, std, a.std_clip)
@@ -128,7 +129,7 @@ def make_train(cfg: TrainConfig, num_runs: int = 1):
         m_r = priors.success(ts.success_prior, prior_in(next39, ns.metrics["success"]), k_succ)
         if a.reward == "fac":
             v_s = priors.value(ts.value_prior, inp)
-            v_next = priors.value(ts.value_prior, prior_in(next39))
+            v_next = priors.value(ts.value_prior, prior_in(next39, frames=ns.info["final_obs"]))
             reward = losses.shaped_reward(m_r, v_s, v_next, ts.hparams.lam, ts.hparams.gamma)
         elif a.reward == "success":
             reward = ts.hparams.lam * m_r

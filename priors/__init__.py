@@ -7,7 +7,7 @@
 Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `distilled:PATH`
 (BC network, `python -m priors.distilled`), `none`; followed by
 `+`-joined corruptions `discretize`, `uniform(p)`, `invert(p)`. Value priors: `oracle`,
-`oracle(scale)`, `none`. Success priors: `ground_truth`, `noisy(fp,fn)`, `none`.
+`oracle(scale)`, `vip:PATH` (`python -m priors.vip`), `none`. Success priors: `ground_truth`, `noisy(fp,fn)`, `none`.
 """
 
 from __future__ import annotations
@@ -74,6 +74,10 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
 
 
 def make_value(spec: str = "oracle") -> ValuePrior:
+    """`vip:PATH` loads a phi trained by `python -m priors.vip`."""
+    if spec.startswith("vip:"):
+        from priors.vip import load
+        return load(spec.split(":", 1)[1])
     name, args = _split_call(spec, VALUE_PRIORS, "value")
     if name == "none":
         return no_value()

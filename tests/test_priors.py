@@ -137,3 +137,28 @@ def test_distilled_prior_trains_saves_and_loads(tmp_path):
     assert not np.allclose(np.asarray(noisy), np.asarray(clean))
     with pytest.raises(ValueError, match="no weights"):
         priors.make_policy(f"distilled:{tmp_path / 'missing.msgpack'}")
+
+
+def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
+    from flax import serialization
+
+    from priors import vip
+    rng = np.random.default_rng(0)
+    episodes = []
+    for _ in range(16):  # the "hand" walks from a random start to a fixed goal in 20 steps
+        start, goal = rng.uniform(-1, 1, 39), np.full(39, 0.5)
+        w = np.linspace(0, 1, 20)[:, None]
+        episodes.append(((1 - w) * start + w * goal + 0.01 * rng.normal(size=(20, 39))
+                         ).astype(np.float32))
+    params, goals, loss = vip.train({mjx_envs.task_id("drawer-open"): episodes}, False,
+                                    steps=300, batch=64, lr=1e-3)
+    assert np.isfinite(loss)
+    path = tmp_path / "vip.msgpack"
+    path.write_bytes(serialization.msgpack_serialize(
+        {"phi": serialization.to_state_dict(params), "goals": np.asarray(goals), "pixels": False}))
+    prior = priors.make_value(f"vip:{path}")
+    ep = episodes[0]
+    v = np.asarray(priors.value(prior, priors.prior_input(ep, "drawer-open")))
+    assert np.corrcoef(np.arange(20), v)[0, 1] > 0.9  # closer to the goal, higher value
+    with pytest.raises(ValueError, match="no weights"):
+        priors.make_value(f"vip:{tmp_path / 'nope'}")

@@ -1,0 +1,182 @@
+"""`vip` value prior: V(o, g) = -||phi(o) - phi(g)||, with phi trained by VIP's objective
+(Ma et al., 2023, "VIP: Towards Universal Visual Reward and Representation via Value-Implicit
+Pre-Training") on our own rollouts, since pre-trained VIP weights cannot be downloaded here:
+
+    L(phi) = (1 - gamma) E[-V(o_0; g)] + log E[exp(-(r(o, g) + gamma V(o'; g) - V(o; g)))],
+
+where (o_0, o, o', g) come from one successful episode: its first observation, a random
+consecutive pair, and its last observation as the goal; r = 0 at the goal, else -1.
+The goal at use time is the mean embedding of the training episodes' final observations of
+the task. Works on the 39-float state (`reads="state"`) or on 84x84 frames (`reads="pixels"`).
+
+    python -m priors.vip --tasks drawer-open drawer-close --obs state --out vip.msgpack
+    priors.make_value("vip:vip.msgpack")
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+
+import flax.linen as nn
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+from flax import serialization
+
+import mjx_envs
+from priors.base import ValuePrior, act, init_carry, prior_input
+
+EMBED = 32
+
+
+class Phi(nn.Module):
+    pixels: bool = False
+
+    @nn.compact
+    def __call__(self, o):
+        if self.pixels:
+            x = o[..., -3:].astype(jnp.float32) / 255.0 - 0.5  # newest frame
+            for i in range(3):
+                x = nn.relu(nn.Conv(32, (3, 3), strides=2)(x))
+            x = x.reshape(x.shape[:-3] + (-1,))
+        else:
+            x = o
+        x = nn.relu(nn.Dense(256)(x))
+        return nn.Dense(EMBED)(x)
+
+
+def _dist(a, b):
+    """||a - b||, with a finite gradient where a == b (the goal itself)."""
+    return jnp.sqrt(jnp.sum(jnp.square(a - b), axis=-1) + 1e-8)
+
+
+def vip_value(params, goals, pixels: bool) -> ValuePrior:
+    """goals: [8, EMBED] per-task goal embeddings (rows of tasks without data unused)."""
+    net = Phi(pixels)
+
+    def value_fn(p, inp):
+        o = inp.pixels if pixels else inp.state
+        if o is None:
+            raise ValueError("this vip prior reads pixels; the PriorInput has none")
+        g = p["goals"][inp.task_id]
+        return -_dist(net.apply(p["phi"], o), g)
+
+    return ValuePrior(params={"phi": params, "goals": goals}, value_fn=value_fn, name="vip",
+                      reads="pixels" if pixels else "state")
+
+
+def vip_loss(phi_apply, params, o0, o, o_next, g, is_goal, gamma: float = 0.98):
+    """VIP's objective (their Eq. 5 with the implementation's r = 1{o = g} - 1)."""
+    e0, e, en, eg = (phi_apply(params, x) for x in (o0, o, o_next, g))
+    v0, v, vn = -_dist(e0, eg), -_dist(e, eg), -_dist(en, eg)
+    r = is_goal.astype(jnp.float32) - 1.0
+    return (1 - gamma) * jnp.mean(-v0) + jnp.log(jnp.mean(jnp.exp(-(r + gamma * vn - v))) + 1e-8)
+
+
+def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: int):
+    """Observations [n_success, T, ...] of the successful episodes of `source`'s rollouts,
+    cut at the first success (so the last frame shows the task done)."""
+    from priors import make_policy
+
+    prior = make_policy(source, task)
+    venv = mjx_envs.make_vec(task, episodes, action_repeat=1, frame_stack=1,
+                             obs="pixels" if pixels else "state")
+    tid = mjx_envs.task_id(task)
+
+    def rollout(key):
+        s = venv.reset(key)
+        st = lambda s: s.info["state_obs"] if pixels else s.obs  # noqa: E731
+        carry = init_carry(prior, prior_input(st(s), tid))
+
+        def body(c, k):
+            s, carry = c
+            a, carry = act(prior, prior_input(st(s), tid), carry, k)
+            s2 = venv.step(s, a)
+            return (s2, carry), (s.obs, s2.metrics["success"])
+
+        _, (obs, succ) = jax.lax.scan(body, (s, carry), jax.random.split(key, venv.horizon - 1))
+        return obs, succ
+
+    obs, succ = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
+    obs, succ = np.swapaxes(obs, 0, 1), np.swapaxes(succ, 0, 1)  # [E, T, ...]
+    out = []
+    for o, s in zip(obs, succ):
+        if s.any():
+            out.append(o[: int(np.argmax(s > 0)) + 2])  # through the first success step
+    return out
+
+
+def train(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
+          batch: int = 256, lr: float = 1e-4, seed: int = 0):
+    """-> (phi params, goal embeddings [8, EMBED], final loss)."""
+    eps = [(tid, e) for tid, es in episodes_by_task.items() for e in es]
+    if not eps:
+        raise ValueError("vip: no successful episodes to learn from; use a stronger --source")
+    net = Phi(pixels)
+    rng = np.random.default_rng(seed)
+    params = net.init(jax.random.key(seed), jnp.asarray(eps[0][1][:1]))
+    opt = optax.adam(lr)
+    state = opt.init(params)
+
+    @jax.jit
+    def step(p, s, b):
+        loss, g = jax.value_and_grad(lambda q: vip_loss(net.apply, q, *b))(p)
+        upd, s = opt.update(g, s, p)
+        return optax.apply_updates(p, upd), s, loss
+
+    loss = jnp.nan
+    for _ in range(steps):
+        pick = rng.integers(0, len(eps), batch)
+        cols = []
+        for i in pick:
+            e = eps[i][1]
+            t = rng.integers(0, len(e) - 1)
+            cols.append((e[0], e[t], e[t + 1], e[-1], t + 1 == len(e) - 1))
+        b = tuple(jnp.asarray(np.stack(c)) for c in zip(*cols))
+        params, state, loss = step(params, state, b)
+    goals = np.zeros((len(mjx_envs.PAPER_TASKS), EMBED), np.float32)
+    for tid, es in episodes_by_task.items():
+        goals[tid] = np.asarray(net.apply(params, jnp.asarray(np.stack([e[-1] for e in es])))).mean(0)
+    return params, jnp.asarray(goals), float(loss)
+
+
+def load(path: str) -> ValuePrior:
+    if not os.path.exists(path):
+        raise ValueError(f"vip prior: no weights at {path!r}; train them with "
+                         "`python -m priors.vip --out PATH`")
+    with open(path, "rb") as f:
+        blob = serialization.msgpack_restore(f.read())
+    pixels = bool(blob["pixels"])
+    example = jnp.zeros((1, 84, 84, 3), jnp.uint8) if pixels else jnp.zeros((1, mjx_envs.OBS_SIZE))
+    template = Phi(pixels).init(jax.random.key(0), example)
+    phi = serialization.from_state_dict(template, blob["phi"])
+    return vip_value(phi, jnp.asarray(blob["goals"]), pixels)
+
+
+def main(argv=None) -> None:
+    p = argparse.ArgumentParser(description="Train the VIP value prior on prior rollouts.")
+    p.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
+    p.add_argument("--source", default="expert+uniform(0.2)")
+    p.add_argument("--obs", choices=("state", "pixels"), default="state")
+    p.add_argument("--episodes", type=int, default=32, help="rollouts per task")
+    p.add_argument("--steps", type=int, default=2000)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--out", required=True)
+    a = p.parse_args(argv)
+    pixels = a.obs == "pixels"
+    data = {mjx_envs.task_id(t): collect_episodes(t, a.source, a.episodes, pixels, a.seed)
+            for t in a.tasks}
+    params, goals, loss = train(data, pixels, steps=a.steps, seed=a.seed)
+    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
+    with open(a.out, "wb") as f:
+        f.write(serialization.msgpack_serialize({"phi": serialization.to_state_dict(params),
+                                                 "goals": np.asarray(goals), "pixels": pixels}))
+    print(json.dumps({"out": a.out, "obs": a.obs, "episodes": {str(k): len(v) for k, v in data.items()},
+                      "final_loss": loss}))
+
+
+if __name__ == "__main__":
+    main()
