@@ -39,6 +39,9 @@ class AgentConfig:
     use_success_buffer: bool = True
     q_filter: bool = False  # real-robot option: act with the prior when its min-Q is larger
     utd: float = 0.5  # gradient updates per agent step (DrQ-v2 updates every 2nd step)
+    pretrain_demos: int = 0  # drqv2-warmup: BC the actor on this many successful prior episodes
+    pretrain_rounds: int = 2  # prior episodes collected for it: rounds x num_envs
+    pretrain_steps: int = 1000
 
 
 @dataclass(frozen=True)
@@ -68,6 +71,10 @@ PRESETS: dict[str, dict] = {
     "drqv2-success": {"agent.reward": "success", "agent.lam": 1.0,
                       "agent.use_success_buffer": False, "prior.policy": "none",
                       "prior.value": "none"},
+    # the actor pre-trained on 10 successful prior demos; then plain DrQ-v2 on the dense reward
+    "drqv2-warmup": {"agent.reward": "env", "agent.use_success_buffer": False,
+                     "agent.pretrain_demos": 10, "agent.beta": 0.0, "prior.value": "none",
+                     "prior.success": "none"},
     "no-policy-prior": {"prior.policy": "none"},
     "no-value-prior": {"prior.value": "none"},
     "no-success-prior": {"prior.success": "none"},

@@ -24,6 +24,7 @@ import priors
 from fac_jax import buffers, losses
 from fac_jax.agent import AgentState, HParams, Networks, update
 from fac_jax.config import TrainConfig, validate
+from fac_jax.warmup import collect_prior_demos, pretrain_actor
 
 
 @struct.dataclass
@@ -89,6 +90,12 @@ def make_train(cfg: TrainConfig, num_runs: int = 1):
         k_agent, k_env, key = jax.random.split(key, 3)
         env_state = venv.reset(k_env)
         agent = nets.init(k_agent, env_state.obs[0], hp)
+        if a.pretrain_demos > 0:
+            k_demo, k_bc, key = jax.random.split(key, 3)
+            demos = collect_prior_demos(venv, policy_prior, state_obs, tid, k_demo,
+                                        a.pretrain_rounds)
+            agent, _ = pretrain_actor(nets, agent, demos, a.pretrain_demos, a.pretrain_steps,
+                                      a.lr, k_bc)
         inp = prior_in(state_obs(env_state))
         return TrainState(
             agent=agent, hparams=hp, env_state=env_state,

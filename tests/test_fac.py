@@ -86,3 +86,24 @@ def test_resume_ends_where_the_uninterrupted_run_does(tmp_path):
         header = next(csv.reader(f))
     assert {"frames", "eval_success_rate", "eval_return", "wall_time_s", "critic_loss"} <= set(header)
     assert (full / "success.png").exists() and (full / "config.json").exists()
+
+
+def test_warmup_pretrains_the_actor_on_successful_prior_demos():
+    from fac_jax.agent import HParams, Networks
+    from fac_jax.warmup import pretrain_actor
+    cfg = preset("drqv2-warmup")
+    assert cfg.agent.pretrain_demos == 10 and cfg.agent.beta == 0.0
+    nets = Networks(TINY.agent, pixels=False)
+    agent = nets.init(jax.random.key(0), jax.numpy.zeros(39), HParams.from_config(TINY.agent))
+    rng = np.random.default_rng(0)
+    obs = jax.numpy.asarray(rng.uniform(-1, 1, (6 * 10, 39)), jax.numpy.float32)
+    acts = jax.numpy.tanh(obs[:, :4])
+    ep_id = jax.numpy.repeat(jax.numpy.arange(6), 10)
+    won = (ep_id % 2 == 0).astype(jax.numpy.float32)  # episodes 0, 2, 4 succeeded
+    trained, m = pretrain_actor(nets, agent, (obs, acts, ep_id, won, 6), 2, 200, 1e-3,
+                                jax.random.key(1))
+    assert int(m["warmup_demos"]) == 2  # only the first two successes are used
+    err = lambda ag, sel: float(np.mean(np.square(  # noqa: E731
+        np.asarray(nets.mean_action(ag, obs[sel]) - acts[sel]))))
+    demo_rows = np.asarray(ep_id) < 3  # episodes 0 and 2 (and 1, a failure, ignored)
+    assert err(trained, demo_rows) < 0.5 * err(agent, demo_rows)
