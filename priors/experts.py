@@ -75,6 +75,59 @@ def button_press_topdown(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), 1.0)
 
 
+@register("window-close")
+def window_close(s: jax.Array) -> jax.Array:
+    """Above a point 3 cm beside/in front of the handle, drop 8 cm below it, then push along -x."""
+    hand, wndw = s[..., :3], s[..., 4:7] + jnp.array([0.03, -0.03, -0.08])
+    far_xy = jnp.linalg.norm(hand[..., :2] - wndw[..., :2], axis=-1) > 0.04
+    high = jnp.abs(hand[..., 2] - wndw[..., 2]) > 0.02
+    to = _where(far_xy, wndw + jnp.array([0.0, 0.0, 0.25]),
+                _where(high, wndw, wndw + jnp.array([-0.1, 0.0, 0.0])))
+    return _action(move(hand, to, 25.0), 1.0)
+
+
+@register("door-open")
+def door_open(s: jax.Array) -> jax.Array:
+    """Above the gap between handle and door, drop to handle height, then pull the handle round."""
+    hand, door = s[..., :3], s[..., 4:7] + jnp.array([-0.05, 0.0, 0.0])
+    far_xy = jnp.linalg.norm(hand[..., :2] - door[..., :2], axis=-1) > 0.12
+    high = jnp.abs(hand[..., 2] - door[..., 2]) > 0.04
+    to = _where(far_xy, door + jnp.array([0.06, 0.02, 0.2]),
+                _where(high, door + jnp.array([0.06, 0.02, 0.0]), door))
+    return _action(move(hand, to, 25.0), 1.0)
+
+
+@register("door-unlock")
+def door_unlock(s: jax.Array) -> jax.Array:
+    """Come down and in front of the lock (diagonally while high), then sweep it level along +x."""
+    hand, lock = s[..., :3], s[..., 4:7] + jnp.array([-0.04, -0.02, -0.03])
+    far_xy = jnp.linalg.norm(hand[..., :2] - lock[..., :2], axis=-1) > 0.02
+    high = hand[..., 2] > 0.15
+    to = _where(far_xy, _where(high, hand + jnp.array([0.0, -0.1, -0.1]), lock),
+                lock + jnp.array([0.1, 0.0, 0.01]))
+    return _action(move(hand, to, 25.0), 1.0)
+
+
+@register("bin-picking")
+def bin_picking(s: jax.Array) -> jax.Array:
+    """Above the cube (y pulled to the bin's middle band), down, grip at 0.6, lift to 15 cm, carry
+    to above the goal bin at 18 cm, then lower into it."""
+    hand = s[..., :3]
+    cube = s[..., 4:7] + jnp.array([0.0, 0.0, 0.03])
+    cube = cube.at[..., 1].set(jnp.clip(cube[..., 1], 0.675, 0.725))
+    bin_pos = jnp.array([0.12, 0.7, 0.02])
+    far_cube = jnp.linalg.norm(hand[..., :2] - cube[..., :2], axis=-1) > 0.02
+    off_z = jnp.abs(hand[..., 2] - cube[..., 2]) > 0.01
+    far_bin = jnp.linalg.norm(hand[..., :2] - bin_pos[:2], axis=-1) > 0.02
+    low = hand[..., 2] < 0.15
+    carry = _where(low, hand + jnp.array([0.0, 0.0, 0.1]),
+                   jnp.broadcast_to(jnp.array([0.12, 0.7, 0.18]), hand.shape))
+    to = _where(far_cube, cube + jnp.array([0.0, 0.0, 0.15]),
+                _where(off_z, cube, _where(far_bin, carry, jnp.broadcast_to(bin_pos, hand.shape))))
+    release = far_cube | (jnp.abs(hand[..., 2] - cube[..., 2]) > 0.02)
+    return _action(move(hand, to, 25.0), jnp.where(release, -1.0, 0.6))
+
+
 def expert_action(state: jax.Array, task_id: jax.Array) -> jax.Array:
     """Each row's expert by its task id (rows of tasks without an expert get zeros)."""
     out = jnp.zeros(state.shape[:-1] + (mjx_envs.ACTION_SIZE,), jnp.float32)
