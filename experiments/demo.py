@@ -29,23 +29,21 @@ def scripted_policy(task: str):
 
 
 def scripted_success_rate(task: str, episodes: int, seed: int = 0) -> float:
-    """Fraction of `episodes` random resets (one env, horizon of the task) in which Meta-World's
-    scripted policy reaches success at some step."""
-    env = mjx_envs.make(task)
+    """Fraction of `episodes` random resets (batched, the task's horizon) in which Meta-World's
+    numpy scripted policy, fed our observations row by row on the host, reaches success at
+    some step."""
+    env = mjx_envs.make(task, max_worlds=episodes)
+    reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
     policy = scripted_policy(task)
-    reset, step = jax.jit(env.reset), jax.jit(env.step)
-    wins = 0
-    for ep in range(episodes):
-        s = reset(jax.random.key(seed * 100_000 + ep))
-        ok = False
-        for _ in range(env.horizon):
-            s = step(s, jnp.asarray(policy.get_action(np.asarray(s.obs, np.float64)),
-                                    jnp.float32))
-            ok = ok or bool(s.metrics["success"] > 0)
-            if ok:
-                break
-        wins += ok
-    return wins / episodes
+    s = reset(jax.random.split(jax.random.key(seed), episodes))
+    ok = np.zeros(episodes, bool)
+    for _ in range(env.horizon):
+        obs = np.asarray(s.obs, np.float64)
+        s = step(s, jnp.asarray(np.stack([policy.get_action(o) for o in obs]), jnp.float32))
+        ok |= np.asarray(s.metrics["success"]) > 0
+        if ok.all():
+            break
+    return float(ok.mean())
 
 
 def demo(task: str = "drawer-close", num_envs: int = 4, episodes: int = 1) -> dict:

@@ -38,7 +38,7 @@ def prior_success_rate(task: str, policy: str = "expert", episodes: int = 50, se
 
         init = (s, carry, jnp.zeros(episodes), jnp.zeros(episodes))
         (s, _, won, dist), _ = jax.lax.scan(body, init,
-                                            jax.random.split(k_run, venv.horizon - 1))
+                                            jax.random.split(k_run, venv.horizon))
         return won, dist
 
     t0 = time.perf_counter()

@@ -1,4 +1,5 @@
-"""Success rate of Meta-World's own scripted policies on our Franka tasks over N random resets.
+"""Success rates over N random resets on our Franka tasks: Meta-World's own numpy scripted
+policy fed our observations, and our JAX `expert` prior, next to Meta-World's thresholds.
 
     python -m experiments.scripted_rates --episodes 50
 """
@@ -10,6 +11,7 @@ import json
 
 import mjx_envs
 from experiments.demo import POLICIES, scripted_success_rate
+from experiments.prior_rates import prior_success_rate
 
 # Meta-World's own test thresholds for its Sawyer tasks (no noise), from METAWORLD.md.
 METAWORLD_SAWYER = {"drawer-open": 0.99, "drawer-close": 0.99, "button-press-topdown": 0.95,
@@ -21,10 +23,13 @@ def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--episodes", type=int, default=50)
     p.add_argument("--tasks", nargs="*", default=[t for t in POLICIES if t in mjx_envs.TASKS])
+    p.add_argument("--seed", type=int, default=1)
     args = p.parse_args()
     for task in args.tasks:
-        rate = scripted_success_rate(task, args.episodes, seed=1)
-        print(json.dumps({"task": task, "episodes": args.episodes, "success_rate": rate,
+        rate = scripted_success_rate(task, args.episodes, seed=args.seed)
+        expert = prior_success_rate(task, "expert", args.episodes, seed=args.seed)
+        print(json.dumps({"task": task, "episodes": args.episodes, "metaworld_policy": rate,
+                          "jax_expert": expert["success_rate"],
                           "metaworld_sawyer": METAWORLD_SAWYER.get(task)}), flush=True)
 
 

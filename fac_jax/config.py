@@ -116,7 +116,8 @@ def validate(cfg: TrainConfig) -> None:
     a = cfg.agent
     if a.reward not in ("fac", "env", "success"):
         raise ValueError(f"agent.reward must be fac, env or success, got {a.reward!r}")
-    for name in ("num_envs", "action_repeat", "frame_stack", "frames", "replay_size"):
+    for name in ("num_envs", "action_repeat", "frame_stack", "frames", "replay_size",
+                 "eval_every_frames", "eval_episodes", "success_buffer_episodes"):
         if getattr(cfg, name) < 1:
             raise ValueError(f"{name} must be >= 1, got {getattr(cfg, name)}")
     updates = a.utd * cfg.num_envs

@@ -71,7 +71,10 @@ def make_train(cfg: TrainConfig, num_runs: int = 1):
     horizon = -(-venv.horizon // cfg.action_repeat)  # agent steps per episode
     updates_per_iter = int(round(a.utd * n_env))
     frames_per_iter = n_env * cfg.action_repeat
-    capacity = cfg.replay_size // n_env
+    # never allocate (or checkpoint) more rows than the run can write; the runner may go
+    # one iteration per evaluation interval past cfg.frames
+    run_iters = -(-cfg.frames // frames_per_iter) + -(-cfg.frames // cfg.eval_every_frames) + 1
+    capacity = min(cfg.replay_size // n_env, max(run_iters, a.nstep + cfg.frame_stack + 2))
     policy_prior = priors.make_policy(cfg.prior.policy, cfg.task)
     use_prior = float(policy_prior.active)
 
