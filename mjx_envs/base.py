@@ -72,6 +72,16 @@ class TaskSpec:
     max_contacts: int = 16  # per world, sizes Warp's contact buffer
 
 
+def task_metrics(reward, *, success, near_object, grasp_success, grasp_reward, in_place_reward,
+                 obj_to_target) -> dict[str, jax.Array]:
+    """A task's `evaluate` metrics: Meta-World's info terms as float32, success as 0./1."""
+    f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
+    return {"success": f(success), "near_object": f(near_object),
+            "grasp_success": f(grasp_success), "grasp_reward": f(grasp_reward),
+            "in_place_reward": f(in_place_reward), "obj_to_target": f(obj_to_target),
+            "unscaled_reward": f(reward)}
+
+
 def where_state(cond: jax.Array, new: State, old: State) -> State:
     """`new` where cond else `old`, per env. MJX data merges through `Data.where`, which leaves
     the fields Warp shares across worlds alone (a plain tree-map would batch them)."""

@@ -1,7 +1,6 @@
 import jax
 import jax.numpy as jnp
 import numpy as np
-import pytest
 
 from experiments.demo import scripted_success_rate
 from tests.conftest import compiled

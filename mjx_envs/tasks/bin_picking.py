@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import FrankaTaskEnv, TaskSpec
+from mjx_envs.base import FrankaTaskEnv, TaskSpec, task_metrics
 from mjx_envs.tasks.caging import gripper_caging_reward
 
 # The cube's centre resting on the start bin's 1 cm floor (Meta-World's obj_init_pos z is the
@@ -87,13 +87,7 @@ class BinPicking(FrankaTaskEnv):
             grasp_success, 1.0 + 5.0 * reward_utils.hamacher_product(above_floor, in_place), 0.0)
         success = target_to_obj < radius
         reward = jnp.where(success, 10.0, reward)
-        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
-        return reward, {
-            "success": f(target_to_obj <= radius),
-            "near_object": f(near_object),
-            "grasp_success": f(grasp_success),
-            "grasp_reward": f(grasped),
-            "in_place_reward": f(in_place),
-            "obj_to_target": f(target_to_obj),
-            "unscaled_reward": f(reward),
-        }
+        return reward, task_metrics(
+            reward, success=target_to_obj <= radius, near_object=near_object,
+            grasp_success=grasp_success, grasp_reward=grasped, in_place_reward=in_place,
+            obj_to_target=target_to_obj)

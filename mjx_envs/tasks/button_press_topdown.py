@@ -9,7 +9,7 @@ import mujoco
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import FrankaTaskEnv, TaskSpec
+from mjx_envs.base import FrankaTaskEnv, TaskSpec, task_metrics
 
 # Meta-World observes the button body's origin raised 19.3 cm: the top of its cap.
 BUTTON_FROM_BODY = np.array([0.0, 0.0, 0.193], np.float32)
@@ -67,13 +67,7 @@ class ButtonPressTopdown(FrankaTaskEnv):
                                          margin=self._obj_to_target_init, sigmoid="long_tail")
         reward = 5.0 * reward_utils.hamacher_product(tcp_closed, near_button)
         reward = reward + jnp.where(tcp_to_obj <= 0.03, 5.0 * pressed, 0.0)
-        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
-        return reward, {
-            "success": f(obj_to_target <= 0.024),
-            "near_object": f(tcp_to_obj <= 0.05),
-            "grasp_success": f(obs[3] > 0),
-            "grasp_reward": f(near_button),
-            "in_place_reward": f(pressed),
-            "obj_to_target": f(obj_to_target),
-            "unscaled_reward": f(reward),
-        }
+        return reward, task_metrics(
+            reward, success=obj_to_target <= 0.024, near_object=tcp_to_obj <= 0.05,
+            grasp_success=obs[3] > 0, grasp_reward=near_button, in_place_reward=pressed,
+            obj_to_target=obj_to_target)

@@ -7,7 +7,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import FrankaTaskEnv, TaskSpec
+from mjx_envs.base import FrankaTaskEnv, TaskSpec, task_metrics
 
 TARGET_FROM_DOOR = np.array([-0.3, -0.45, 0.0], np.float32)
 
@@ -89,13 +89,7 @@ class DoorOpen(FrankaTaskEnv):
         success = handle_to_target <= 0.08
         reward = 2.0 * reward_utils.hamacher_product(ready, grab) + 8.0 * opened
         reward = jnp.where(success, 10.0, reward)
-        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
-        return reward, {
-            "success": f(success),
-            "near_object": f(ready),
-            "grasp_success": f(grab >= 0.5),
-            "grasp_reward": f(grab),
-            "in_place_reward": f(opened),
-            "obj_to_target": f(handle_to_target),  # Meta-World reports 0 here
-            "unscaled_reward": f(reward),
-        }
+        # obj_to_target: Meta-World reports 0 here; the distance is more useful
+        return reward, task_metrics(
+            reward, success=success, near_object=ready, grasp_success=grab >= 0.5,
+            grasp_reward=grab, in_place_reward=opened, obj_to_target=handle_to_target)

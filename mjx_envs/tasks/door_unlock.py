@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import FrankaTaskEnv, TaskSpec
+from mjx_envs.base import FrankaTaskEnv, TaskSpec, task_metrics
 
 LOCKED = 1.5708
 TARGET_FROM_LOCK = np.array([0.1, -0.04, 0.0], np.float32)
@@ -66,13 +66,7 @@ class DoorUnlock(FrankaTaskEnv):
         pushed = reward_utils.tolerance(obj_to_target, bounds=(0.0, 0.005), margin=LOCK_LENGTH,
                                         sigmoid="long_tail")
         reward = 2.0 * ready + 8.0 * pushed
-        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
-        return reward, {
-            "success": f(obj_to_target <= 0.02),
-            "near_object": f(shoulder_to_lock <= 0.05),
-            "grasp_success": f(obs[3] > 0),
-            "grasp_reward": f(ready),
-            "in_place_reward": f(pushed),
-            "obj_to_target": f(obj_to_target),
-            "unscaled_reward": f(reward),
-        }
+        return reward, task_metrics(
+            reward, success=obj_to_target <= 0.02, near_object=shoulder_to_lock <= 0.05,
+            grasp_success=obs[3] > 0, grasp_reward=ready, in_place_reward=pushed,
+            obj_to_target=obj_to_target)

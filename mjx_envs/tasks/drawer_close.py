@@ -6,7 +6,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import TaskSpec
+from mjx_envs.base import TaskSpec, task_metrics
 from mjx_envs.tasks.drawer import HANDLE_FROM_COM, DrawerEnv
 
 MAX_DIST = 0.15  # how far the drawer starts pulled out
@@ -57,13 +57,6 @@ class DrawerClose(DrawerEnv):
         reach = reward_utils.hamacher_product(reach, gripper_closed)
         success = target_to_obj <= radius + 0.015
         reward = 10.0 * jnp.where(success, 1.0, reward_utils.hamacher_product(reach, in_place))
-        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
-        return reward, {
-            "success": f(success),
-            "near_object": f(tcp_to_obj <= 0.01),
-            "grasp_success": f(1.0),
-            "grasp_reward": f(reach),
-            "in_place_reward": f(in_place),
-            "obj_to_target": f(target_to_obj),
-            "unscaled_reward": f(reward),
-        }
+        return reward, task_metrics(
+            reward, success=success, near_object=tcp_to_obj <= 0.01, grasp_success=1.0,
+            grasp_reward=reach, in_place_reward=in_place, obj_to_target=target_to_obj)

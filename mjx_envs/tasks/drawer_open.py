@@ -6,7 +6,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import TaskSpec
+from mjx_envs.base import TaskSpec, task_metrics
 from mjx_envs.tasks.drawer import HANDLE_FROM_COM, DrawerEnv
 
 MAX_DIST = 0.2  # Meta-World's maxDist for drawer-open
@@ -44,13 +44,7 @@ class DrawerOpen(DrawerEnv):
                                         margin=jnp.linalg.norm(gripper_error_init),
                                         sigmoid="long_tail")
         reward = 5.0 * (caging + opening)
-        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
-        return reward, {
-            "success": f(handle_error <= 0.03),
-            "near_object": f(jnp.linalg.norm(handle - gripper) <= 0.03),
-            "grasp_success": f(obs[3] > 0),
-            "grasp_reward": f(caging),
-            "in_place_reward": f(opening),
-            "obj_to_target": f(handle_error),
-            "unscaled_reward": f(reward),
-        }
+        return reward, task_metrics(
+            reward, success=handle_error <= 0.03,
+            near_object=jnp.linalg.norm(handle - gripper) <= 0.03, grasp_success=obs[3] > 0,
+            grasp_reward=caging, in_place_reward=opening, obj_to_target=handle_error)

@@ -17,7 +17,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import FrankaTaskEnv, TaskSpec
+from mjx_envs.base import FrankaTaskEnv, TaskSpec, task_metrics
 from mjx_envs.tasks.caging import gripper_caging_reward
 
 HANDLE_LENGTH = 0.14
@@ -81,14 +81,7 @@ class Hammer(FrankaTaskEnv):
         nail = data.qpos[self._qadr_nail]
         success = nail > 0.09
         reward = jnp.where(success & (reward > 5.0), 10.0, reward)
-        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
-        return reward, {
-            "success": f(success),
-            "near_object": f(upright),
-            "grasp_success": f(grab >= 0.5),
-            "grasp_reward": f(grab),
-            "in_place_reward": f(in_place),
-            "obj_to_target": f(0.1 - nail),  # Meta-World reports 0 here
-            "unscaled_reward": f(reward),
-        }
+        return reward, task_metrics(
+            reward, success=success, near_object=upright, grasp_success=grab >= 0.5,
+            grasp_reward=grab, in_place_reward=in_place, obj_to_target=0.1 - nail)  # Meta-World reports 0 here
 

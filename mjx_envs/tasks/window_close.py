@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import FrankaTaskEnv, TaskSpec
+from mjx_envs.base import FrankaTaskEnv, TaskSpec, task_metrics
 
 OPEN = 0.2  # the sash starts slid fully open
 HANDLE_RADIUS = 0.02
@@ -63,13 +63,7 @@ class WindowClose(FrankaTaskEnv):
                                        margin=jnp.abs(tcp_to_obj_init - HANDLE_RADIUS),
                                        sigmoid="gaussian")
         reward = 10.0 * reward_utils.hamacher_product(reach, in_place)
-        f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
-        return reward, {
-            "success": f(target_to_obj <= radius),
-            "near_object": f(tcp_to_obj <= 0.05),
-            "grasp_success": f(1.0),
-            "grasp_reward": f(reach),
-            "in_place_reward": f(in_place),
-            "obj_to_target": f(target_to_obj),
-            "unscaled_reward": f(reward),
-        }
+        return reward, task_metrics(
+            reward, success=target_to_obj <= radius, near_object=tcp_to_obj <= 0.05,
+            grasp_success=1.0, grasp_reward=reach, in_place_reward=in_place,
+            obj_to_target=target_to_obj)
