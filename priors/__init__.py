@@ -20,6 +20,7 @@ from priors.base import (PolicyPrior, PriorInput, SuccessPrior, ValuePrior, act,
                          prior_input, reset_carry, success, value)
 from priors.corruptions import apply_corruptions
 from priors.experts import EXPERTS, expert_action
+from priors.host import host
 from priors import plan
 from priors.plan import plan_policy
 from priors.success_priors import ground_truth, no_success, noisy
@@ -29,6 +30,15 @@ POLICY_PRIORS = ("expert", "plan", "none")
 VALUE_PRIORS = ("oracle", "none")
 SUCCESS_PRIORS = ("ground_truth", "noisy", "none")
 _CALL = re.compile(r"^(\w+)(?:\(([^)]*)\))?$")
+_REGISTERED: dict[str, dict] = {"policy": {}, "value": {}, "success": {}}
+
+
+def register(kind: str, name: str, factory) -> None:
+    """Makes `make_policy/make_value/make_success(name)` (and so `fac train --prior.KIND name`)
+    build `factory()`; e.g. register("value", "reach", reach_value)."""
+    if kind not in _REGISTERED:
+        raise ValueError(f"kind must be one of {tuple(_REGISTERED)}, got {kind!r}")
+    _REGISTERED[kind][name] = factory
 
 
 def expert_policy() -> PolicyPrior:
@@ -59,6 +69,8 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
     """`task` (optional) checks that the prior covers it. `distilled:PATH` loads weights
     trained by `python -m priors.distilled`."""
     base, *corruptions = spec.split("+")
+    if base in _REGISTERED["policy"]:
+        return apply_corruptions(_REGISTERED["policy"][base](), corruptions)
     if base.startswith("distilled:"):
         from priors.distilled import load
         return apply_corruptions(load(base.split(":", 1)[1]), corruptions)
@@ -75,6 +87,8 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
 
 def make_value(spec: str = "oracle") -> ValuePrior:
     """`vip:PATH` loads a phi trained by `python -m priors.vip`."""
+    if spec in _REGISTERED["value"]:
+        return _REGISTERED["value"][spec]()
     if spec.startswith("vip:"):
         from priors.vip import load
         return load(spec.split(":", 1)[1])
@@ -85,6 +99,8 @@ def make_value(spec: str = "oracle") -> ValuePrior:
 
 
 def make_success(spec: str = "ground_truth") -> SuccessPrior:
+    if spec in _REGISTERED["success"]:
+        return _REGISTERED["success"][spec]()
     name, args = _split_call(spec, SUCCESS_PRIORS, "success")
     if name == "noisy":
         if len(args) != 2:
@@ -95,6 +111,6 @@ def make_success(spec: str = "ground_truth") -> SuccessPrior:
     return ground_truth() if name == "ground_truth" else no_success()
 
 
-__all__ = ["PolicyPrior", "ValuePrior", "SuccessPrior", "PriorInput", "prior_input", "act",
+__all__ = ["host", "register", "PolicyPrior", "ValuePrior", "SuccessPrior", "PriorInput", "prior_input", "act",
            "init_carry", "reset_carry", "value", "success", "make_policy", "make_value",
            "make_success", "POLICY_PRIORS", "VALUE_PRIORS", "SUCCESS_PRIORS"]

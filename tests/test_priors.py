@@ -162,3 +162,49 @@ def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
     assert np.corrcoef(np.arange(20), v)[0, 1] > 0.9  # closer to the goal, higher value
     with pytest.raises(ValueError, match="no weights"):
         priors.make_value(f"vip:{tmp_path / 'nope'}")
+
+
+def test_host_callable_priors_jit_and_vmap():
+    calls = []
+
+    def numpy_policy(state, task_id):  # a "foreign" model: plain NumPy
+        calls.append(state.shape)
+        return np.tanh(state[..., :4]) * (task_id[..., None] + 1)
+
+    pol = priors.host(numpy_policy, "policy")
+    inp = _inp("drawer-open", n=6)
+    a, _ = jax.jit(priors.act)(pol, inp, (), jax.random.key(0))
+    tid = mjx_envs.task_id("drawer-open")
+    np.testing.assert_allclose(np.asarray(a), np.clip(np.tanh(np.asarray(inp.state)[:, :4])
+                                                      * (tid + 1), -1, 1), rtol=1e-6)
+    # vmapped over an extra axis, the callable sees the batch in one call
+    stacked = jax.tree.map(lambda x: jnp.stack([x, x]), inp)
+    av, _ = jax.vmap(lambda i: priors.act(pol, i, (), jax.random.key(0)))(stacked)
+    assert av.shape == (2, 6, 4) and calls[-1][:2] == (2, 6)
+    val = priors.host(lambda s, t: -np.linalg.norm(s[..., :3], axis=-1), "value")
+    assert priors.value(val, inp).shape == (6,)
+    det = priors.host(lambda s, t: (s[..., 0] > 0).astype(np.float32), "success")
+    np.testing.assert_array_equal(np.asarray(priors.success(det, inp, jax.random.key(0))),
+                                  (np.asarray(inp.state)[:, 0] > 0).astype(np.float32))
+    with pytest.raises(ValueError, match="kind must be"):
+        priors.host(numpy_policy, "reward")
+
+
+def test_a_new_prior_in_a_few_lines():
+    """The README's 'add a prior' example, verbatim in spirit: a value prior by name."""
+    import jax.numpy as jnp
+
+    def reach_value():
+        return priors.ValuePrior(params=jnp.float32(5.0), name="reach",
+                                 value_fn=lambda scale, inp: -scale * jnp.linalg.norm(
+                                     inp.state[..., 0:3] - inp.state[..., 4:7], axis=-1))
+
+    priors.register("value", "reach", reach_value)
+    v = priors.make_value("reach")
+    s = np.zeros((2, 39), np.float32)
+    s[1, 0:3] = 0.1
+    np.testing.assert_allclose(np.asarray(jax.jit(priors.value)(v, priors.prior_input(
+        s, "drawer-open"))), [0.0, -5 * np.sqrt(0.03)], rtol=1e-6)
+    priors.register("policy", "still", lambda: priors.PolicyPrior(
+        params=(), act_fn=lambda p, inp, c, k: (jnp.zeros(inp.batch_shape + (4,)), c)))
+    assert priors.make_policy("still+invert(0.5)").name.endswith("invert(0.5)")
