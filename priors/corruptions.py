@@ -1,6 +1,9 @@
 """The paper's policy-prior corruptions (Sec. 4.3), composable over any policy prior.
 
-- `discretize`: each action dimension rounded to {-1, 0, +1} (deterministic).
+- `discretize`: each action dimension to {-1, 0, +1} by its sign (deterministic; 0 stays 0).
+  Sign, not rounding: rounding zeroes every |a| < 0.5, which stalls a P-controlled expert
+  0.5/gain short of its target (measured: expert+round 0.00 on drawer-open, 50 resets); the
+  paper finds discretized priors about as good as clean ones.
 - `uniform(p)`: per step, with probability p the whole 4-d action is replaced by U[-1, 1]^4.
 - `invert(p)`:  per step, with probability p the whole action's sign is flipped (-1 -> +1).
 p applies per step (one draw per env per step, all dimensions together): that is how a noisy
@@ -18,7 +21,7 @@ from priors.base import PolicyPrior
 
 
 def discretize_action(a: jax.Array) -> jax.Array:
-    return jnp.round(jnp.clip(a, -1.0, 1.0))
+    return jnp.sign(a)
 
 
 def uniform_action(a: jax.Array, p: float, key: jax.Array) -> jax.Array:

@@ -35,7 +35,7 @@ def test_corruption_rates_per_step():
     clean = np.asarray(clean)
     disc, _ = priors.act(priors.make_policy("expert+discretize"), inp, (), jax.random.key(0))
     assert set(np.unique(np.asarray(disc))) <= {-1.0, 0.0, 1.0}
-    np.testing.assert_array_equal(np.asarray(disc), np.round(clean))
+    np.testing.assert_array_equal(np.asarray(disc), np.sign(clean))
     for p in (0.2, 0.5):
         inv, _ = priors.act(priors.make_policy(f"expert+invert({p})"), inp, (), jax.random.key(1))
         flipped = np.all(np.isclose(np.asarray(inv), -clean), -1) & np.any(clean != 0, -1)
