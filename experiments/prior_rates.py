@@ -19,35 +19,44 @@ import mjx_envs
 import priors
 
 
-def prior_success_rate(task: str, policy: str = "expert", episodes: int = 50, seed: int = 0,
-                       impl: str | None = None) -> dict:
+def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = None,
+                  num_runs: int = 1, vmapped: bool | None = None, action_repeat: int = 1):
+    """-> rollout(key) -> (success at any step [episodes], return [episodes], final
+    obj_to_target [episodes]): the prior acting alone from `episodes` random resets for the
+    task's horizon. `num_runs`, `vmapped`: as for `fac_jax.make_train`."""
     prior = priors.make_policy(policy, task)
-    venv = mjx_envs.make_vec(task, episodes, action_repeat=1, impl=impl)
+    vmapped = num_runs > 1 if vmapped is None else vmapped
+    venv = mjx_envs.make_vec(task, episodes, action_repeat=action_repeat, impl=impl,
+                             max_worlds=episodes * num_runs, lazy_reset=not vmapped)
     tid = mjx_envs.task_id(task)
+    steps = -(-venv.horizon // action_repeat)
 
     def rollout(key):
         k_reset, k_run = jax.random.split(key)
         s = venv.reset(k_reset)
-        inp = priors.prior_input(s.obs, tid)
-        carry = priors.init_carry(prior, inp)
+        carry = priors.init_carry(prior, priors.prior_input(s.obs, tid))
 
         def body(c, k):
-            s, carry, won, dist = c
+            s, carry, won, ret = c
             a, carry = priors.act(prior, priors.prior_input(s.obs, tid), carry, k)
             s = venv.step(s, a)
-            return (s, carry, jnp.maximum(won, s.metrics["success"]),
-                    s.metrics["obj_to_target"]), None
+            return (s, carry, jnp.maximum(won, s.metrics["success"]), ret + s.reward), None
 
         init = (s, carry, jnp.zeros(episodes), jnp.zeros(episodes))
-        (s, _, won, dist), _ = jax.lax.scan(body, init,
-                                            jax.random.split(k_run, venv.horizon))
-        return won, dist
+        (s, _, won, ret), _ = jax.lax.scan(body, init, jax.random.split(k_run, steps))
+        return won, ret, s.metrics["obj_to_target"]
 
+    rollout.name, rollout.impl = prior.name, venv.task_env.impl
+    return rollout
+
+
+def prior_success_rate(task: str, policy: str = "expert", episodes: int = 50, seed: int = 0,
+                       impl: str | None = None) -> dict:
+    rollout = prior_rollout(task, policy, episodes, impl=impl)
     t0 = time.perf_counter()
-    won, dist = jax.jit(rollout)(jax.random.key(seed))
-    won = jax.device_get(won)
-    return {"task": mjx_envs.canonical_task(task), "policy": prior.name, "episodes": episodes,
-            "success_rate": float(won.mean()), "impl": venv.task_env.impl,
+    won, _, dist = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
+    return {"task": mjx_envs.canonical_task(task), "policy": rollout.name, "episodes": episodes,
+            "success_rate": float(won.mean()), "impl": rollout.impl,
             "final_obj_to_target_failed": [round(float(d), 3) for d, w in zip(dist, won) if not w],
             "wall_s": time.perf_counter() - t0}
 

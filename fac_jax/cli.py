@@ -1,4 +1,4 @@
-"""`fac` command line: `fac train`, `fac env-info`, `fac bench env`, `fac demo`.
+"""`fac` command line: `fac train`, `fac sweep`, `fac env-info`, `fac bench env`, `fac demo`.
 
 `fac train [--preset P] [--out DIR] [--resume DIR] [config flags]`: the config flags are
 generated from `fac_jax.config.TrainConfig` (e.g. --task, --obs, --frames, --num-envs, --seed,
@@ -34,10 +34,58 @@ def _bench_env(args) -> int:
     return 0
 
 
+def _bench_train(args) -> int:
+    from experiments.bench_train import bench_train
+    from fac_jax import config as C
+
+    try:
+        cfg = C.preset(args.preset)
+        for path, value in {"task": args.task, "obs": args.obs, "num_envs": args.num_envs,
+                            **_parse_set(args.set)}.items():
+            cfg = C.replace_path(cfg, path, value)
+        C.validate(cfg)
+    except ValueError as e:
+        print(f"fac bench train: error: {e}", file=sys.stderr)
+        return 2
+    for r in args.runs:  # one JSON line per number of vmapped runs
+        print(json.dumps(bench_train(cfg, runs=r, iterations=args.iterations)), flush=True)
+    return 0
+
+
 def _demo(args) -> int:
     from experiments.demo import demo
 
     print(json.dumps(demo(args.task, args.num_envs, episodes=args.episodes)))
+    return 0
+
+
+def _parse_set(items: list[str]) -> dict:
+    """["agent.lam=10", "obs=pixels"] -> {"agent.lam": 10, "obs": "pixels"}."""
+    out = {}
+    for item in items:
+        path, eq, value = item.partition("=")
+        if not eq or not path:
+            raise SystemExit(f"fac: --set takes PATH=VALUE (e.g. agent.lam=10), got {item!r}")
+        try:
+            out[path] = json.loads(value)
+        except json.JSONDecodeError:
+            out[path] = value
+    return out
+
+
+def _sweep(args) -> int:
+    if args.distributed:
+        import jax
+        jax.distributed.initialize()  # coordinator etc. from the cluster's environment
+    from experiments.sweep import sweep
+
+    try:
+        sweep(args.grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
+              tasks=args.tasks, seeds=args.seeds, frames=args.frames,
+              overrides=_parse_set(args.set), max_runs_per_program=args.max_runs_per_program)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"fac sweep: error: {e}", file=sys.stderr)
+        return 2
     return 0
 
 
@@ -46,6 +94,20 @@ def build_parser() -> argparse.ArgumentParser:
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("train", help="train FAC or a baseline (fac train --help)")
     sub.add_parser("env-info", help="tasks, JAX backend and devices").set_defaults(fn=_env_info)
+    sw = sub.add_parser("sweep", help="a grid of runs (the paper's experiments), vmapped and "
+                        "sharded over local devices; resumable")
+    sw.add_argument("grid", help="built-in grid (main, prior-ablation, policy-noise, "
+                    "success-noise, success-only) or a Python file defining GRID")
+    sw.add_argument("--tasks", nargs="+", default=None, help="default: the grid's tasks")
+    sw.add_argument("--seeds", type=int, default=None, help="seeds per variant (default 3)")
+    sw.add_argument("--frames", type=int, default=None, help="frames per run (default 100k)")
+    sw.add_argument("--out", default=None, help="default: sweeps/GRID")
+    sw.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE",
+                    help="config overrides for every run, e.g. num_envs=32 agent.hidden_dim=256")
+    sw.add_argument("--max-runs-per-program", type=int, default=64)
+    sw.add_argument("--distributed", action="store_true",
+                    help="multi-host: jax.distributed.initialize() first")
+    sw.set_defaults(fn=_sweep)
     bench = sub.add_parser("bench", help="benchmarks (print JSON lines)")
     bsub = bench.add_subparsers(dest="what", required=True)
     be = bsub.add_parser("env", help="vectorized env steps/s")
@@ -56,6 +118,15 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--steps", type=int, default=20, help="timed agent steps")
     be.add_argument("--action-repeat", type=int, default=1)
     be.set_defaults(fn=_bench_env)
+    bt = bsub.add_parser("train", help="end-to-end training frames/s, vmapped runs")
+    bt.add_argument("--preset", default="fac")
+    bt.add_argument("--task", default="drawer-close")
+    bt.add_argument("--obs", choices=("state", "pixels"), default="state")
+    bt.add_argument("--num-envs", type=int, default=16)
+    bt.add_argument("--runs", type=int, nargs="+", default=[1], help="vmapped runs (seeds)")
+    bt.add_argument("--iterations", type=int, default=50, help="timed iterations of all envs")
+    bt.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
+    bt.set_defaults(fn=_bench_train)
     demo = sub.add_parser("demo", help="Meta-World's scripted policy on our envs")
     demo.add_argument("--task", default="drawer-close")
     demo.add_argument("--num-envs", type=int, default=4)

@@ -7,6 +7,26 @@ import jax
 import jax.numpy as jnp
 
 
+def orthogonal(scale: float):
+    """flax's orthogonal initializer, drawn one matrix at a time under vmap: a batched LAPACK
+    QR on the CPU splits its batch over XLA's intra-op thread pool and waits on it, and two of
+    them at once deadlocked a 2-core machine (vmapped `init` of a sweep hung for good)."""
+    base = nn.initializers.orthogonal(scale)
+
+    def init(key, shape, dtype=jnp.float32):
+        @jax.custom_batching.custom_vmap
+        def draw(k):
+            return base(k, shape, dtype)
+
+        @draw.def_vmap
+        def _draw_batched(axis_size, in_batched, k):
+            return jax.lax.map(draw, k), True
+
+        return draw(key)
+
+    return init
+
+
 class Encoder(nn.Module):
     """4 conv 3x3, 32 channels, first stride 2, on obs/255 - 0.5 (NHWC uint8 in)."""
 
@@ -15,18 +35,18 @@ class Encoder(nn.Module):
         x = pixels.astype(jnp.float32) / 255.0 - 0.5
         for i in range(4):
             x = nn.relu(nn.Conv(32, (3, 3), strides=2 if i == 0 else 1, padding="VALID",
-                                kernel_init=nn.initializers.orthogonal(jnp.sqrt(2.0)))(x))
+                                kernel_init=orthogonal(jnp.sqrt(2.0)))(x))
         return x.reshape(x.shape[:-3] + (-1,))
 
 
 def _mlp(x, hidden: int, out: int, layernorm: bool):
-    init = nn.initializers.orthogonal(jnp.sqrt(2.0))
+    init = orthogonal(jnp.sqrt(2.0))
     for _ in range(2):
         x = nn.Dense(hidden, kernel_init=init)(x)
         if layernorm:
             x = nn.LayerNorm()(x)
         x = nn.relu(x)
-    return nn.Dense(out, kernel_init=nn.initializers.orthogonal(1.0))(x)
+    return nn.Dense(out, kernel_init=orthogonal(1.0))(x)
 
 
 class Trunk(nn.Module):

@@ -51,6 +51,36 @@ def _is_key(x) -> bool:
     return hasattr(x, "dtype") and jax.dtypes.issubdtype(x.dtype, jax.dtypes.prng_key)
 
 
+def eval_schedule(cfg: TrainConfig, frames_per_iteration: int) -> tuple[int, int]:
+    """-> (iterations per evaluation interval, total iterations). Intervals are of equal
+    length (one compiled program), so a run may end up to one iteration per interval past
+    cfg.frames."""
+    n_evals = max(1, math.ceil(cfg.frames / cfg.eval_every_frames))
+    chunk = max(1, math.ceil(math.ceil(cfg.frames / frames_per_iteration) / n_evals))
+    return chunk, chunk * n_evals
+
+
+def eval_key(seed: int, iteration: int) -> jax.Array:
+    """The evaluation key after `iteration` iterations: `fac train` and `fac sweep` agree."""
+    return jax.random.fold_in(jax.random.key(seed + 1), iteration)
+
+
+def metrics_row(m: dict, ev: dict, frames: int, wall: float) -> dict:
+    """One metrics.csv row from one run's per-iteration metrics `m` (host arrays) since the
+    last row and its evaluation `ev`."""
+    upd = m["updated"] > 0
+    done = m["episodes_done"].sum()
+    row = {"frames": int(frames), "eval_success_rate": float(ev["eval_success_rate"]),
+           "eval_return": float(ev["eval_return"]), "wall_time_s": float(wall),
+           "train_episodes": int(done),
+           "train_success_rate": float(m["episode_success"].sum() / max(done, 1)),
+           "reward": float(m["reward"].mean()), "prior_success": float(m["prior_success"].mean()),
+           "success_buffer": int(m["success_buffer"][-1]), "diverged": int(m["diverged"].sum())}
+    for k in ("critic_loss", "actor_loss", "l_reg", "l_succ", "q"):
+        row[k] = float(m[k][upd].mean()) if upd.any() else float("nan")
+    return row
+
+
 def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = True,
           progress: bool = True, stop_after_chunks: int | None = None) -> list[dict]:
     """Runs (or resumes) `cfg` into `out`; returns the metrics rows. `stop_after_chunks`
@@ -73,16 +103,12 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
 
     init, run, evaluate = make_train(cfg)
     per_iter = run.frames_per_iteration
-    # evaluation intervals of equal length (one compiled program): the run may end up to
-    # one iteration per interval past cfg.frames
-    n_evals = max(1, math.ceil(cfg.frames / cfg.eval_every_frames))
-    chunk = max(1, math.ceil(math.ceil(cfg.frames / per_iter) / n_evals))
-    total = chunk * n_evals
+    chunk, total = eval_schedule(cfg, per_iter)
     run_j = jax.jit(run, static_argnums=1, donate_argnums=0)
     eval_j = jax.jit(evaluate)
     ts = jax.jit(init)(jax.random.key(cfg.seed))
     it, wall0 = 0, 0.0
-    rows = _read_rows(os.path.join(out, "metrics.csv")) if resume else []
+    rows = read_rows(os.path.join(out, "metrics.csv")) if resume else []
     if resume:
         ts, it, wall0 = load_checkpoint(ckpt, ts)
         rows = [r for r in rows if int(r["frames"]) <= it * per_iter]
@@ -94,20 +120,10 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
         n = min(chunk, total - it)
         ts, m = run_j(ts, n)
         it += n
-        ev = jax.device_get(eval_j(ts, jax.random.fold_in(jax.random.key(cfg.seed + 1), it)))
-        m = jax.device_get(m)
-        upd = m["updated"] > 0
-        done = m["episodes_done"].sum()
-        row = {"frames": it * per_iter, "eval_success_rate": float(ev["eval_success_rate"]),
-               "eval_return": float(ev["eval_return"]), "wall_time_s": time.perf_counter() - t0,
-               "train_episodes": int(done),
-               "train_success_rate": float(m["episode_success"].sum() / max(done, 1)),
-               "reward": float(m["reward"].mean()), "prior_success": float(m["prior_success"].mean()),
-               "success_buffer": int(m["success_buffer"][-1]), "diverged": int(m["diverged"].sum())}
-        for k in ("critic_loss", "actor_loss", "l_reg", "l_succ", "q"):
-            row[k] = float(m[k][upd].mean()) if upd.any() else float("nan")
+        ev = jax.device_get(eval_j(ts, eval_key(cfg.seed, it)))
+        row = metrics_row(jax.device_get(m), ev, it * per_iter, time.perf_counter() - t0)
         rows.append(row)
-        _write_rows(os.path.join(out, "metrics.csv"), rows)
+        write_rows(os.path.join(out, "metrics.csv"), rows)
         if writer is not None:
             for k, v in row.items():
                 if k != "frames":
@@ -119,20 +135,20 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
                               for k, v in row.items()}), flush=True)
     if it < total:
         return rows
-    _plot(rows, os.path.join(out, "success.png"), cfg.task)
+    plot_success(rows, os.path.join(out, "success.png"), cfg.task)
     if video:
         _video(cfg, ts, os.path.join(out, "eval.gif"))
     return rows
 
 
-def _read_rows(path):
+def read_rows(path):
     if not os.path.exists(path):
         return []
     with open(path) as f:
         return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
 
 
-def _write_rows(path, rows):
+def write_rows(path, rows):
     tmp = path + ".tmp"
     with open(tmp, "w", newline="") as f:
         w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
@@ -150,7 +166,7 @@ def _tb(out):
     return SummaryWriter(os.path.join(out, "tb"))
 
 
-def _plot(rows, path, task):
+def plot_success(rows, path, task):
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt

@@ -44,12 +44,13 @@ class TrainState:
     key: jax.Array
 
 
-def make_train(cfg: TrainConfig, num_runs: int = 1):
+def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None):
     """-> (init(key, hparams=None), run(train_state, num_iterations), evaluate(ts, key)).
 
     `num_runs`: how many runs you will vmap `init`/`run`/`evaluate` over (seeds x float
-    hyper-parameters). It sizes the Warp contact buffer, which all worlds of a program share,
-    and makes env resets unconditional (lax.cond under vmap would be a select anyway)."""
+    hyper-parameters) on one device. It sizes the Warp contact buffer, which all worlds of a
+    program share. `vmapped` (default: num_runs > 1) makes env resets unconditional: lax.cond
+    under vmap becomes a select, which Warp's batching rejects."""
     validate(cfg)
     if num_runs < 1:
         raise ValueError(f"num_runs must be >= 1, got {num_runs}")
@@ -60,8 +61,9 @@ def make_train(cfg: TrainConfig, num_runs: int = 1):
                          "seeds as separate programs")
     a = cfg.agent
     pixels = cfg.obs == "pixels"
+    vmapped = num_runs > 1 if vmapped is None else vmapped
     batched = dict(obs=cfg.obs, impl=cfg.impl, action_repeat=cfg.action_repeat,
-                   frame_stack=cfg.frame_stack, lazy_reset=num_runs == 1)
+                   frame_stack=cfg.frame_stack, lazy_reset=not vmapped)
     venv = mjx_envs.make_vec(cfg.task, cfg.num_envs, max_worlds=cfg.num_envs * num_runs, **batched)
     eval_env = mjx_envs.make_vec(cfg.task, cfg.eval_episodes,
                                  max_worlds=cfg.eval_episodes * num_runs, **batched)

@@ -7,7 +7,8 @@
 Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `distilled:PATH`
 (BC network, `python -m priors.distilled`), `none`; followed by
 `+`-joined corruptions `discretize`, `uniform(p)`, `invert(p)`. Value priors: `oracle`,
-`oracle(scale)`, `vip:PATH` (`python -m priors.vip`), `none`. Success priors: `ground_truth`, `noisy(fp,fn)`, `none`.
+`oracle(scale)`, `vip:PATH` (`python -m priors.vip`), `none`. Success priors: `ground_truth`,
+`noisy(fp,fn)`, `learned:PATH` (classifier, `python -m priors.learned_success`), `none`.
 """
 
 from __future__ import annotations
@@ -99,8 +100,12 @@ def make_value(spec: str = "oracle") -> ValuePrior:
 
 
 def make_success(spec: str = "ground_truth") -> SuccessPrior:
+    """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`."""
     if spec in _REGISTERED["success"]:
         return _REGISTERED["success"][spec]()
+    if spec.startswith("learned:"):
+        from priors.learned_success import load
+        return load(spec[len("learned:"):])
     name, args = _split_call(spec, SUCCESS_PRIORS, "success")
     if name == "noisy":
         if len(args) != 2:

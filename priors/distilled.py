@@ -43,19 +43,25 @@ def distilled_policy(params) -> PolicyPrior:
                        act_fn=lambda p, inp, c, k: (net.apply(p, inp.state, inp.task_id), c))
 
 
-def load(path: str) -> PolicyPrior:
+def load_params(path: str, net: nn.Module, what: str, module: str):
+    """Weights of a (state, task_id) network saved by `python -m MODULE --out PATH`."""
     if not os.path.exists(path):
-        raise ValueError(f"distilled prior: no weights at {path!r}; train them with "
-                         "`python -m priors.distilled --out PATH`")
-    template = DistilledNet().init(jax.random.key(0), jnp.zeros((1, mjx_envs.OBS_SIZE)),
-                                   jnp.zeros((1,), jnp.int32))
+        raise ValueError(f"{what}: no weights at {path!r}; train them with "
+                         f"`python -m {module} --out PATH`")
+    template = net.init(jax.random.key(0), jnp.zeros((1, mjx_envs.OBS_SIZE)),
+                        jnp.zeros((1,), jnp.int32))
     with open(path, "rb") as f:
-        return distilled_policy(serialization.from_bytes(template, f.read()))
+        return serialization.from_bytes(template, f.read())
 
 
-def collect(task: str, source: str, episodes: int, seed: int) -> tuple[np.ndarray, np.ndarray]:
-    """(states [N, 39], actions [N, 4]) from `episodes` rollouts of the `source` prior; the
-    labels are the noisy actions it took."""
+def load(path: str) -> PolicyPrior:
+    return distilled_policy(load_params(path, DistilledNet(), "distilled prior",
+                                        "priors.distilled"))
+
+
+def collect(task: str, source: str, episodes: int, seed: int):
+    """(states [N, 39], actions [N, 4], env success [N]) from `episodes` rollouts of the
+    `source` prior; the action labels are the noisy actions it took."""
     from priors import make_policy
 
     prior = make_policy(source, task)
@@ -69,34 +75,35 @@ def collect(task: str, source: str, episodes: int, seed: int) -> tuple[np.ndarra
         def body(c, k):
             s, carry = c
             a, carry = act(prior, prior_input(s.obs, tid), carry, k)
-            return (venv.step(s, a), carry), (s.obs, a)
+            return (venv.step(s, a), carry), (s.obs, a, s.metrics["success"])
 
-        _, (obs, acts) = jax.lax.scan(body, (s, carry), jax.random.split(key, venv.horizon))
-        return obs, acts
+        _, out = jax.lax.scan(body, (s, carry), jax.random.split(key, venv.horizon))
+        return out
 
-    obs, acts = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
-    return obs.reshape(-1, obs.shape[-1]), acts.reshape(-1, acts.shape[-1])
+    obs, acts, won = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
+    return obs.reshape(-1, obs.shape[-1]), acts.reshape(-1, acts.shape[-1]), won.reshape(-1)
 
 
-def train(states, actions, task_ids, *, epochs: int = 300, batch: int = 256, lr: float = 5e-4,
-          seed: int = 0):
-    """Behaviour cloning (MSE on the mean action) with the paper's optimiser settings."""
-    n = len(states)
+def fit(net: nn.Module, loss_fn, data: tuple, *, epochs: int, batch: int = 256,
+        lr: float = 5e-4, seed: int = 0):
+    """Supervised training with the paper's optimiser settings (AdamW 5e-4, weight decay 1e-4,
+    cosine schedule, gradient norm 1). `data` = (states, task_ids, *targets);
+    `loss_fn(outputs, *targets) -> scalar`. Returns (params, last batch loss)."""
+    n = len(data[0])
     steps_per_epoch = max(1, n // batch)
     total = epochs * steps_per_epoch
     opt = optax.chain(optax.clip_by_global_norm(1.0),
                       optax.adamw(optax.cosine_decay_schedule(lr, total), weight_decay=1e-4))
-    net = DistilledNet()
-    params = net.init(jax.random.key(seed), states[:1], task_ids[:1])
+    params = net.init(jax.random.key(seed), data[0][:1], data[1][:1])
     state = opt.init(params)
-    data = tuple(map(jnp.asarray, (states, actions, task_ids)))
+    data = tuple(map(jnp.asarray, data))
 
     @jax.jit
     def epoch(carry, key):
         def step(c, idx):
             p, s = c
-            x, y, t = (d[idx] for d in data)
-            loss, g = jax.value_and_grad(lambda q: jnp.mean(jnp.square(net.apply(q, x, t) - y)))(p)
+            x, t, *ys = (d[idx] for d in data)
+            loss, g = jax.value_and_grad(lambda q: loss_fn(net.apply(q, x, t), *ys))(p)
             upd, s = opt.update(g, s, p)
             return (optax.apply_updates(p, upd), s), loss
 
@@ -107,6 +114,13 @@ def train(states, actions, task_ids, *, epochs: int = 300, batch: int = 256, lr:
     for e in range(epochs):
         carry, losses = epoch(carry, jax.random.key(seed * 7919 + e))
     return carry[0], float(losses[-1])
+
+
+def train(states, actions, task_ids, *, epochs: int = 300, batch: int = 256, lr: float = 5e-4,
+          seed: int = 0):
+    """Behaviour cloning (MSE on the mean action)."""
+    return fit(DistilledNet(), lambda out, y: jnp.mean(jnp.square(out - y)),
+               (states, task_ids, actions), epochs=epochs, batch=batch, lr=lr, seed=seed)
 
 
 def main(argv=None) -> None:
@@ -120,7 +134,7 @@ def main(argv=None) -> None:
     a = p.parse_args(argv)
     xs, ys, ts = [], [], []
     for t in a.tasks:
-        x, y = collect(t, a.source, a.episodes, a.seed)
+        x, y, _ = collect(t, a.source, a.episodes, a.seed)
         xs.append(x), ys.append(y), ts.append(np.full(len(x), mjx_envs.task_id(t), np.int32))
     params, loss = train(np.concatenate(xs), np.concatenate(ys), np.concatenate(ts),
                          epochs=a.epochs, seed=a.seed)

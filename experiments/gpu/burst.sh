@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# One GPU session's measurements (README tables). Phases, each one `run` call:
+#   bench        env steps/s: drawer-open warp state/pixels at 1024-16384 envs, all tasks warp state
+#   bench-jax    the same grid for MJX's JAX backend (state only; it cannot render)
+#   train TASK   FAC from pixels, 100k frames, eval curve in $OUT/TASK/metrics.csv
+# Every step has its own timeout so one slow size cannot eat the call.
+set -u
+out=${OUT:?set OUT}; export PYTHONPATH=$PWD${PYTHONPATH:+:$PYTHONPATH}
+nvidia-smi --query-gpu=name,memory.total --format=csv,noheader > "$out/gpu.txt" 2>&1
+bench() {  # bench SECONDS ARGS...
+  local t=$1; shift
+  timeout "$t" python -m fac_jax.cli bench env "$@" 2>>"$out/bench.log" | tee -a "$out/bench.jsonl"
+}
+case ${1:?phase} in
+  bench)
+    bench 240 --task drawer-open --impl warp --obs state --num-envs 1024 4096 16384 --steps 50
+    bench 150 --task drawer-open --impl warp --obs pixels --num-envs 1024 4096 --steps 20
+    for t in drawer-close button-press-topdown window-close door-open door-unlock bin-picking; do
+      bench 60 --task "$t" --impl warp --obs state --num-envs 4096 --steps 50
+    done ;;
+  bench-jax)
+    bench 400 --task drawer-open --impl jax --obs state --num-envs 1024 4096 16384 --steps 50 ;;
+  train)
+    task=${2:?task}
+    timeout "${TRAIN_S:-560}" python -m fac_jax.cli train --task "$task" --obs pixels \
+      --out "$out/$task" --no-video 2>&1 | tail -40 ;;
+esac

@@ -1,0 +1,69 @@
+"""`fac sweep`: the paper's experiments as one command.
+
+    from experiments.sweep import sweep
+    sweep("policy-noise", "sweeps/pn", tasks=["drawer-close"], seeds=3)
+
+Runs already finished in `out` are skipped, so a killed sweep restarted with the same
+arguments finishes only the missing runs (a program stopped mid-way resumes from its
+checkpoint).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import jax
+
+from experiments.sweep.execute import check_run_dirs, is_done, make_mesh, run_program
+from experiments.sweep.grids import BUILTIN, Grid, Variant, load_grid
+from experiments.sweep.plan import Program, Run, expand, group
+from experiments.sweep.report import collect, plot, write_report, write_summary
+
+__all__ = ["BUILTIN", "Grid", "Program", "Run", "Variant", "expand", "group", "load_grid",
+           "sweep"]
+
+
+def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
+          frames: int | None = None, overrides: dict | None = None,
+          max_runs_per_program: int = 64, devices=None, progress: bool = True,
+          stop_after_programs: int | None = None, stop_after_chunks: int | None = None) -> dict:
+    """Runs every missing run of `grid` into `out`; writes summary.csv, GRID.png, report.md.
+    Every config is validated before anything compiles. `stop_after_programs` /
+    `stop_after_chunks` (per program) stop early as a kill would (tests use them)."""
+    g = load_grid(grid) if isinstance(grid, str) else grid
+    runs = expand(g, tasks, seeds, frames, overrides)
+    os.makedirs(out, exist_ok=True)
+    check_run_dirs(out, runs)
+    mesh = make_mesh(devices)
+    todo = [r for r in runs if not is_done(out, r)]
+    programs = group(todo, max_runs_per_program)
+    with open(os.path.join(out, "sweep.json"), "w") as f:
+        json.dump({"grid": g.name, "tasks": sorted({r.task for r in runs}),
+                   "runs": len(runs), "devices": [str(d) for d in mesh.devices.flat]}, f,
+                  indent=2)
+    if progress:
+        print(json.dumps({"sweep": g.name, "runs": len(runs), "missing": len(todo),
+                          "programs": len(programs), "devices": mesh.devices.size}), flush=True)
+    t0 = time.perf_counter()
+    finished = 0
+    for prog in programs:
+        if stop_after_programs is not None and finished >= stop_after_programs:
+            break
+        if not run_program(prog, out, mesh, progress=progress,
+                           stop_after_chunks=stop_after_chunks):
+            break
+        finished += 1
+    outputs = {"programs_run": finished, "wall_time_s": time.perf_counter() - t0}
+    if jax.process_index() == 0:
+        rows = collect(out, runs)
+        tasks_ = list(dict.fromkeys(r.task for r in runs))
+        variants = [v.name for v in g.variants]
+        fig = plot(out, rows, g.name, tasks_, variants)
+        outputs |= {"summary": write_summary(out, rows), "figure": fig,
+                    "report": write_report(out, rows, g.name, g.description, tasks_, variants,
+                                           fig, len(runs))}
+    if progress:
+        print(json.dumps(outputs), flush=True)
+    return outputs

@@ -1,0 +1,197 @@
+"""Running one program: its runs vmapped, sharded over the local devices, evaluated every
+interval, each run's rows written as `fac train` writes them, the stacked TrainState
+checkpointed so a killed sweep resumes mid-program.
+
+Sharding: `shard_map` over a 1-d mesh ("runs") of all local devices; each device runs
+`vmap(train)` over its share. (Warp's FFI calls cannot be partitioned by GSPMD, so the split is
+explicit.) A program's runs are padded with copies of its last run to a multiple of the device
+count; padded results are dropped. Multi-host: call `jax.distributed.initialize()` first (see
+`fac sweep --distributed`), then `jax.devices()` spans every host and each process writes only
+the runs it owns.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax.sharding import Mesh, NamedSharding
+from jax.sharding import PartitionSpec as P
+
+from experiments.sweep.plan import Program, Run
+from fac_jax import runner
+from fac_jax.agent import HParams
+from fac_jax.train import make_train
+
+AXIS = "runs"
+
+
+def run_dir(out: str, run: Run) -> str:
+    return os.path.join(out, "runs", run.name)
+
+
+def is_done(out: str, run: Run) -> bool:
+    return os.path.exists(os.path.join(run_dir(out, run), "status.json"))
+
+
+def check_run_dirs(out: str, runs: list[Run]) -> None:
+    """A run folder from an earlier sweep must hold the same config (else: a clear error,
+    before anything compiles)."""
+    import dataclasses
+
+    for r in runs:
+        path = os.path.join(run_dir(out, r), "config.json")
+        if os.path.exists(path):
+            with open(path) as f:
+                if json.load(f) != json.loads(json.dumps(dataclasses.asdict(r.cfg))):
+                    raise ValueError(f"{path} holds a different config than this sweep's run "
+                                     f"{r.name}; use another --out or delete that folder")
+
+
+def make_mesh(devices=None) -> Mesh:
+    return Mesh(np.array(devices if devices is not None else jax.devices()), (AXIS,))
+
+
+def _sharded(mesh: Mesh, fn, n_in: int):
+    spec = P(AXIS)
+    # check_vma off: scan carries inside the envs start unvarying and become per-run
+    return jax.jit(jax.shard_map(jax.vmap(fn), mesh=mesh, in_specs=(spec,) * n_in,
+                                 out_specs=spec, check_vma=False))
+
+
+def _stack(xs):
+    return jax.tree.map(lambda *a: jnp.stack(a), *xs)
+
+
+def _finite(tree) -> np.ndarray:
+    """Per run (leading axis): every float leaf finite."""
+    oks = [jnp.all(jnp.isfinite(x.reshape(x.shape[0], -1)), axis=1)
+           for x in jax.tree.leaves(tree) if jnp.issubdtype(x.dtype, jnp.floating)]
+    return np.asarray(jax.device_get(jnp.stack(oks).all(axis=0)))
+
+
+def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
+                stop_after_chunks: int | None = None) -> bool:
+    """Trains (or evaluates) every run of `prog` into out/runs/NAME. Returns True when the
+    program finished; False when stopped early (as a kill would)."""
+    import dataclasses
+
+    runs = list(prog.runs)
+    n_dev = mesh.devices.size
+    padded = runs + [runs[-1]] * (-len(runs) % n_dev)
+    local = len(padded) // n_dev
+    cfg = runs[0].cfg
+    for r in runs:
+        os.makedirs(run_dir(out, r), exist_ok=True)
+        with open(os.path.join(run_dir(out, r), "config.json"), "w") as f:
+            json.dump(dataclasses.asdict(r.cfg), f, indent=2, sort_keys=True)
+    if prog.kind == "prior":
+        return _prior_program(prog, out, mesh, padded, local)
+
+    init, run, evaluate = make_train(cfg, num_runs=local, vmapped=True)
+    per_iter = run.frames_per_iteration
+    chunk, total = runner.eval_schedule(cfg, per_iter)
+    if prog.kind == "bc":
+        chunk, total = 0, 0  # behaviour cloning happens in init; evaluate it as it is
+    sharding = NamedSharding(mesh, P(AXIS))
+    put = lambda t: jax.device_put(t, sharding)  # noqa: E731
+    keys = put(jnp.stack([jax.random.key(r.seed) for r in padded]))
+    hps = put(_stack([HParams.from_config(r.cfg.agent) for r in padded]))
+    init_j = _sharded(mesh, init, 2)
+    run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1) if chunk else None
+    eval_j = _sharded(mesh, evaluate, 2)
+
+    prog_dir = os.path.join(out, "programs", prog.id)
+    os.makedirs(prog_dir, exist_ok=True)
+    ckpt = os.path.join(prog_dir, "checkpoint.npz")
+    t_start = time.perf_counter()
+    ts = init_j(keys, hps)
+    it, wall0 = 0, 0.0
+    rows = {r.name: [] for r in runs}
+    if os.path.exists(ckpt):
+        ts, it, wall0 = runner.load_checkpoint(ckpt, ts)
+        ts = put(ts)
+        for r in runs:
+            old = runner.read_rows(os.path.join(run_dir(out, r), "metrics.csv"))
+            rows[r.name] = [x for x in old if int(x["frames"]) <= it * per_iter]
+    t0 = t_start - wall0
+    ok = np.ones(len(padded), bool)
+    chunks = 0
+    while True:
+        if it < total:
+            if stop_after_chunks is not None and chunks >= stop_after_chunks:
+                return False
+            chunks += 1
+            ts, m = run_j(ts)
+            it += chunk
+            m = jax.device_get(m)
+        else:
+            m = None
+        ev_keys = put(jnp.stack([runner.eval_key(r.seed, it) for r in padded]))
+        ev = jax.device_get(eval_j(ts, ev_keys))
+        ok &= _finite(ts.agent)
+        wall = time.perf_counter() - t0
+        for i, r in enumerate(runs):
+            if m is None:
+                row = {"frames": it * per_iter, "wall_time_s": wall,
+                       "eval_success_rate": float(ev["eval_success_rate"][i]),
+                       "eval_return": float(ev["eval_return"][i])}
+            else:
+                row = runner.metrics_row(jax.tree.map(lambda x: x[i], m),
+                                         jax.tree.map(lambda x: x[i], ev), it * per_iter, wall)
+            rows[r.name].append(row)
+            runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
+        if progress:
+            rates = [round(float(x), 2) for x in ev["eval_success_rate"][:len(runs)]]
+            print(json.dumps({"program": prog.id, "frames": it * per_iter,
+                              "eval_success_rate": rates, "wall_time_s": round(wall, 1)}),
+                  flush=True)
+        if it >= total:
+            break
+        runner.save_checkpoint(ckpt, ts, it, wall)
+    _finish(prog, out, runs, rows, ok, time.perf_counter() - t0, len(padded))
+    if os.path.exists(ckpt):
+        os.remove(ckpt)
+    return True
+
+
+def _finish(prog, out, runs, rows, ok, wall, n_padded):
+    for i, r in enumerate(runs):
+        if rows[r.name]:
+            runner.plot_success(rows[r.name], os.path.join(run_dir(out, r), "success.png"), r.task)
+        status = {"status": "done" if ok[i] else "failed", "program": prog.id,
+                  "runs_in_program": len(runs), "program_wall_time_s": wall,
+                  "wall_time_s_per_run": wall / len(runs), "devices": jax.device_count(),
+                  "device": str(jax.devices()[0].device_kind)}
+        if not ok[i]:
+            status["why"] = "non-finite agent parameters (diverged)"
+        tmp = os.path.join(run_dir(out, r), "status.json.tmp")
+        with open(tmp, "w") as f:
+            json.dump(status, f, indent=2)
+        os.replace(tmp, os.path.join(run_dir(out, r), "status.json"))
+
+
+def _prior_program(prog, out, mesh, padded, local):
+    """The prior policy alone: cfg.eval_episodes episodes per run, its success rate."""
+    from experiments.prior_rates import prior_rollout
+
+    cfg = padded[0].cfg
+    t0 = time.perf_counter()
+    roll = prior_rollout(cfg.task, cfg.prior.policy, cfg.eval_episodes, impl=cfg.impl,
+                         num_runs=local, vmapped=True, action_repeat=cfg.action_repeat)
+    keys = jax.device_put(jnp.stack([runner.eval_key(r.seed, 0) for r in padded]),
+                          NamedSharding(mesh, P(AXIS)))
+    won, ret, _ = jax.device_get(_sharded(mesh, roll, 1)(keys))
+    wall = time.perf_counter() - t0
+    runs = list(prog.runs)
+    rows = {}
+    for i, r in enumerate(runs):
+        rows[r.name] = [{"frames": 0, "eval_success_rate": float(won[i].mean()),
+                         "eval_return": float(ret[i].mean()), "wall_time_s": wall}]
+        runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
+    _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall, len(padded))
+    return True

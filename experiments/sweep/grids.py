@@ -1,0 +1,97 @@
+"""Sweep grids: which variants of `fac train` a sweep runs, named after the paper's figures.
+
+A grid is variants x tasks x seeds. A variant is a preset plus dotted config overrides
+(`{"prior.policy": "expert+invert(0.2)"}`), or, with `kind="prior"`, the prior policy alone
+(evaluated, never trained) or, with `kind="bc"`, an actor behaviour-cloned on prior demos and
+evaluated without RL. A GRID file is a Python file defining `GRID = Grid(...)`.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+from dataclasses import dataclass, field
+
+import mjx_envs
+
+KINDS = ("train", "prior", "bc")
+
+
+@dataclass(frozen=True)
+class Variant:
+    name: str
+    preset: str = "fac"
+    overrides: dict = field(default_factory=dict)
+    kind: str = "train"
+
+
+@dataclass(frozen=True)
+class Grid:
+    name: str
+    variants: tuple[Variant, ...]
+    tasks: tuple[str, ...] = mjx_envs.TASKS
+    seeds: int = 3
+    frames: int = 100_000
+    base: dict = field(default_factory=dict)  # overrides shared by every variant
+    description: str = ""
+
+
+V = Variant
+POLICY_NOISE = (
+    V("clean"),
+    V("discretized", overrides={"prior.policy": "expert+discretize"}),
+    V("disc+uniform(0.2)", overrides={"prior.policy": "expert+discretize+uniform(0.2)"}),
+    V("disc+uniform(0.5)", overrides={"prior.policy": "expert+discretize+uniform(0.5)"}),
+    V("invert(0.2)", overrides={"prior.policy": "expert+invert(0.2)"}),
+    V("invert(0.5)", overrides={"prior.policy": "expert+invert(0.5)"}),
+)
+# the paper's prior is noisy (0-45% success): its main results use a corrupted expert here
+MAIN_PRIOR = {"prior.policy": "expert+discretize+uniform(0.5)"}
+
+BUILTIN: dict[str, Grid] = {
+    "main": Grid("main", (
+        V("FAC", overrides=MAIN_PRIOR),
+        V("DrQ-v2", preset="drqv2"),
+        V("DrQ-v2 warm-up", preset="drqv2-warmup", overrides=MAIN_PRIOR),
+        V("prior policy", overrides=MAIN_PRIOR, kind="prior"),
+        # BC keeps the successful episodes (at most 100) of 8 x num_envs prior episodes
+        V("BC (prior demos)", overrides=MAIN_PRIOR | {"agent.pretrain_demos": 100,
+                                                      "agent.pretrain_rounds": 8}, kind="bc"),
+    ), description="Fig. 3: FAC against DrQ-v2, DrQ-v2 with a BC warm-up, the prior alone and "
+                   "an actor behaviour-cloned on up to 100 successful prior demos"),
+    "prior-ablation": Grid("prior-ablation", (
+        V("FAC"), V("w/o policy prior", preset="no-policy-prior"),
+        V("w/o value prior", preset="no-value-prior"),
+        V("w/o success prior", preset="no-success-prior"),
+        V("w/o success buffer", preset="no-success-buffer"),
+    ), description="Fig. 5a: each foundation prior removed in turn"),
+    "policy-noise": Grid("policy-noise", POLICY_NOISE,
+                         description="Fig. 5b: FAC with corrupted expert policy priors"),
+    "success-noise": Grid("success-noise", (
+        V("ground truth"),
+        V("noisy 1.7%/9.9%", overrides={"prior.success": "noisy(0.017,0.099)"}),
+        V("w/o success prior", preset="no-success-prior"),
+    ), description="Fig. 5c: success-reward prior quality (add a `learned:PATH` variant in a "
+                   "GRID file for a distilled detector)"),
+    "success-only": Grid("success-only", (
+        V("FAC"), V("DrQ-v2*", preset="drqv2-success"),
+    ), description="Fig. 6: FAC against DrQ-v2 on the 0/1 success reward"),
+}
+
+
+def load_grid(spec: str) -> Grid:
+    """A built-in name or a Python file defining GRID."""
+    if spec in BUILTIN:
+        return BUILTIN[spec]
+    if not spec.endswith(".py"):
+        raise ValueError(f"unknown grid {spec!r}: give a built-in ({', '.join(BUILTIN)}) or a "
+                         "Python file that defines GRID = Grid(...)")
+    if not os.path.exists(spec):
+        raise FileNotFoundError(f"grid file {spec} does not exist")
+    mod_spec = importlib.util.spec_from_file_location("fac_sweep_grid", spec)
+    mod = importlib.util.module_from_spec(mod_spec)
+    mod_spec.loader.exec_module(mod)
+    grid = getattr(mod, "GRID", None)
+    if not isinstance(grid, Grid):
+        raise ValueError(f"{spec} must define GRID = experiments.sweep.Grid(...)")
+    return grid

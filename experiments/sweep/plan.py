@@ -1,0 +1,103 @@
+"""A grid expanded into runs, and runs grouped into programs.
+
+Runs that differ only in seed and in the float hyper-parameters of `HParams` share one
+compiled program (`jit(shard_map(vmap(train)))`); anything else (task, obs, sizes, prior kind,
+preset) makes a separate program.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import re
+from dataclasses import dataclass
+
+from experiments.sweep.grids import KINDS, Grid
+from fac_jax import config as C
+from fac_jax.agent import HParams
+
+HPARAM_FIELDS = tuple(f.name for f in dataclasses.fields(HParams))
+
+
+@dataclass(frozen=True)
+class Run:
+    name: str          # unique in the sweep; also its folder name
+    task: str
+    variant: str
+    kind: str
+    seed: int
+    cfg: C.TrainConfig
+
+
+@dataclass(frozen=True)
+class Program:
+    id: str
+    kind: str
+    runs: tuple[Run, ...]
+
+
+def _slug(s: str) -> str:
+    return re.sub(r"[^A-Za-z0-9.()+-]+", "_", s).strip("_")
+
+
+def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None = None,
+           extra: dict | None = None) -> list[Run]:
+    """Every run of the grid, each config validated (errors name the variant) before any
+    compile."""
+    import mjx_envs
+
+    tasks = tuple(tasks or grid.tasks)
+    seeds = grid.seeds if seeds is None else seeds
+    frames = grid.frames if frames is None else frames
+    if seeds < 1:
+        raise ValueError(f"--seeds must be >= 1, got {seeds}")
+    names = [v.name for v in grid.variants]
+    if len(set(names)) != len(names):
+        raise ValueError(f"grid {grid.name!r} has duplicate variant names: {names}")
+    runs = []
+    for task in tasks:
+        task = mjx_envs.canonical_task(task)
+        for v in grid.variants:
+            if v.kind not in KINDS:
+                raise ValueError(f"variant {v.name!r}: kind must be one of {KINDS}")
+            try:
+                cfg = C.preset(v.preset)
+                for path, value in {**grid.base, **v.overrides, **(extra or {}),
+                                    "task": task, "frames": frames}.items():
+                    cfg = C.replace_path(cfg, path, value)
+                C.validate(cfg)
+            except (ValueError, KeyError) as e:
+                raise ValueError(f"variant {v.name!r} on {task}: {e}") from None
+            for s in range(seeds):
+                c = dataclasses.replace(cfg, seed=cfg.seed + s)
+                runs.append(Run(f"{task}--{_slug(v.name)}--s{c.seed}", task, v.name, v.kind,
+                                c.seed, c))
+    return runs
+
+
+def structure(run: Run) -> str:
+    """What must match for runs to share a program: the config without seed and HParams."""
+    d = dataclasses.asdict(run.cfg)
+    d.pop("seed")
+    static_lr = run.cfg.agent.pretrain_demos > 0  # BC pre-training reads lr statically
+    for f in HPARAM_FIELDS:
+        if not (f == "lr" and static_lr):
+            d["agent"].pop(f)
+    return json.dumps({"kind": run.kind, "cfg": d}, sort_keys=True)
+
+
+def group(runs: list[Run], max_runs: int) -> list[Program]:
+    """Programs of at most max_runs runs each, in first-seen order."""
+    if max_runs < 1:
+        raise ValueError(f"max runs per program must be >= 1, got {max_runs}")
+    by: dict[str, list[Run]] = {}
+    for r in runs:
+        by.setdefault(structure(r), []).append(r)
+    programs = []
+    for rs in by.values():
+        for i in range(0, len(rs), max_runs):
+            part = tuple(rs[i:i + max_runs])
+            h = hashlib.sha1("\n".join(r.name for r in part).encode()).hexdigest()[:10]
+            programs.append(Program(f"{part[0].task}-{h}", part[0].kind, part))
+    return programs

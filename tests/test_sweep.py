@@ -1,0 +1,162 @@
+"""`fac sweep` end to end on CPU at toy sizes: planning, outputs, seeds, identical configs,
+a diverging run kept apart, resume (between and inside programs), and sharding over two fake
+CPU devices giving the results of one."""
+
+import csv
+import glob
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from experiments.sweep import BUILTIN, expand, group, load_grid, sweep
+from fac_jax import cli
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+GRID = os.path.join(ROOT, "tests", "data", "tiny_grid.py")
+NUMERIC = ("frames", "eval_success_rate", "eval_return", "critic_loss", "actor_loss", "q",
+           "reward", "l_reg")
+
+
+def test_bad_grids_fail_before_compile(tmp_path):
+    with pytest.raises(ValueError, match="unknown grid"):
+        load_grid("policy-nosie")
+    with pytest.raises(FileNotFoundError):
+        load_grid(str(tmp_path / "missing.py"))
+    bad = tmp_path / "bad.py"
+    bad.write_text("from experiments.sweep import Grid, Variant\n"
+                   "GRID = Grid('bad', (Variant('typo', overrides={'agent.lamda': 1.0}),))\n")
+    with pytest.raises(ValueError, match="variant 'typo'.*unknown config field"):
+        sweep(str(bad), str(tmp_path / "out"), progress=False)
+    assert not os.path.exists(tmp_path / "out" / "runs")
+    assert cli.main(["sweep", "policy-noise", "--tasks", "hammer-time", "--out",
+                     str(tmp_path / "o2")]) == 2
+    with pytest.raises(SystemExit, match="PATH=VALUE"):
+        cli._parse_set(["agent.lam"])
+    assert cli._parse_set(["agent.lam=10", "obs=pixels"]) == {"agent.lam": 10, "obs": "pixels"}
+
+
+def test_runs_share_a_program_only_when_seed_and_hparams_differ():
+    runs = expand(BUILTIN["policy-noise"], tasks=["drawer-close", "door-open"], seeds=3)
+    assert len(runs) == 2 * 6 * 3 and len({r.name for r in runs}) == len(runs)
+    progs = group(runs, max_runs=64)
+    assert len(progs) == 2 * 6 and all(len(p.runs) == 3 for p in progs)
+    assert all(len({r.seed for r in p.runs}) == 3 for p in progs)
+    g = load_grid(GRID)
+    progs = group(expand(g), max_runs=64)  # lr is a vmapped HParam: nan-lr joins clean
+    assert sorted(len(p.runs) for p in progs) == [2, 6]
+    assert [len(p.runs) for p in group(expand(g), max_runs=4)] == [4, 2, 2]
+
+
+def _summary(out):
+    with open(os.path.join(out, "summary.csv")) as f:
+        return list(csv.DictReader(f))
+
+
+def _by_run(rows):
+    by = {}
+    for r in rows:
+        by.setdefault(r["run"], []).append(r)
+    return by
+
+
+@pytest.fixture(scope="module")
+def tiny_sweep(tmp_path_factory):
+    out = str(tmp_path_factory.mktemp("sweep"))
+    first = sweep(GRID, out, stop_after_programs=1, progress=False)
+    assert first["programs_run"] == 1
+    done = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*/metrics.csv")
+            if os.path.exists(os.path.join(os.path.dirname(p), "status.json"))}
+    assert len(done) == 6  # the 6-run program
+    killed = sweep(GRID, out, stop_after_chunks=1, progress=False)  # the rest, killed mid-way
+    assert killed["programs_run"] == 0
+    assert len(glob.glob(f"{out}/programs/*/checkpoint.npz")) == 1
+    last = sweep(GRID, out, progress=False)
+    assert last["programs_run"] == 1
+    assert {p: os.path.getmtime(p) for p in done} == done  # finished runs untouched
+    assert not glob.glob(f"{out}/programs/*/checkpoint.npz")
+    return out
+
+
+def test_sweep_outputs_exist_and_parse(tiny_sweep):
+    out = tiny_sweep
+    rows = _summary(out)
+    by = _by_run(rows)
+    assert len(by) == 8 and all([r["frames"] for r in v] == ["24.0", "48.0"] for v in by.values())
+    for name in by:
+        for f in ("config.json", "metrics.csv", "status.json", "success.png"):
+            assert os.path.exists(os.path.join(out, "runs", name, f)), (name, f)
+    assert os.path.getsize(os.path.join(out, "tiny.png")) > 10_000
+    report = open(os.path.join(out, "report.md")).read()
+    assert "| clean |" in report and "runs per device-hour" in report and "nan_lr" in report
+
+
+def test_seeds_differ_identical_configs_agree_divergence_stays_apart(tiny_sweep):
+    by = _by_run(_summary(tiny_sweep))
+    a, b = by["drawer-open--clean--s1"], by["drawer-open--clean_copy--s1"]
+    for ra, rb in zip(a, b):
+        assert all(ra[k] == rb[k] for k in NUMERIC)
+    assert a[-1]["critic_loss"] != by["drawer-open--clean--s2"][-1]["critic_loss"]
+    for name, rows in by.items():
+        failed = "nan_lr" in name
+        assert {r["status"] for r in rows} == {"failed" if failed else "done"}, name
+        if not failed:
+            assert np.isfinite([float(r["critic_loss"]) for r in rows[1:]]).all(), name
+
+
+def test_two_fake_devices_give_the_one_device_results(tiny_sweep, tmp_path):
+    out2 = str(tmp_path / "sharded")
+    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2",
+               PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
+    p = subprocess.run([sys.executable, "-m", "fac_jax.cli", "sweep", GRID, "--out", out2],
+                       env=env, capture_output=True, text=True, timeout=1200)
+    assert p.returncode == 0, p.stderr[-3000:]
+    assert len(json.load(open(os.path.join(out2, "sweep.json")))["devices"]) == 2
+    one, two = _by_run(_summary(tiny_sweep)), _by_run(_summary(out2))
+    assert one.keys() == two.keys()
+    for name in one:
+        if "nan_lr" in name:
+            continue
+        for r1, r2 in zip(one[name], two[name]):
+            x1 = np.array([float(r1[k]) for k in NUMERIC])
+            x2 = np.array([float(r2[k]) for k in NUMERIC])
+            np.testing.assert_allclose(x1, x2, rtol=1e-3, atol=1e-5, err_msg=name)
+
+
+def test_orthogonal_init_under_vmap_matches_one_at_a_time():
+    import jax
+
+    from fac_jax.networks import orthogonal
+
+    f = orthogonal(1.0)
+    keys = jax.random.split(jax.random.key(0), 3)
+    batched = np.asarray(jax.jit(jax.vmap(lambda k: f(k, (8, 5))))(keys))
+    one = np.stack([np.asarray(f(k, (8, 5))) for k in keys])
+    np.testing.assert_allclose(batched, one, atol=1e-6)
+    np.testing.assert_allclose(batched[0].T @ batched[0], np.eye(5), atol=1e-5)
+
+
+def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
+    from experiments.sweep import Grid, Variant
+
+    tiny = load_grid(GRID).base
+    grid = Grid("kinds", (Variant("prior", kind="prior"),
+                          Variant("bc", overrides={"agent.pretrain_demos": 2,
+                                                   "agent.pretrain_steps": 5}, kind="bc")),
+                tasks=("drawer-close",), seeds=2, frames=48, base=tiny)
+    sweep(grid, str(tmp_path), progress=False)
+    by = _by_run(_summary(str(tmp_path)))
+    prior = [by[f"drawer-close--prior--s{s}"][0] for s in (1, 2)]
+    assert [r["frames"] for r in prior] == ["0.0", "0.0"]
+    # the expert alone solves drawer-close (README: 1.00 over 50 resets)
+    assert all(float(r["eval_success_rate"]) >= 0.5 for r in prior), prior
+    bc = by["drawer-close--bc--s1"]
+    assert len(bc) == 1 and bc[0]["status"] == "done" and bc[0]["critic_loss"] == ""
+
+
+def test_bench_train_rejects_bad_input_before_compiling():
+    assert cli.main(["bench", "train", "--task", "drawer-opn"]) == 2
+    assert cli.main(["bench", "train", "--set", "agent.utd=0.3"]) == 2
