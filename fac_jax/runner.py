@@ -144,8 +144,9 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
 def read_rows(path):
     if not os.path.exists(path):
         return []
-    with open(path) as f:
-        return [{k: float(v) for k, v in r.items()} for r in csv.DictReader(f)]
+    with open(path) as f:  # "" (a field a row lacks) reads as NaN
+        return [{k: float(v) if v != "" else float("nan") for k, v in r.items()}
+                for r in csv.DictReader(f)]
 
 
 def write_rows(path, rows):

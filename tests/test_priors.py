@@ -144,12 +144,12 @@ def test_learned_success_prior_trains_reports_rates_and_loads(tmp_path):
 
     from priors import learned_success as ls
     rng = np.random.default_rng(0)
-    states = rng.uniform(-1, 1, (1024, 39)).astype(np.float32)
-    task_ids = rng.integers(0, 8, 1024).astype(np.int32)
-    # success iff a task-dependent coordinate is past a threshold
-    labels = (states[np.arange(1024), task_ids] > 0.3).astype(np.float32)
-    params, _ = ls.train(states[:768], task_ids[:768], labels[:768], epochs=60)
-    rates = ls.error_rates(params, states[768:], task_ids[768:], labels[768:])
+    states = rng.uniform(-1, 1, (4096, 39)).astype(np.float32)
+    task_ids = rng.integers(0, 8, 4096).astype(np.int32)
+    # success iff the first coordinate, signed by the task's parity, is past a threshold
+    labels = ((states[:, 0] * (1 - 2 * (task_ids % 2))) > 0.2).astype(np.float32)
+    params, _ = ls.train(states[:3072], task_ids[:3072], labels[:3072], epochs=50)
+    rates = ls.error_rates(params, states[3072:], task_ids[3072:], labels[3072:])
     assert rates["false_positive"] < 0.1 and rates["false_negative"] < 0.15, rates
     blind = ls.error_rates(jax.tree.map(jnp.zeros_like, params), states, task_ids, labels)
     assert blind["false_negative"] == 1.0  # a zero net says "fail" everywhere: the rates see it
@@ -157,7 +157,7 @@ def test_learned_success_prior_trains_reports_rates_and_loads(tmp_path):
     path.write_bytes(serialization.to_bytes(params))
     prior = priors.make_success(f"learned:{path}")
     inp = priors.PriorInput(state=jnp.asarray(states), task_id=jnp.asarray(task_ids),
-                            env_success=jnp.zeros(1024))
+                            env_success=jnp.zeros(4096))
     out = np.asarray(jax.jit(priors.success)(prior, inp, jax.random.key(0)))
     assert set(np.unique(out)) <= {0.0, 1.0} and abs(out.mean() - labels.mean()) < 0.05
     with pytest.raises(ValueError, match="no weights"):

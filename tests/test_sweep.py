@@ -154,7 +154,7 @@ def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
     # the expert alone solves drawer-close (README: 1.00 over 50 resets)
     assert all(float(r["eval_success_rate"]) >= 0.5 for r in prior), prior
     bc = by["drawer-close--bc--s1"]
-    assert len(bc) == 1 and bc[0]["status"] == "done" and bc[0]["critic_loss"] == ""
+    assert len(bc) == 1 and bc[0]["status"] == "done" and bc[0]["critic_loss"] == "nan"
 
 
 def test_bench_train_rejects_bad_input_before_compiling():
