@@ -45,6 +45,8 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     progs = group(runs, max_runs=64)
     assert len(progs) == 2 * 6 and all(len(p.runs) == 3 for p in progs)
     assert all(len({r.seed for r in p.runs}) == 3 for p in progs)
+    for name in BUILTIN:  # every built-in grid's configs validate (the learned weights load)
+        assert expand(BUILTIN[name], tasks=["drawer-close"], seeds=1)
     g = load_grid(GRID)
     progs = group(expand(g), max_runs=64)  # lr is a vmapped HParam: nan-lr joins clean
     assert sorted(len(p.runs) for p in progs) == [2, 6]

@@ -45,6 +45,10 @@ POLICY_NOISE = (
     V("invert(0.2)", overrides={"prior.policy": "expert+invert(0.2)"}),
     V("invert(0.5)", overrides={"prior.policy": "expert+invert(0.5)"}),
 )
+# our distilled success classifier (python -m priors.learned_success; 46.8k samples over the
+# 7 tasks, held-out false positives 0.25%, false negatives 1.7%: experiments/results/priors)
+LEARNED_SUCCESS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+                               "results", "priors", "success.msgpack")
 # the paper's prior is noisy (0-45% success): its main results use a corrupted expert here
 MAIN_PRIOR = {"prior.policy": "expert+discretize+uniform(0.5)"}
 
@@ -70,9 +74,10 @@ BUILTIN: dict[str, Grid] = {
     "success-noise": Grid("success-noise", (
         V("ground truth"),
         V("noisy 1.7%/9.9%", overrides={"prior.success": "noisy(0.017,0.099)"}),
+        V("learned", overrides={"prior.success": f"learned:{LEARNED_SUCCESS}"}),
         V("w/o success prior", preset="no-success-prior"),
-    ), description="Fig. 5c: success-reward prior quality (add a `learned:PATH` variant in a "
-                   "GRID file for a distilled detector)"),
+    ), description="Fig. 5c: success-reward prior quality: ground truth, flipped at the "
+                   "paper's error rates, our learned classifier, none"),
     "success-only": Grid("success-only", (
         V("FAC"), V("DrQ-v2*", preset="drqv2-success"),
     ), description="Fig. 6: FAC against DrQ-v2 on the 0/1 success reward"),
