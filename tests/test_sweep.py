@@ -51,6 +51,8 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     progs = group(expand(g), max_runs=64)  # lr is a vmapped HParam: nan-lr joins clean
     assert sorted(len(p.runs) for p in progs) == [2, 6]
     assert [len(p.runs) for p in group(expand(g), max_runs=4)] == [4, 2, 2]
+    pixels = expand(g, extra={"obs": "pixels"})
+    assert [len(p.runs) for p in group(pixels, max_runs=64, devices=2)] == [2, 2, 2, 2]
 
 
 def _summary(out):
@@ -162,3 +164,15 @@ def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
 def test_bench_train_rejects_bad_input_before_compiling():
     assert cli.main(["bench", "train", "--task", "drawer-opn"]) == 2
     assert cli.main(["bench", "train", "--set", "agent.utd=0.3"]) == 2
+
+
+@pytest.mark.slow
+def test_a_pixel_sweep_runs_one_run_per_device(tmp_path):
+    from experiments.sweep import Grid, Variant
+
+    grid = Grid("px", (Variant("fac"),), tasks=("drawer-close",), seeds=1, frames=48,
+                base=load_grid(GRID).base | {"obs": "pixels"})
+    sweep(grid, str(tmp_path), progress=False)
+    rows = _summary(str(tmp_path))
+    assert [r["frames"] for r in rows] == ["24.0", "48.0"] and rows[0]["status"] == "done"
+    assert np.isfinite(float(rows[-1]["critic_loss"]))

@@ -38,7 +38,7 @@ def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
     check_run_dirs(out, runs)
     mesh = make_mesh(devices)
     todo = [r for r in runs if not is_done(out, r)]
-    programs = group(todo, max_runs_per_program)
+    programs = group(todo, max_runs_per_program, devices=mesh.devices.size)
     with open(os.path.join(out, "sweep.json"), "w") as f:
         json.dump({"grid": g.name, "tasks": sorted({r.task for r in runs}),
                    "runs": len(runs), "devices": [str(d) for d in mesh.devices.flat]}, f,

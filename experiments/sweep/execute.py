@@ -56,11 +56,19 @@ def make_mesh(devices=None) -> Mesh:
     return Mesh(np.array(devices if devices is not None else jax.devices()), (AXIS,))
 
 
-def _sharded(mesh: Mesh, fn, n_in: int):
+def _one(fn):
+    """fn on a leading axis of size 1, without vmap (pixel runs: one per device)."""
+    def run(*args):
+        out = fn(*jax.tree.map(lambda a: a[0], args))
+        return jax.tree.map(lambda a: a[None], out)
+    return run
+
+
+def _sharded(mesh: Mesh, fn, n_in: int, vmapped: bool = True):
     spec = P(AXIS)
     # check_vma off: scan carries inside the envs start unvarying and become per-run
-    return jax.jit(jax.shard_map(jax.vmap(fn), mesh=mesh, in_specs=(spec,) * n_in,
-                                 out_specs=spec, check_vma=False))
+    return jax.jit(jax.shard_map(jax.vmap(fn) if vmapped else _one(fn), mesh=mesh,
+                                 in_specs=(spec,) * n_in, out_specs=spec, check_vma=False))
 
 
 def _stack(xs):
@@ -92,7 +100,11 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     if prog.kind == "prior":
         return _prior_program(prog, out, mesh, padded, local)
 
-    init, run, evaluate = make_train(cfg, num_runs=local, vmapped=True)
+    # pixel programs hold one run per device (the render context is built for one run)
+    vmapped = cfg.obs != "pixels"
+    if not vmapped and local != 1:
+        raise ValueError("pixel programs take one run per device; group() caps them")
+    init, run, evaluate = make_train(cfg, num_runs=local, vmapped=vmapped)
     per_iter = run.frames_per_iteration
     chunk, total = runner.eval_schedule(cfg, per_iter)
     if prog.kind == "bc":
@@ -101,9 +113,9 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     put = lambda t: jax.device_put(t, sharding)  # noqa: E731
     keys = put(jnp.stack([jax.random.key(r.seed) for r in padded]))
     hps = put(_stack([HParams.from_config(r.cfg.agent) for r in padded]))
-    init_j = _sharded(mesh, init, 2)
-    run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1) if chunk else None
-    eval_j = _sharded(mesh, evaluate, 2)
+    init_j = _sharded(mesh, init, 2, vmapped)
+    run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1, vmapped) if chunk else None
+    eval_j = _sharded(mesh, evaluate, 2, vmapped)
 
     prog_dir = os.path.join(out, "programs", prog.id)
     os.makedirs(prog_dir, exist_ok=True)

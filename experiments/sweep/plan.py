@@ -87,8 +87,9 @@ def structure(run: Run) -> str:
     return json.dumps({"kind": run.kind, "cfg": d}, sort_keys=True)
 
 
-def group(runs: list[Run], max_runs: int) -> list[Program]:
-    """Programs of at most max_runs runs each, in first-seen order."""
+def group(runs: list[Run], max_runs: int, devices: int = 1) -> list[Program]:
+    """Programs of at most max_runs runs each, in first-seen order. Pixel runs are not
+    vmapped (one Warp render context per run), so their programs hold one run per device."""
     if max_runs < 1:
         raise ValueError(f"max runs per program must be >= 1, got {max_runs}")
     by: dict[str, list[Run]] = {}
@@ -96,8 +97,9 @@ def group(runs: list[Run], max_runs: int) -> list[Program]:
         by.setdefault(structure(r), []).append(r)
     programs = []
     for rs in by.values():
-        for i in range(0, len(rs), max_runs):
-            part = tuple(rs[i:i + max_runs])
+        cap = devices if rs[0].cfg.obs == "pixels" else max_runs
+        for i in range(0, len(rs), cap):
+            part = tuple(rs[i:i + cap])
             h = hashlib.sha1("\n".join(r.name for r in part).encode()).hexdigest()[:10]
             programs.append(Program(f"{part[0].task}-{h}", part[0].kind, part))
     return programs
