@@ -20,7 +20,7 @@ def bench_train(cfg: C.TrainConfig, runs: int = 1, iterations: int = 50) -> dict
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
     cfg = dataclasses.replace(cfg, seed_frames=0)  # time the steady state: updates every step
     C.validate(cfg)
-    init, run, _ = make_train(cfg, num_runs=runs, vmapped=runs > 1)
+    init, run, _ = make_train(cfg, num_runs=runs)
     keys = jax.random.split(jax.random.key(cfg.seed), runs)
     if runs > 1:
         init_j = jax.jit(jax.vmap(init))

@@ -74,9 +74,6 @@ def _parse_set(items: list[str]) -> dict:
 
 
 def _sweep(args) -> int:
-    if args.distributed:
-        import jax
-        jax.distributed.initialize()  # coordinator etc. from the cluster's environment
     from experiments.sweep import sweep
 
     try:
@@ -105,8 +102,6 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE",
                     help="config overrides for every run, e.g. num_envs=32 agent.hidden_dim=256")
     sw.add_argument("--max-runs-per-program", type=int, default=64)
-    sw.add_argument("--distributed", action="store_true",
-                    help="multi-host: jax.distributed.initialize() first")
     sw.set_defaults(fn=_sweep)
     bench = sub.add_parser("bench", help="benchmarks (print JSON lines)")
     bsub = bench.add_subparsers(dest="what", required=True)

@@ -51,6 +51,11 @@ def _is_key(x) -> bool:
     return hasattr(x, "dtype") and jax.dtypes.issubdtype(x.dtype, jax.dtypes.prng_key)
 
 
+def config_json(cfg: TrainConfig) -> str:
+    """The config.json text of a run (`fac train` and `fac sweep` write the same)."""
+    return json.dumps(dataclasses.asdict(cfg), indent=2, sort_keys=True)
+
+
 def eval_schedule(cfg: TrainConfig, frames_per_iteration: int) -> tuple[int, int]:
     """-> (iterations per evaluation interval, total iterations). Intervals are of equal
     length (one compiled program), so a run may end up to one iteration per interval past
@@ -88,7 +93,7 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
     validate(cfg)
     os.makedirs(out, exist_ok=True)
     cfg_path = os.path.join(out, "config.json")
-    cfg_json = json.dumps(dataclasses.asdict(cfg), indent=2, sort_keys=True)
+    cfg_json = config_json(cfg)
     ckpt = os.path.join(out, "checkpoint.npz")
     if resume:
         if not os.path.exists(ckpt):

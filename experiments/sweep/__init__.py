@@ -32,6 +32,9 @@ def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
     """Runs every missing run of `grid` into `out`; writes summary.csv, GRID.png, report.md.
     Every config is validated before anything compiles. `stop_after_programs` /
     `stop_after_chunks` (per program) stop early as a kill would (tests use them)."""
+    if jax.process_count() > 1:
+        raise ValueError("fac sweep runs in one process (all local devices); multi-host "
+                         "sweeps are not supported yet")
     g = load_grid(grid) if isinstance(grid, str) else grid
     runs = expand(g, tasks, seeds, frames, overrides)
     os.makedirs(out, exist_ok=True)
@@ -56,14 +59,13 @@ def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
             break
         finished += 1
     outputs = {"programs_run": finished, "wall_time_s": time.perf_counter() - t0}
-    if jax.process_index() == 0:
-        rows = collect(out, runs)
-        tasks_ = list(dict.fromkeys(r.task for r in runs))
-        variants = [v.name for v in g.variants]
-        fig = plot(out, rows, g.name, tasks_, variants)
-        outputs |= {"summary": write_summary(out, rows), "figure": fig,
-                    "report": write_report(out, rows, g.name, g.description, tasks_, variants,
-                                           fig, len(runs))}
+    rows = collect(out, runs)
+    tasks_ = list(dict.fromkeys(r.task for r in runs))
+    variants = [v.name for v in g.variants]
+    fig = plot(out, rows, g.name, tasks_, variants)
+    outputs |= {"summary": write_summary(out, rows), "figure": fig,
+                "report": write_report(out, rows, g.name, g.description, tasks_, variants,
+                                       fig, len(runs))}
     if progress:
         print(json.dumps(outputs), flush=True)
     return outputs

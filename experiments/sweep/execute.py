@@ -5,9 +5,9 @@ checkpointed so a killed sweep resumes mid-program.
 Sharding: `shard_map` over a 1-d mesh ("runs") of all local devices; each device runs
 `vmap(train)` over its share. (Warp's FFI calls cannot be partitioned by GSPMD, so the split is
 explicit.) A program's runs are padded with copies of its last run to a multiple of the device
-count; padded results are dropped. Multi-host: call `jax.distributed.initialize()` first (see
-`fac sweep --distributed`), then `jax.devices()` spans every host and each process writes only
-the runs it owns.
+count; padded results are dropped. One process only: results come back with `device_get`,
+which needs every device addressable (multi-host would gather them with
+`multihost_utils.process_allgather` and write from one process; not built).
 """
 
 from __future__ import annotations
@@ -41,13 +41,11 @@ def is_done(out: str, run: Run) -> bool:
 def check_run_dirs(out: str, runs: list[Run]) -> None:
     """A run folder from an earlier sweep must hold the same config (else: a clear error,
     before anything compiles)."""
-    import dataclasses
-
     for r in runs:
         path = os.path.join(run_dir(out, r), "config.json")
         if os.path.exists(path):
             with open(path) as f:
-                if json.load(f) != json.loads(json.dumps(dataclasses.asdict(r.cfg))):
+                if json.load(f) != json.loads(runner.config_json(r.cfg)):
                     raise ValueError(f"{path} holds a different config than this sweep's run "
                                      f"{r.name}; use another --out or delete that folder")
 
@@ -86,8 +84,6 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
                 stop_after_chunks: int | None = None) -> bool:
     """Trains (or evaluates) every run of `prog` into out/runs/NAME. Returns True when the
     program finished; False when stopped early (as a kill would)."""
-    import dataclasses
-
     runs = list(prog.runs)
     n_dev = mesh.devices.size
     padded = runs + [runs[-1]] * (-len(runs) % n_dev)
@@ -96,7 +92,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     for r in runs:
         os.makedirs(run_dir(out, r), exist_ok=True)
         with open(os.path.join(run_dir(out, r), "config.json"), "w") as f:
-            json.dump(dataclasses.asdict(r.cfg), f, indent=2, sort_keys=True)
+            f.write(runner.config_json(r.cfg))
     if prog.kind == "prior":
         return _prior_program(prog, out, mesh, padded, local)
 
@@ -165,13 +161,13 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
         if it >= total:
             break
         runner.save_checkpoint(ckpt, ts, it, wall)
-    _finish(prog, out, runs, rows, ok, time.perf_counter() - t0, len(padded))
+    _finish(prog, out, runs, rows, ok, time.perf_counter() - t0)
     if os.path.exists(ckpt):
         os.remove(ckpt)
     return True
 
 
-def _finish(prog, out, runs, rows, ok, wall, n_padded):
+def _finish(prog, out, runs, rows, ok, wall):
     for i, r in enumerate(runs):
         if rows[r.name]:
             runner.plot_success(rows[r.name], os.path.join(run_dir(out, r), "success.png"), r.task)
@@ -205,5 +201,5 @@ def _prior_program(prog, out, mesh, padded, local):
         rows[r.name] = [{"frames": 0, "eval_success_rate": float(won[i].mean()),
                          "eval_return": float(ret[i].mean()), "wall_time_s": wall}]
         runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
-    _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall, len(padded))
+    _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall)
     return True
