@@ -47,3 +47,94 @@ def bench_train(cfg: C.TrainConfig, runs: int = 1, iterations: int = 50) -> dict
             "runs_of_100k_frames_per_hour": 3600 * per_run_fps * runs / 100_000,
             "compile_s": compile_s, "timed_iterations": iterations,
             "device": str(jax.devices()[0].device_kind), "backend": jax.default_backend()}
+
+
+# Warp kernels are named `<function>_<hash>_cuda_kernel_forward`; the batch renderer's are the
+# ray-casting ones. Everything else on the GPU is XLA's (network updates, replay, glue).
+RENDER_WORDS = ("render", "ray", "bvh", "pixel", "image", "camera", "light", "shade")
+
+
+def kernel_category(name: str) -> str:
+    low = name.lower()
+    if "cuda_kernel" in low or low.startswith("wp_"):
+        return "render" if any(w in low for w in RENDER_WORDS) else "sim"
+    if "memcpy" in low or "memset" in low:
+        return "memcpy"
+    return "xla"
+
+
+def summarize_trace(trace_dir: str, wall_s: float, top: int = 30) -> dict:
+    """GPU time per kernel category from a `jax.profiler` perfetto trace: where the time of a
+    traced run goes (sim, render, XLA), and how busy the GPU was over `wall_s`."""
+    import glob
+    import gzip
+    import json
+
+    paths = glob.glob(f"{trace_dir}/**/*.trace.json.gz", recursive=True)
+    if not paths:
+        return {"error": f"no perfetto trace under {trace_dir}"}
+    with gzip.open(paths[0]) as f:
+        events = json.load(f)["traceEvents"]
+    procs = {e["pid"]: e["args"].get("name", "") for e in events
+             if e.get("ph") == "M" and e.get("name") == "process_name"}
+    gpu = {pid for pid, n in procs.items() if "gpu" in n.lower() or "/device:" in n.lower()}
+    by_kernel: dict[str, float] = {}
+    spans = []
+    for e in events:
+        if e.get("ph") == "X" and e.get("pid") in gpu and "dur" in e:
+            by_kernel[e["name"]] = by_kernel.get(e["name"], 0.0) + e["dur"] * 1e-6
+            spans.append((e["ts"], e["ts"] + e["dur"]))
+    busy, end = 0.0, -1.0  # union of kernel intervals (several streams overlap)
+    for a, b in sorted(spans):
+        if b > end:
+            busy += (b - max(a, end)) * 1e-6
+            end = b
+    cats: dict[str, float] = {}
+    for name, t in by_kernel.items():
+        cats[kernel_category(name)] = cats.get(kernel_category(name), 0.0) + t
+    total = sum(cats.values()) or 1.0
+    return {"gpu_busy_s": busy, "wall_s": wall_s, "busy_fraction": busy / wall_s,
+            "kernel_s_by_category": cats,
+            "fraction_by_category": {k: v / total for k, v in cats.items()},
+            "kernels": len(by_kernel), "launches": len(spans),
+            "top_kernels": sorted(([n[:120], round(t, 4), kernel_category(n)]
+                                   for n, t in by_kernel.items()), key=lambda x: -x[1])[:top]}
+
+
+def profile_train(cfg: C.TrainConfig, iterations: int, trace_dir: str) -> dict:
+    """One traced `run` of `iterations` iterations (compiled and warmed first), summarised by
+    `summarize_trace`; plus the same config with one gradient update per iteration, so the
+    cost of one update and of everything else per iteration follow from the two timings."""
+    cfg = dataclasses.replace(cfg, seed_frames=0)
+    out = {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs,
+           "device": str(jax.devices()[0].device_kind)}
+    times = {}
+    for utd in (cfg.agent.utd, 1.0 / cfg.num_envs):
+        c = dataclasses.replace(cfg, agent=dataclasses.replace(cfg.agent, utd=utd))
+        init, run, _ = make_train(c)
+        ts = jax.jit(init)(jax.random.key(cfg.seed))
+        compiled = jax.jit(lambda t: run(t, iterations)).lower(ts).compile()
+        ts, _ = compiled(ts)
+        jax.block_until_ready(ts)
+        t0 = time.perf_counter()
+        if utd == cfg.agent.utd:
+            with jax.profiler.trace(trace_dir, create_perfetto_trace=True):
+                ts, m = compiled(ts)
+                jax.block_until_ready(m)
+            wall = time.perf_counter() - t0
+            out["trace"] = summarize_trace(trace_dir, wall)
+            t0 = time.perf_counter()
+            ts, m = compiled(ts)  # untraced timing
+            jax.block_until_ready(m)
+        else:
+            ts, m = compiled(ts)
+            jax.block_until_ready(m)
+        times[utd] = (time.perf_counter() - t0) / iterations
+    u_hi = round(cfg.agent.utd * cfg.num_envs)
+    per_update = (times[cfg.agent.utd] - times[1.0 / cfg.num_envs]) / max(u_hi - 1, 1)
+    per_iter = times[cfg.agent.utd]
+    out |= {"s_per_iteration": per_iter, "updates_per_iteration": u_hi,
+            "s_per_update": per_update, "update_fraction": u_hi * per_update / per_iter,
+            "s_per_iteration_without_updates": per_iter - u_hi * per_update,
+            "s_for_100k_frames": per_iter * 100_000 / (cfg.num_envs * cfg.action_repeat)}
+    return out

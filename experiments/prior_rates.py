@@ -21,9 +21,10 @@ import priors
 
 def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = None,
                   num_runs: int = 1, vmapped: bool | None = None, action_repeat: int = 1):
-    """-> rollout(key) -> (success at any step [episodes], return [episodes], final
-    obj_to_target [episodes]): the prior acting alone from `episodes` random resets for the
-    task's horizon. `num_runs`, `vmapped`: as for `fac_jax.make_train`."""
+    """-> rollout(key, params=None) -> (success at any step [episodes], return [episodes],
+    final obj_to_target [episodes]): the prior acting alone from `episodes` random resets for
+    the task's horizon; `params` replaces the prior's (same structure: another rate).
+    `num_runs`, `vmapped`: as for `fac_jax.make_train`."""
     prior = priors.make_policy(policy, task)
     vmapped = num_runs > 1 if vmapped is None else vmapped
     venv = mjx_envs.make_vec(task, episodes, action_repeat=action_repeat, impl=impl,
@@ -31,14 +32,15 @@ def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = N
     tid = mjx_envs.task_id(task)
     steps = -(-venv.horizon // action_repeat)
 
-    def rollout(key):
+    def rollout(key, params=None):
+        pol = prior if params is None else prior.replace(params=params)
         k_reset, k_run = jax.random.split(key)
         s = venv.reset(k_reset)
-        carry = priors.init_carry(prior, priors.prior_input(s.obs, tid))
+        carry = priors.init_carry(pol, priors.prior_input(s.obs, tid))
 
         def body(c, k):
             s, carry, won, ret = c
-            a, carry = priors.act(prior, priors.prior_input(s.obs, tid), carry, k)
+            a, carry = priors.act(pol, priors.prior_input(s.obs, tid), carry, k)
             s = venv.step(s, a)
             return (s, carry, jnp.maximum(won, s.metrics["success"]), ret + s.reward), None
 

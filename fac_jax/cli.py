@@ -49,6 +49,9 @@ def _bench_train(args) -> int:
         return 2
     for r in args.runs:  # one JSON line per number of vmapped runs
         print(json.dumps(bench_train(cfg, runs=r, iterations=args.iterations)), flush=True)
+    if args.profile:
+        from experiments.bench_train import profile_train
+        print(json.dumps(profile_train(cfg, args.iterations, args.profile)), flush=True)
     return 0
 
 
@@ -121,6 +124,9 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--runs", type=int, nargs="+", default=[1], help="vmapped runs (seeds)")
     bt.add_argument("--iterations", type=int, default=50, help="timed iterations of all envs")
     bt.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
+    bt.add_argument("--profile", default=None, metavar="DIR",
+                    help="also trace one run (jax.profiler, into DIR) and print GPU time per "
+                         "kernel category, and the cost per gradient update")
     bt.set_defaults(fn=_bench_train)
     demo = sub.add_parser("demo", help="Meta-World's scripted policy on our envs")
     demo.add_argument("--task", default="drawer-close")

@@ -44,8 +44,20 @@ class TrainState:
     key: jax.Array
 
 
-def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None):
+def build_priors(cfg: TrainConfig) -> dict:
+    """The config's three priors by name: {"policy", "value", "success"}. Their `params` are
+    pytree leaves (corruption and noise rates, value scale, weights), so runs whose prior
+    specs differ only in numbers can share a program: pass each run's params to `init`."""
+    return {"policy": priors.make_policy(cfg.prior.policy, cfg.task),
+            "value": priors.make_value(cfg.prior.value),
+            "success": priors.make_success(cfg.prior.success)}
+
+
+def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None, envs=None):
     """-> (init(key, hparams=None), run(train_state, num_iterations), evaluate(ts, key)).
+
+    `envs`: optional (train_env, eval_env) with `make_vec`'s interface and batch sizes
+    (`num_envs`, `eval_episodes`), e.g. a host env; default: `mjx_envs.make_vec` of the task.
 
     `num_runs`: how many runs you will vmap `init`/`run`/`evaluate` over (seeds x float
     hyper-parameters) on one device. It sizes the Warp contact buffer, which all worlds of a
@@ -64,9 +76,17 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None)
     vmapped = num_runs > 1 if vmapped is None else vmapped
     batched = dict(obs=cfg.obs, impl=cfg.impl, action_repeat=cfg.action_repeat,
                    frame_stack=cfg.frame_stack, lazy_reset=not vmapped)
-    venv = mjx_envs.make_vec(cfg.task, cfg.num_envs, max_worlds=cfg.num_envs * num_runs, **batched)
-    eval_env = mjx_envs.make_vec(cfg.task, cfg.eval_episodes,
-                                 max_worlds=cfg.eval_episodes * num_runs, **batched)
+    if envs is None:
+        venv = mjx_envs.make_vec(cfg.task, cfg.num_envs, max_worlds=cfg.num_envs * num_runs,
+                                 **batched)
+        eval_env = mjx_envs.make_vec(cfg.task, cfg.eval_episodes,
+                                     max_worlds=cfg.eval_episodes * num_runs, **batched)
+    else:
+        venv, eval_env = envs
+        if (venv.num_envs, eval_env.num_envs) != (cfg.num_envs, cfg.eval_episodes):
+            raise ValueError(f"envs hold {venv.num_envs} / {eval_env.num_envs} envs; the config "
+                             f"asks {cfg.num_envs} (num_envs) / {cfg.eval_episodes} "
+                             "(eval_episodes)")
     nets = Networks(a, pixels)
     tid = mjx_envs.task_id(cfg.task)
     n_env = cfg.num_envs
@@ -77,7 +97,8 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None)
     # one iteration per evaluation interval past cfg.frames
     run_iters = -(-cfg.frames // frames_per_iter) + -(-cfg.frames // cfg.eval_every_frames) + 1
     capacity = min(cfg.replay_size // n_env, max(run_iters, a.nstep + cfg.frame_stack + 2))
-    policy_prior = priors.make_policy(cfg.prior.policy, cfg.task)
+    built = build_priors(cfg)
+    policy_prior = built["policy"]
     use_prior = float(policy_prior.active)
 
     def state_obs(s):
@@ -90,23 +111,28 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None)
         return priors.prior_input(state39, tid, env_success=success,
                                   pixels=frames if pixels else None)
 
-    def init(key, hparams: HParams | None = None) -> TrainState:
+    def init(key, hparams: HParams | None = None, prior_params: dict | None = None) -> TrainState:
+        """`prior_params`: {"policy", "value", "success"} -> params replacing those of the
+        config's priors (same tree structure; e.g. another run's `build_priors(...)`)."""
         hp = HParams.from_config(a) if hparams is None else hparams
+        pri = dict(built)
+        for name, params in (prior_params or {}).items():
+            pri[name] = pri[name].replace(params=params)
+        policy = pri["policy"]
         k_agent, k_env, key = jax.random.split(key, 3)
         env_state = venv.reset(k_env)
         agent = nets.init(k_agent, env_state.obs[0], hp)
         if a.pretrain_demos > 0:
             k_demo, k_bc, key = jax.random.split(key, 3)
-            demos = collect_prior_demos(venv, policy_prior, state_obs, tid, k_demo,
+            demos = collect_prior_demos(venv, policy, state_obs, tid, k_demo,
                                         a.pretrain_rounds)
             agent, _ = pretrain_actor(nets, agent, demos, a.pretrain_demos, a.pretrain_steps,
                                       a.lr, k_bc)
         inp = prior_in(state_obs(env_state))
         return TrainState(
             agent=agent, hparams=hp, env_state=env_state,
-            prior_carry=priors.init_carry(policy_prior, inp), policy_prior=policy_prior,
-            value_prior=priors.make_value(cfg.prior.value),
-            success_prior=priors.make_success(cfg.prior.success),
+            prior_carry=priors.init_carry(policy, inp), policy_prior=policy,
+            value_prior=pri["value"], success_prior=pri["success"],
             replay=buffers.replay_init(n_env, capacity, env_state.obs[0], pixels, horizon),
             success_buffer=buffers.success_init(cfg.success_buffer_episodes, n_env, horizon,
                                                 env_state.obs[0]),

@@ -35,15 +35,22 @@ def invert_action(a: jax.Array, p: float, key: jax.Array) -> jax.Array:
     return jnp.where(flip, -a, a)
 
 
-def _wrap(prior: PolicyPrior, name: str, fn) -> PolicyPrior:
-    inner = prior.act_fn
+def _wrap(prior: PolicyPrior, name: str, fn, p: float | None = None) -> PolicyPrior:
+    """`fn(action, p, key)`; p is a parameter leaf (an array), so runs that differ only in p
+    share one compiled program and a sweep vmaps over it."""
+    inner_act, inner_carry = prior.act_fn, prior.init_carry_fn
 
     def act_fn(params, inp, carry, key):
         k_inner, k_noise = jax.random.split(key)
-        a, carry = inner(params, inp, carry, k_inner)
-        return fn(jnp.clip(a, -1.0, 1.0), k_noise), carry
+        a, carry = inner_act(params["inner"], inp, carry, k_inner)
+        return fn(jnp.clip(a, -1.0, 1.0), params.get("p"), k_noise), carry
 
-    return prior.replace(act_fn=act_fn, name=f"{prior.name}+{name}")
+    def init_carry_fn(params, inp):
+        return inner_carry(params["inner"], inp)
+
+    params = {"inner": prior.params} | ({} if p is None else {"p": jnp.float32(p)})
+    return prior.replace(params=params, act_fn=act_fn, init_carry_fn=init_carry_fn,
+                         name=f"{prior.name}+{name}")
 
 
 def _prob(p, what: str) -> float:
@@ -54,17 +61,17 @@ def _prob(p, what: str) -> float:
 
 
 def discretize(prior: PolicyPrior) -> PolicyPrior:
-    return _wrap(prior, "discretize", lambda a, k: discretize_action(a))
+    return _wrap(prior, "discretize", lambda a, p, k: discretize_action(a))
 
 
 def uniform(prior: PolicyPrior, p: float) -> PolicyPrior:
     p = _prob(p, "uniform")
-    return _wrap(prior, f"uniform({p:g})", lambda a, k: uniform_action(a, p, k))
+    return _wrap(prior, f"uniform({p:g})", uniform_action, p)
 
 
 def invert(prior: PolicyPrior, p: float) -> PolicyPrior:
     p = _prob(p, "invert")
-    return _wrap(prior, f"invert({p:g})", lambda a, k: invert_action(a, p, k))
+    return _wrap(prior, f"invert({p:g})", invert_action, p)
 
 
 CORRUPTIONS = {"discretize": discretize, "uniform": uniform, "invert": invert}

@@ -128,6 +128,25 @@ def bin_picking(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), jnp.where(release, -1.0, 0.6))
 
 
+@register("hammer")
+def hammer(s: jax.Array) -> jax.Array:
+    """Above a point 4 cm behind the hammer's origin on the handle, drop onto it closing at 0.8
+    once within 10 cm, then carry it level to x 0.05, z 0.16 and along +y onto the nail."""
+    hand = s[..., :3]
+    grip_at = s[..., 4:7] + jnp.array([-0.04, 0.0, -0.01])
+    goal = jnp.array([0.05, 0.71, 0.16])
+    far_xy = jnp.linalg.norm(hand[..., :2] - grip_at[..., :2], axis=-1) > 0.04
+    dz = jnp.abs(hand[..., 2] - grip_at[..., 2])
+    drop = (dz > 0.05) & (grip_at[..., 2] < 0.03)
+    off_goal_xz = jnp.linalg.norm(hand[..., ::2] - goal[::2], axis=-1) > 0.02
+    level = jnp.stack([jnp.broadcast_to(goal[0], hand.shape[:-1]), hand[..., 1],
+                       jnp.broadcast_to(goal[2], hand.shape[:-1])], axis=-1)
+    to = _where(far_xy, grip_at + jnp.array([0.0, 0.0, 0.1]),
+                _where(drop, grip_at + jnp.array([0.0, 0.0, 0.03]),
+                       _where(off_goal_xz, level, jnp.broadcast_to(goal, hand.shape))))
+    return _action(move(hand, to, 10.0), jnp.where(far_xy | (dz > 0.1), 0.0, 0.8))
+
+
 def expert_action(state: jax.Array, task_id: jax.Array) -> jax.Array:
     """Each row's expert by its task id (rows of tasks without an expert get zeros)."""
     out = jnp.zeros(state.shape[:-1] + (mjx_envs.ACTION_SIZE,), jnp.float32)

@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from experiments.sweep import BUILTIN, expand, group, load_grid, sweep
+from experiments.sweep.plan import _slug
 from fac_jax import cli
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -43,16 +44,21 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     runs = expand(BUILTIN["policy-noise"], tasks=["drawer-close", "door-open"], seeds=3)
     assert len(runs) == 2 * 6 * 3 and len({r.name for r in runs}) == len(runs)
     progs = group(runs, max_runs=64)
-    assert len(progs) == 2 * 6 and all(len(p.runs) == 3 for p in progs)
+    # rates are prior params: {clean, invert(.2), invert(.5)} and the discretized three
+    assert len(progs) == 2 * 2 and all(len(p.runs) == 9 for p in progs)
     assert all(len({r.seed for r in p.runs}) == 3 for p in progs)
+    assert all(len({r.cfg.prior.policy for r in p.runs}) == 3 for p in progs)
+    ablation = group(expand(BUILTIN["prior-ablation"], tasks=["drawer-close"]), max_runs=64)
+    assert [len(p.runs) for p in ablation] == [15]
+    assert len(group(expand(BUILTIN["success-noise"], tasks=["drawer-close"]), 64)) == 2
     for name in BUILTIN:  # every built-in grid's configs validate (the learned weights load)
         assert expand(BUILTIN[name], tasks=["drawer-close"], seeds=1)
     g = load_grid(GRID)
     progs = group(expand(g), max_runs=64)  # lr is a vmapped HParam: nan-lr joins clean
-    assert sorted(len(p.runs) for p in progs) == [2, 6]
-    assert [len(p.runs) for p in group(expand(g), max_runs=4)] == [4, 2, 2]
+    assert sorted(len(p.runs) for p in progs) == [4, 6]
+    assert [len(p.runs) for p in group(expand(g), max_runs=4)] == [4, 2, 4]
     pixels = expand(g, extra={"obs": "pixels"})
-    assert [len(p.runs) for p in group(pixels, max_runs=64, devices=2)] == [2, 2, 2, 2]
+    assert [len(p.runs) for p in group(pixels, max_runs=64, devices=2)] == [2] * 5
 
 
 def _summary(out):
@@ -89,7 +95,7 @@ def test_sweep_outputs_exist_and_parse(tiny_sweep):
     out = tiny_sweep
     rows = _summary(out)
     by = _by_run(rows)
-    assert len(by) == 8 and all([r["frames"] for r in v] == ["24.0", "48.0"] for v in by.values())
+    assert len(by) == 10 and all([r["frames"] for r in v] == ["24.0", "48.0"] for v in by.values())
     for name in by:
         for f in ("config.json", "metrics.csv", "status.json", "success.png"):
             assert os.path.exists(os.path.join(out, "runs", name, f)), (name, f)
@@ -104,6 +110,12 @@ def test_seeds_differ_identical_configs_agree_divergence_stays_apart(tiny_sweep)
     for ra, rb in zip(a, b):
         assert all(ra[k] == rb[k] for k in NUMERIC)
     assert a[-1]["critic_loss"] != by["drawer-open--clean--s2"][-1]["critic_loss"]
+    # one program, each run its own rate: invert(0) is the clean prior, invert(0.5) is not
+    inv0, inv5 = by["drawer-open--invert(0)--s1"], by["drawer-open--invert(0.5)--s1"]
+    for r0, rc in zip(inv0, a):
+        np.testing.assert_allclose([float(r0[k]) for k in NUMERIC],
+                                   [float(rc[k]) for k in NUMERIC], rtol=1e-4, atol=1e-6)
+    assert inv0[-1]["l_reg"] != inv5[-1]["l_reg"]
     for name, rows in by.items():
         failed = "nan_lr" in name
         assert {r["status"] for r in rows} == {"failed" if failed else "done"}, name
@@ -176,3 +188,27 @@ def test_a_pixel_sweep_runs_one_run_per_device(tmp_path):
     rows = _summary(str(tmp_path))
     assert [r["frames"] for r in rows] == ["24.0", "48.0"] and rows[0]["status"] == "done"
     assert np.isfinite(float(rows[-1]["critic_loss"]))
+
+
+@pytest.mark.slow
+def test_batched_ablations_compute_what_the_presets_do(tmp_path):
+    """The built-in prior-ablation grid writes each ablation as numbers (one program); each
+    must train exactly as its structural preset does."""
+    from experiments.sweep import Grid, Variant
+
+    batched = BUILTIN["prior-ablation"].variants[1:]
+    presets = ("no-policy-prior", "no-value-prior", "no-success-prior", "no-success-buffer")
+    grid = Grid("equiv", tuple(Variant(p, preset=p) for p in presets) + batched,
+                tasks=("drawer-open",), seeds=1, frames=48, base=load_grid(GRID).base)
+    assert len(group(expand(grid), 64)) == len(presets) + 1
+    sweep(grid, str(tmp_path), progress=False)
+    by = _by_run(_summary(str(tmp_path)))
+    same = ("frames", "eval_success_rate", "eval_return", "critic_loss", "actor_loss", "q",
+            "reward")
+    for p, v in zip(presets, batched):
+        rp = by[f"drawer-open--{p}--s1"]
+        rv = by[f"drawer-open--{_slug(v.name)}--s1"]
+        assert len(rp) == len(rv) == 2
+        np.testing.assert_allclose([[float(r[k]) for k in same] for r in rv],
+                                   [[float(r[k]) for k in same] for r in rp],
+                                   rtol=1e-3, atol=1e-5, err_msg=p)

@@ -3,6 +3,10 @@
 #   bench        env steps/s: drawer-open warp state/pixels at 1024-16384 envs, all tasks warp state
 #   bench-jax    the same grid for MJX's JAX backend (state only; it cannot render)
 #   train TASK   FAC from pixels, 100k frames, eval curve in $OUT/TASK/metrics.csv
+#   bench-train  `fac bench train`: state (1 and 15 vmapped runs) and a pixel profile
+#   sweep GRID TASK...  `fac sweep` at the paper's budget (state obs) into a folder that stays
+#                on the machine, so a call that runs out of time resumes in the next one;
+#                each call copies the results (not the checkpoints) to $OUT/GRID
 # Every step has its own timeout so one slow size cannot eat the call.
 set -u
 out=${OUT:?set OUT}; export PYTHONPATH=$PWD${PYTHONPATH:+:$PYTHONPATH}
@@ -20,6 +24,19 @@ case ${1:?phase} in
     done ;;
   bench-jax)
     bench 400 --task drawer-open --impl jax --obs state --num-envs 1024 4096 16384 --steps 50 ;;
+  bench-train)
+    timeout 220 python -m fac_jax.cli bench train --task drawer-close --obs state --runs 1 15 \
+      --iterations 100 2>>"$out/bench.log" | grep '^{' | tee -a "$out/bench-train.jsonl"
+    timeout 330 python -m fac_jax.cli bench train --task drawer-close --obs pixels --runs 1 \
+      --iterations 40 --profile /tmp/fac-trace 2>>"$out/bench.log" | grep '^{' \
+      | tee -a "$out/bench-train.jsonl" ;;
+  sweep)
+    grid=${2:?grid}; shift 2
+    dir=/tmp/fac-sweeps/$grid
+    timeout "${SWEEP_S:-540}" python -m fac_jax.cli sweep "$grid" --tasks "$@" --out "$dir" \
+      2>>"$out/sweep.log" | grep '^{' | tail -60
+    mkdir -p "$out/$grid"
+    tar -C "$dir" --exclude=programs -cf - . | tar -C "$out/$grid" -xf - ;;
   train)
     task=${2:?task}
     timeout "${TRAIN_S:-560}" python -m fac_jax.cli train --task "$task" --obs pixels \

@@ -25,7 +25,7 @@ from jax.sharding import PartitionSpec as P
 from experiments.sweep.plan import Program, Run
 from fac_jax import runner
 from fac_jax.agent import HParams
-from fac_jax.train import make_train
+from fac_jax.train import build_priors, make_train
 
 AXIS = "runs"
 
@@ -73,6 +73,12 @@ def _stack(xs):
     return jax.tree.map(lambda *a: jnp.stack(a), *xs)
 
 
+def run_prior_params(run: Run) -> dict:
+    """This run's prior params (its rates, scale, weights), for a program built from another
+    run's config with the same `prior_signature`."""
+    return {k: p.params for k, p in build_priors(run.cfg).items()}
+
+
 def _finite(tree) -> np.ndarray:
     """Per run (leading axis): every float leaf finite."""
     oks = [jnp.all(jnp.isfinite(x.reshape(x.shape[0], -1)), axis=1)
@@ -109,7 +115,8 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     put = lambda t: jax.device_put(t, sharding)  # noqa: E731
     keys = put(jnp.stack([jax.random.key(r.seed) for r in padded]))
     hps = put(_stack([HParams.from_config(r.cfg.agent) for r in padded]))
-    init_j = _sharded(mesh, init, 2, vmapped)
+    pri = put(_stack([run_prior_params(r) for r in padded]))
+    init_j = _sharded(mesh, init, 3, vmapped)
     run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1, vmapped) if chunk else None
     eval_j = _sharded(mesh, evaluate, 2, vmapped)
 
@@ -117,7 +124,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     os.makedirs(prog_dir, exist_ok=True)
     ckpt = os.path.join(prog_dir, "checkpoint.npz")
     t_start = time.perf_counter()
-    ts = init_j(keys, hps)
+    ts = init_j(keys, hps, pri)
     it, wall0 = 0, 0.0
     rows = {r.name: [] for r in runs}
     if os.path.exists(ckpt):
@@ -191,9 +198,10 @@ def _prior_program(prog, out, mesh, padded, local):
     t0 = time.perf_counter()
     roll = prior_rollout(cfg.task, cfg.prior.policy, cfg.eval_episodes, impl=cfg.impl,
                          num_runs=local, vmapped=True, action_repeat=cfg.action_repeat)
-    keys = jax.device_put(jnp.stack([runner.eval_key(r.seed, 0) for r in padded]),
-                          NamedSharding(mesh, P(AXIS)))
-    won, ret, _ = jax.device_get(_sharded(mesh, roll, 1)(keys))
+    put = lambda t: jax.device_put(t, NamedSharding(mesh, P(AXIS)))  # noqa: E731
+    keys = put(jnp.stack([runner.eval_key(r.seed, 0) for r in padded]))
+    params = put(_stack([run_prior_params(r)["policy"] for r in padded]))
+    won, ret, _ = jax.device_get(_sharded(mesh, roll, 2)(keys, params))
     wall = time.perf_counter() - t0
     runs = list(prog.runs)
     rows = {}

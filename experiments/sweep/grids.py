@@ -37,9 +37,21 @@ class Grid:
 
 
 V = Variant
+# The built-in ablations are written in their batched form: each setting as the numbers that
+# remove or corrupt a term, computing exactly what the preset does, so that a task's whole
+# grid shares one compiled program (plan.prior_signature) instead of one per setting:
+#   clean           = expert+invert(0)           (a flip with probability 0 never happens)
+#   discretized     = expert+discretize+uniform(0)
+#   w/o policy prior  = agent.beta 0             (as prior.policy none: L_reg weighted 0)
+#   w/o value prior   = prior.value oracle(0)    (as none: M_V = 0)
+#   w/o success prior = agent.lam 0, agent.alpha 0  (as none: no lambda*M_R, no L_succ)
+#   w/o success buffer = agent.alpha 0          (as agent.use_success_buffer False)
+#   ground truth    = noisy(0,0); w/o success prior = noisy(0,1) (M_R never 1)
+# with the defaults q_filter False and warmup_prior_episodes 0 (they read the policy prior).
+# tests/test_sweep.py checks the equivalences; the presets stay for `fac train`.
 POLICY_NOISE = (
-    V("clean"),
-    V("discretized", overrides={"prior.policy": "expert+discretize"}),
+    V("clean", overrides={"prior.policy": "expert+invert(0)"}),
+    V("discretized", overrides={"prior.policy": "expert+discretize+uniform(0)"}),
     V("disc+uniform(0.2)", overrides={"prior.policy": "expert+discretize+uniform(0.2)"}),
     V("disc+uniform(0.5)", overrides={"prior.policy": "expert+discretize+uniform(0.5)"}),
     V("invert(0.2)", overrides={"prior.policy": "expert+invert(0.2)"}),
@@ -64,18 +76,18 @@ BUILTIN: dict[str, Grid] = {
     ), description="Fig. 3: FAC against DrQ-v2, DrQ-v2 with a BC warm-up, the prior alone and "
                    "an actor behaviour-cloned on up to 100 successful prior demos"),
     "prior-ablation": Grid("prior-ablation", (
-        V("FAC"), V("w/o policy prior", preset="no-policy-prior"),
-        V("w/o value prior", preset="no-value-prior"),
-        V("w/o success prior", preset="no-success-prior"),
-        V("w/o success buffer", preset="no-success-buffer"),
+        V("FAC"), V("w/o policy prior", overrides={"agent.beta": 0.0}),
+        V("w/o value prior", overrides={"prior.value": "oracle(0)"}),
+        V("w/o success prior", overrides={"agent.lam": 0.0, "agent.alpha": 0.0}),
+        V("w/o success buffer", overrides={"agent.alpha": 0.0}),
     ), description="Fig. 5a: each foundation prior removed in turn"),
     "policy-noise": Grid("policy-noise", POLICY_NOISE,
                          description="Fig. 5b: FAC with corrupted expert policy priors"),
     "success-noise": Grid("success-noise", (
-        V("ground truth"),
+        V("ground truth", overrides={"prior.success": "noisy(0,0)"}),
         V("noisy 1.7%/9.9%", overrides={"prior.success": "noisy(0.017,0.099)"}),
         V("learned", overrides={"prior.success": f"learned:{LEARNED_SUCCESS}"}),
-        V("w/o success prior", preset="no-success-prior"),
+        V("w/o success prior", overrides={"prior.success": "noisy(0,1)"}),
     ), description="Fig. 5c: success-reward prior quality: ground truth, flipped at the "
                    "paper's error rates, our learned classifier, none"),
     "success-only": Grid("success-only", (

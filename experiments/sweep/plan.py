@@ -1,21 +1,26 @@
 """A grid expanded into runs, and runs grouped into programs.
 
-Runs that differ only in seed and in the float hyper-parameters of `HParams` share one
-compiled program (`jit(shard_map(vmap(train)))`); anything else (task, obs, sizes, prior kind,
-preset) makes a separate program.
+Runs that differ only in seed, in the float hyper-parameters of `HParams` and in the numbers of
+their prior specs (`expert+invert(0.2)` vs `expert+invert(0.5)`, `oracle(0)`, noise rates: prior
+params) share one compiled program (`jit(shard_map(vmap(train)))`); anything else (task, obs,
+sizes, prior kind, preset) makes a separate program.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import re
 from dataclasses import dataclass
 
+import jax
+
 from experiments.sweep.grids import KINDS, Grid
 from fac_jax import config as C
 from fac_jax.agent import HParams
+from fac_jax.train import build_priors
 
 HPARAM_FIELDS = tuple(f.name for f in dataclasses.fields(HParams))
 
@@ -76,10 +81,29 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
     return runs
 
 
+_NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
+
+
+@functools.lru_cache(maxsize=None)
+def prior_signature(prior_cfg: C.PriorConfig, task: str) -> str:
+    """What must match for two runs' priors to share a program: each prior's kind (its name,
+    numbers dropped), what it reads, and its params' tree structure, shapes and dtypes. The
+    numbers (corruption and noise rates, value scale, network weights) are params, vmapped."""
+    sig = {}
+    cfg = C.TrainConfig(task=task, prior=prior_cfg)
+    for kind, prior in build_priors(cfg).items():
+        leaves, treedef = jax.tree.flatten(prior.params)
+        sig[kind] = [_NUMBER.sub("#", prior.name), prior.reads, prior.active, str(treedef),
+                     [(tuple(x.shape), str(x.dtype)) for x in leaves]]
+    return json.dumps(sig, sort_keys=True)
+
+
 def structure(run: Run) -> str:
-    """What must match for runs to share a program: the config without seed and HParams."""
+    """What must match for runs to share a program: the config without seed, HParams and the
+    numbers inside prior specs (see `prior_signature`)."""
     d = dataclasses.asdict(run.cfg)
     d.pop("seed")
+    d["prior"] = prior_signature(run.cfg.prior, run.cfg.task)
     static_lr = run.cfg.agent.pretrain_demos > 0  # BC pre-training reads lr statically
     for f in HPARAM_FIELDS:
         if not (f == "lr" and static_lr):

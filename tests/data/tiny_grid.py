@@ -1,5 +1,6 @@
 """A GRID file for tests: toy sizes, one program of three seed-paired variants (two identical,
-one with lr=NaN that must diverge alone) and one of a different prior."""
+one with lr=NaN that must diverge alone) and one of a different prior, whose two variants differ
+only in the corruption rate (a prior param: one program; invert(0) must equal clean)."""
 
 from experiments.sweep import Grid, Variant
 
@@ -11,5 +12,6 @@ GRID = Grid("tiny", (
     Variant("clean"),
     Variant("clean copy"),
     Variant("nan lr", overrides={"agent.lr": float("nan")}),
+    Variant("invert(0)", overrides={"prior.policy": "expert+invert(0)"}),
     Variant("invert(0.5)", overrides={"prior.policy": "expert+invert(0.5)"}),
 ), tasks=("drawer-open",), seeds=2, frames=48, base=TINY, description="test grid")
