@@ -11,9 +11,11 @@ import mjx_envs
 
 
 def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "state",
-              steps: int = 20, action_repeat: int = 1) -> dict:
+              steps: int = 20, action_repeat: int = 1, profile: str | None = None) -> dict:
     """One env step = one Meta-World step (5 physics substeps). With action_repeat=1 every env
-    step of a pixel env renders a frame (the worst case; training renders every 2nd)."""
+    step of a pixel env renders a frame (the worst case; training renders every 2nd).
+    `profile`: a directory; one more timed rollout is traced there (jax.profiler) and the
+    result gains `trace`: GPU time per kernel category (sim, render, xla)."""
     if steps < 1:
         raise ValueError(f"steps must be >= 1, got {steps}")
     env = mjx_envs.make_vec(task, num_envs, obs=obs, impl=impl, action_repeat=action_repeat)
@@ -37,7 +39,14 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "
     jax.block_until_ready(out)
     run_s = time.perf_counter() - t0
     n = num_envs * action_repeat
-    return {"task": mjx_envs.canonical_task(task), "num_envs": num_envs, "obs": obs,
+    extra = {}
+    if profile:
+        from experiments.bench_train import summarize_trace
+        t0 = time.perf_counter()
+        with jax.profiler.trace(profile, create_perfetto_trace=True):
+            jax.block_until_ready(compiled(out[0], jax.random.key(3)))
+        extra["trace"] = summarize_trace(profile, time.perf_counter() - t0)
+    return extra | {"task": mjx_envs.canonical_task(task), "num_envs": num_envs, "obs": obs,
             "impl": env.task_env.impl, "action_repeat": action_repeat,
             "env_steps_per_s": n * steps / run_s, "compile_s": compile_s, "timed_steps": steps,
             "device": str(jax.devices()[0]), "backend": jax.default_backend()}

@@ -70,10 +70,12 @@ def summarize_trace(trace_dir: str, wall_s: float, top: int = 30) -> dict:
     import gzip
     import json
 
-    paths = glob.glob(f"{trace_dir}/**/*.trace.json.gz", recursive=True)
+    import os
+
+    paths = glob.glob(f"{trace_dir}/**/*trace.json.gz", recursive=True)
     if not paths:
-        return {"error": f"no perfetto trace under {trace_dir}"}
-    with gzip.open(paths[0]) as f:
+        return {"error": f"no trace under {trace_dir}"}
+    with gzip.open(max(paths, key=os.path.getmtime)) as f:  # this run's, not an older one
         events = json.load(f)["traceEvents"]
     procs = {e["pid"]: e["args"].get("name", "") for e in events
              if e.get("ph") == "M" and e.get("name") == "process_name"}

@@ -28,9 +28,10 @@ def _bench_env(args) -> int:
     from experiments.bench_env import bench_env
 
     for n in args.num_envs:  # one JSON line per batch size
+        prof = args.profile and os.path.join(args.profile, f"{args.obs}-{n}")
         print(json.dumps(bench_env(args.task, n, impl=args.impl, obs=args.obs,
-                                   steps=args.steps, action_repeat=args.action_repeat)),
-              flush=True)
+                                   steps=args.steps, action_repeat=args.action_repeat,
+                                   profile=prof)), flush=True)
     return 0
 
 
@@ -115,6 +116,8 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--obs", choices=("state", "pixels"), default="state")
     be.add_argument("--steps", type=int, default=20, help="timed agent steps")
     be.add_argument("--action-repeat", type=int, default=1)
+    be.add_argument("--profile", default=None, metavar="DIR",
+                    help="also trace one rollout into DIR; print GPU time per kernel category")
     be.set_defaults(fn=_bench_env)
     bt = bsub.add_parser("train", help="end-to-end training frames/s, vmapped runs")
     bt.add_argument("--preset", default="fac")

@@ -25,7 +25,9 @@ case ${1:?phase} in
   bench-jax)
     bench 400 --task drawer-open --impl jax --obs state --num-envs 1024 4096 16384 --steps 50 ;;
   bench-train)
-    timeout 220 python -m fac_jax.cli bench train --task drawer-close --obs state --runs 1 15 \
+    bench 60 --task drawer-open --impl warp --obs pixels --num-envs 16384 --steps 10 \
+      --profile /tmp/fac-trace-env
+    timeout 150 python -m fac_jax.cli bench train --task drawer-close --obs state --runs 1 \
       --iterations 100 2>>"$out/bench.log" | grep '^{' | tee -a "$out/bench-train.jsonl"
     timeout 330 python -m fac_jax.cli bench train --task drawer-close --obs pixels --runs 1 \
       --iterations 40 --profile /tmp/fac-trace 2>>"$out/bench.log" | grep '^{' \
