@@ -21,7 +21,6 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
-import inspect
 import json
 import os
 import platform
@@ -73,7 +72,16 @@ def metaworld_policy() -> priors.PolicyPrior:
     return priors.host(_mw_actions, "policy", name="metaworld")
 
 
+def random_policy() -> priors.PolicyPrior:
+    """`random`: uniform actions in [-1, 1] (a baseline for how easy a task is)."""
+    return priors.PolicyPrior(
+        params=(), act_fn=lambda p, inp, c, k: (jax.random.uniform(
+            k, inp.batch_shape + (mjx_envs.ACTION_SIZE,), minval=-1.0, maxval=1.0), c),
+        name="random")
+
+
 priors.register("policy", "metaworld", metaworld_policy)
+priors.register("policy", "random", random_policy)
 
 
 def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: int):
@@ -144,15 +152,7 @@ def _train(cfg: TrainConfig, out: str, envs) -> list[dict]:
     kw = dict(video=False, progress=True)
     if envs is None:
         return runner.train(cfg, out, **kw)
-    if "envs" in inspect.signature(runner.train).parameters:
-        return runner.train(cfg, out, envs=envs, **kw)
-    # runner.train builds make_train(cfg) itself; hand it our envs for this call
-    orig = runner.make_train
-    runner.make_train = lambda c, *a, **k: orig(c, *a, **(k | {"envs": envs}))
-    try:
-        return runner.train(cfg, out, **kw)
-    finally:
-        runner.make_train = orig
+    return runner.train(cfg, out, envs=envs, **kw)
 
 
 def run_one(env: str, cfg: TrainConfig, out: str) -> list[dict]:
@@ -260,7 +260,7 @@ def main(argv=None) -> dict:
     p.add_argument("--envs", nargs="+", default=list(ENVS), choices=ENVS)
     p.add_argument("--prior-episodes", type=int, default=20,
                    help="resets per prior-rate measurement (0: skip)")
-    p.add_argument("--prior-policies", nargs="+", default=["expert", "metaworld"])
+    p.add_argument("--prior-policies", nargs="+", default=["expert", "metaworld", "random"])
     p.add_argument("--prior-rates-only", action="store_true")
     a = p.parse_args(argv)
     tasks = [mjx_envs.canonical_task(t) for t in a.tasks]

@@ -87,10 +87,15 @@ def metrics_row(m: dict, ev: dict, frames: int, wall: float) -> dict:
 
 
 def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = True,
-          progress: bool = True, stop_after_chunks: int | None = None) -> list[dict]:
+          progress: bool = True, stop_after_chunks: int | None = None,
+          envs=None) -> list[dict]:
     """Runs (or resumes) `cfg` into `out`; returns the metrics rows. `stop_after_chunks`
-    stops early as a kill would (tests use it)."""
+    stops early as a kill would (tests use it). `envs`: (train_env, eval_env) for
+    `make_train`, e.g. a host env (`mjx_envs.host`); no resume, no video then."""
     validate(cfg)
+    if envs is not None and resume:
+        raise ValueError("--resume with given envs: a stateful (host) env cannot be restored "
+                         "from a checkpoint")
     os.makedirs(out, exist_ok=True)
     cfg_path = os.path.join(out, "config.json")
     cfg_json = config_json(cfg)
@@ -106,7 +111,7 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
     with open(cfg_path, "w") as f:
         f.write(cfg_json)
 
-    init, run, evaluate = make_train(cfg)
+    init, run, evaluate = make_train(cfg, envs=envs)
     per_iter = run.frames_per_iteration
     chunk, total = eval_schedule(cfg, per_iter)
     run_j = jax.jit(run, static_argnums=1, donate_argnums=0)
@@ -141,7 +146,7 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
     if it < total:
         return rows
     plot_success(rows, os.path.join(out, "success.png"), cfg.task)
-    if video:
+    if video and envs is None:  # the video renders our MJX port
         _video(cfg, ts, os.path.join(out, "eval.gif"))
     return rows
 

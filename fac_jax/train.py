@@ -87,6 +87,11 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
             raise ValueError(f"envs hold {venv.num_envs} / {eval_env.num_envs} envs; the config "
                              f"asks {cfg.num_envs} (num_envs) / {cfg.eval_episodes} "
                              "(eval_episodes)")
+        for e in (venv, eval_env):
+            if (e.action_repeat, e.obs_mode) != (cfg.action_repeat, cfg.obs):
+                raise ValueError(f"envs have action_repeat {e.action_repeat}, obs "
+                                 f"{e.obs_mode!r}; the config asks {cfg.action_repeat}, "
+                                 f"{cfg.obs!r}")
     nets = Networks(a, pixels)
     tid = mjx_envs.task_id(cfg.task)
     n_env = cfg.num_envs
@@ -128,6 +133,7 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
                                         a.pretrain_rounds)
             agent, _ = pretrain_actor(nets, agent, demos, a.pretrain_demos, a.pretrain_steps,
                                       a.lr, k_bc)
+            env_state = venv.reset(k_env)  # a stateful (host) env moved on during the demos
         inp = prior_in(state_obs(env_state))
         return TrainState(
             agent=agent, hparams=hp, env_state=env_state,

@@ -32,6 +32,8 @@ def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
         return init + np.array([0.0 - 0.01, -0.118 - 0.04, 0.061 - 0.09])
     if task == "bin-picking":  # the cube's centre, resting on the start bin's floor
         return init
+    if task == "hammer":  # the hammer body's origin, resting on the table (Meta-World's z 0.028)
+        return init + np.array([0.0, 0.0, 0.0284])
     raise KeyError(task)
 
 

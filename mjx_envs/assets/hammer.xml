@@ -5,7 +5,15 @@
      has no cylinder-box contacts. The nail slides along y (0..0.1, damping 2, armature 0.001) and
      its head disc collides as a box; the block (fixed, as in Meta-World) is one collision box.
      The hammer starts at rest on the table (Meta-World drops it into the table at z = 0 and
-     lets the contacts pop it out). -->
+     lets the contacts pop it out).
+     Gripper (hammer only; see Hammer._gripper_ctrl): Meta-World's Sawyer fingers are force
+     driven (position actuators, kp 400, aimed at +-effort, far past the 4 cm travel: ~400 N per
+     unit effort) and slow (armature 100, damping 1000: ~10 env steps to close), so effort 0 is
+     open and the pads come down around the handle before they squeeze. The robot-wide Panda
+     mapping half-closes at effort 0 and closes in one step, on top of the handle, with 40 N at
+     most, so the 1 kg head makes the hammer slide and pitch in the 1.8 cm pads. Here the
+     Panda's position actuators only hold the fingers open (target 0.04) and the two grip_*
+     actuators below squeeze with ~200 N per unit of effort > 0, through a 0.2 s lag. -->
 <mujoco model="hammer">
   <include file="scene.xml"/>
   <default>
@@ -45,4 +53,17 @@
       </body>
     </body>
   </worldbody>
+  <actuator>
+    <!-- ctrl = effort in [-1, 1] through a 0.2 s lag (filterexact) -> act, held in [0, 1]: a
+         positive effort squeezes, a negative one only brings act back to 0 sooner (Meta-World's
+         effort -1 opens fast, 0 slowly). Force on each finger's q (0.04 open .. 0 shut) =
+         -act * (40 N + 8000 N/m * q): 200 N per unit effort on the 4 cm handle (q = 0.02),
+         fading towards shut, so an empty grip stops at q ~ 0 (at effort 1 the Panda servo's
+         40 N there balances it) instead of driving the fingers through their soft joint limits
+         and each other. -->
+    <general name="grip_left" joint="finger_left" ctrlrange="-1 1" actrange="0 1"
+             dyntype="filterexact" dynprm="0.2" gaintype="affine" gainprm="-40 -8000 0"/>
+    <general name="grip_right" joint="finger_right" ctrlrange="-1 1" actrange="0 1"
+             dyntype="filterexact" dynprm="0.2" gaintype="affine" gainprm="-40 -8000 0"/>
+  </actuator>
 </mujoco>

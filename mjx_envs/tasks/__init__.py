@@ -6,7 +6,9 @@ from mjx_envs.tasks.door_open import DoorOpen
 from mjx_envs.tasks.door_unlock import DoorUnlock
 from mjx_envs.tasks.drawer_close import DrawerClose
 from mjx_envs.tasks.drawer_open import DrawerOpen
+from mjx_envs.tasks.hammer import Hammer
 from mjx_envs.tasks.window_close import WindowClose
 
 TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose, ButtonPressTopdown,
-                                               WindowClose, DoorOpen, DoorUnlock, BinPicking)}
+                                               WindowClose, DoorOpen, DoorUnlock, BinPicking,
+                                               Hammer)}

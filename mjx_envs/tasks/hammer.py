@@ -1,13 +1,15 @@
 """hammer: pick up the hammer and drive the nail into the block
 (metaworld/envs/sawyer_hammer_v3.py).
 
-NOT REGISTERED in TASK_CLASSES: Meta-World's scripted policy fails with the Franka (0/1 on the
-probe reset). It approaches with grab effort 0, which keeps the Sawyer's force-driven fingers
-open but puts the Franka's position-driven fingers half closed, at a 4 cm gap: exactly the
-handle's diameter, so the pads land on top of the handle and then close above it. With a
-Meta-World-like command (a3 <= 0 open) the grasp works but the 1.8 cm wide Panda pads (the
-Sawyer's are 9 cm) cannot hold the 1 kg head's torque: the hammer pitches and slides in the
-grip (2/10 successes). The model, reset and reward below are complete and kept for that work.
+Deviation from the other tasks: the gripper. Meta-World's scripted policy approaches with grab
+effort 0 and starts closing (0.8) with its pads still ~3 cm above the handle, which works with
+the Sawyer's force-driven, slow fingers (effort 0 open, ~400 N per unit effort, ~10 steps to
+close) but not with the robot-wide Panda mapping (effort 0 half closed at the handle's 4 cm,
+closed within a step, 40 N at most: the pads land on the handle and the hammer slides and
+pitches out of them). So hammer alone drives its fingers Meta-World's way (`_gripper_ctrl`,
+hammer.xml's `grip_*` actuators): the position actuators hold the fingers open and two extra
+actuators squeeze with ~200 N per unit of effort > 0 on the handle, through a 0.2 s lag.
+Sizes, masses and contacts are Meta-World's.
 """
 
 from __future__ import annotations
@@ -17,7 +19,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import FrankaTaskEnv, TaskSpec, task_metrics
+from mjx_envs.base import FINGER_TRAVEL, FrankaTaskEnv, TaskSpec, task_metrics
 from mjx_envs.tasks.caging import gripper_caging_reward
 
 HANDLE_LENGTH = 0.14
@@ -42,6 +44,16 @@ class Hammer(FrankaTaskEnv):
         self._nail = m.body("nail_link").id
         box = m.body("box").pos
         self._goal = (box + m.site("goal").pos).astype(np.float32)
+
+    def _gripper_ctrl(self, close: jax.Array) -> jax.Array:
+        """Meta-World-like force grip (see the module docstring): the Panda's position actuators
+        stay at the open end of the travel, the lagged `grip_*` actuators get the effort (their
+        activation is held in [0, 1], so effort <= 0 means open)."""
+        m = self.mj_model
+        ctrl = jnp.zeros(m.nu, jnp.float32)
+        ctrl = ctrl.at[jnp.array(self._finger_act)].set(FINGER_TRAVEL)
+        grip = jnp.array([m.actuator("grip_left").id, m.actuator("grip_right").id])
+        return ctrl.at[grip].set(jnp.asarray(close, jnp.float32))
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
         low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
