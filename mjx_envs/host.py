@@ -43,6 +43,7 @@ import numpy as np
 from jax.experimental import io_callback
 
 from mjx_envs.base import ACTION_SIZE, DIVERGENCE_QVEL, METRIC_KEYS, OBS_SIZE, State
+from mjx_envs.vec import check_step_inputs
 
 _INFO_METRICS = tuple(k for k in METRIC_KEYS if k not in ("success", "diverged"))
 
@@ -282,13 +283,7 @@ class HostVecEnv:
         return self._state(out, jax.random.split(k_rng, self.num_envs))
 
     def step(self, state: State, action: jax.Array) -> State:
-        action = jnp.asarray(action, jnp.float32)
-        if action.shape != (self.num_envs, ACTION_SIZE):
-            raise ValueError(f"actions must have shape ({self.num_envs}, {ACTION_SIZE}), "
-                             f"got {action.shape}")
-        if state.done.shape != (self.num_envs,):
-            raise ValueError(f"state is batched over {state.done.shape}, this host env over "
-                             f"({self.num_envs},)")
+        action = check_step_inputs(self.num_envs, state, action, "host env").astype(jnp.float32)
         try:
             out = io_callback(self._host.step, self._out_spec, state.data, action,
                               ordered=True)

@@ -20,6 +20,18 @@ from mjx_envs.pixels import Renderer
 from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeLimit, _strip
 
 
+def check_step_inputs(num_envs: int, state: State, action, what: str) -> jax.Array:
+    """Actions [num_envs, 4] for a state batched over num_envs, else a clear error."""
+    action = jnp.asarray(action)
+    if action.shape != (num_envs, ACTION_SIZE):
+        raise ValueError(f"actions must have shape ({num_envs}, {ACTION_SIZE}), "
+                         f"got {action.shape}")
+    if state.done.shape != (num_envs,):
+        raise ValueError(f"state is batched over {state.done.shape}, this {what} over "
+                         f"({num_envs},)")
+    return action
+
+
 class VecEnv:
     def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
                  horizon: int, lazy_reset: bool = True):
@@ -61,13 +73,7 @@ class VecEnv:
                                                    "final_obs": stack})
 
     def step(self, state: State, action: jax.Array) -> State:
-        action = jnp.asarray(action)
-        if action.shape != (self.num_envs, ACTION_SIZE):
-            raise ValueError(f"actions must have shape ({self.num_envs}, {ACTION_SIZE}), "
-                             f"got {action.shape}")
-        if state.done.shape != (self.num_envs,):
-            raise ValueError(f"state is batched over {state.done.shape}, this VecEnv over "
-                             f"({self.num_envs},)")
+        action = check_step_inputs(self.num_envs, state, action, "VecEnv")
         pixels = self.renderer is not None
         inner = state.replace(obs=state.info["state_obs"]) if pixels else state
         inner = inner.replace(info={k: v for k, v in inner.info.items()
