@@ -24,14 +24,14 @@ case ${1:?phase} in
     done ;;
   bench-jax)
     bench 400 --task drawer-open --impl jax --obs state --num-envs 1024 4096 16384 --steps 50 ;;
-  bench-train)
+  bench-train)  # most wanted first: the pixel profile, the env render profile, state
+    timeout "${PIX_S:-300}" python -m fac_jax.cli bench train --task drawer-close --obs pixels \
+      --runs 1 --iterations 40 --profile /tmp/fac-trace 2>>"$out/bench.log" | grep '^{' \
+      | tee -a "$out/bench-train.jsonl"
     bench 60 --task drawer-open --impl warp --obs pixels --num-envs 16384 --steps 10 \
       --profile /tmp/fac-trace-env
     timeout 150 python -m fac_jax.cli bench train --task drawer-close --obs state --runs 1 \
-      --iterations 100 2>>"$out/bench.log" | grep '^{' | tee -a "$out/bench-train.jsonl"
-    timeout 330 python -m fac_jax.cli bench train --task drawer-close --obs pixels --runs 1 \
-      --iterations 40 --profile /tmp/fac-trace 2>>"$out/bench.log" | grep '^{' \
-      | tee -a "$out/bench-train.jsonl" ;;
+      --iterations 100 2>>"$out/bench.log" | grep '^{' | tee -a "$out/bench-train.jsonl" ;;
   sweep)
     grid=${2:?grid}; shift 2
     dir=/tmp/fac-sweeps/$grid
