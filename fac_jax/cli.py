@@ -124,7 +124,8 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--task", default="drawer-close")
     bt.add_argument("--obs", choices=("state", "pixels"), default="state")
     bt.add_argument("--num-envs", type=int, default=16)
-    bt.add_argument("--runs", type=int, nargs="+", default=[1], help="vmapped runs (seeds)")
+    bt.add_argument("--runs", type=int, nargs="*", default=[1],
+                    help="vmapped runs (seeds); none: only --profile")
     bt.add_argument("--iterations", type=int, default=50, help="timed iterations of all envs")
     bt.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
     bt.add_argument("--profile", default=None, metavar="DIR",

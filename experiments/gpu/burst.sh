@@ -26,7 +26,7 @@ case ${1:?phase} in
     bench 400 --task drawer-open --impl jax --obs state --num-envs 1024 4096 16384 --steps 50 ;;
   bench-train)  # most wanted first: the pixel profile, the env render profile, state
     timeout "${PIX_S:-300}" python -m fac_jax.cli bench train --task drawer-close --obs pixels \
-      --runs 1 --iterations 40 --profile /tmp/fac-trace 2>>"$out/bench.log" | grep '^{' \
+      --runs --iterations 40 --profile /tmp/fac-trace 2>>"$out/bench.log" | grep '^{' \
       | tee -a "$out/bench-train.jsonl"
     bench 60 --task drawer-open --impl warp --obs pixels --num-envs 16384 --steps 10 \
       --profile /tmp/fac-trace-env
