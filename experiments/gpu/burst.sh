@@ -4,9 +4,11 @@
 #   bench-jax    the same grid for MJX's JAX backend (state only; it cannot render)
 #   train TASK   FAC from pixels, 100k frames, eval curve in $OUT/TASK/metrics.csv
 #   bench-train  `fac bench train`: state (1 and 15 vmapped runs) and a pixel profile
+#   bench-tasks  hammer on both backends and the JAX backend on every task
+#   plan         the sweeps, then state `bench train`, then bench-tasks, in one time box
 #   sweep GRID TASK...  `fac sweep` at the paper's budget (state obs) into a folder that stays
 #                on the machine, so a call that runs out of time resumes in the next one;
-#                each call copies the results (not the checkpoints) to $OUT/GRID
+#                each call archives the results (not the checkpoints) to $OUT/GRID.tgz
 # Every step has its own timeout so one slow size cannot eat the call.
 set -u
 out=${OUT:?set OUT}; export PYTHONPATH=$PWD${PYTHONPATH:+:$PYTHONPATH}
@@ -37,8 +39,29 @@ case ${1:?phase} in
     dir=/tmp/fac-sweeps/$grid
     timeout "${SWEEP_S:-540}" python -m fac_jax.cli sweep "$grid" --tasks "$@" --out "$dir" \
       2>>"$out/sweep.log" | grep '^{' | tail -60
-    mkdir -p "$out/$grid"
-    tar -C "$dir" --exclude=programs -cf - . | tar -C "$out/$grid" -xf - ;;
+    # $OUT returns at most 8 files, 2 folders deep: one archive per grid
+    tar -C "$dir" --exclude=programs -czf "$out/$grid.tgz" . ;;
+  plan)  # what is still missing, most wanted first, inside ${PLAN_S:-570} s; rerun to resume
+    end=$(( $(date +%s) + ${PLAN_S:-570} ))
+    left() { echo $(( end - $(date +%s) )); }
+    for grid in prior-ablation policy-noise; do
+      (( $(left) > 40 )) || break
+      SWEEP_S=$(( $(left) - 15 )) bash "$0" sweep "$grid" drawer-close door-open
+    done
+    if (( $(left) > 120 )); then
+      timeout $(( $(left) - 60 )) python -m fac_jax.cli bench train --task drawer-close --obs state \
+        --runs 1 15 --iterations 100 2>>"$out/bench.log" | grep '^{' | tee -a "$out/bench-train.jsonl"
+    fi
+    if (( $(left) > 150 )); then bash "$0" bench-tasks; fi ;;
+  bench-tasks)  # hammer on both backends, the JAX backend on every task (4096 envs, state)
+    bench 60 --task hammer --impl warp --obs state --num-envs 4096 --steps 50
+    tasks="hammer drawer-close button-press-topdown window-close door-open door-unlock bin-picking"
+    export JAX_COMPILATION_CACHE_DIR=/tmp/jax-cache
+    for t in $tasks; do  # compile all in parallel into the cache (timings discarded)
+      XLA_PYTHON_CLIENT_PREALLOCATE=false timeout 240 python -m fac_jax.cli bench env --task "$t" \
+        --impl jax --obs state --num-envs 4096 --steps 50 >/dev/null 2>>"$out/bench.log" &
+    done; wait
+    for t in $tasks; do bench 60 --task "$t" --impl jax --obs state --num-envs 4096 --steps 50; done ;;
   train)
     task=${2:?task}
     timeout "${TRAIN_S:-560}" python -m fac_jax.cli train --task "$task" --obs pixels \
