@@ -57,8 +57,8 @@ POLICY_NOISE = (
     V("invert(0.2)", overrides={"prior.policy": "expert+invert(0.2)"}),
     V("invert(0.5)", overrides={"prior.policy": "expert+invert(0.5)"}),
 )
-# our distilled success classifier (python -m priors.learned_success; 46.8k samples over the
-# 7 tasks, held-out false positives 0.25%, false negatives 1.7%: experiments/results/priors)
+# our distilled success classifier (python -m priors.learned_success --episodes 16; 52.8k samples
+# over the 8 tasks, held-out false positives 0.20%, false negatives 1.2%: experiments/results/priors)
 LEARNED_SUCCESS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
                                "results", "priors", "success.msgpack")
 # the paper's prior is noisy (0-45% success): its main results use a corrupted expert here
