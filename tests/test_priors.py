@@ -164,6 +164,30 @@ def test_learned_success_prior_trains_reports_rates_and_loads(tmp_path):
         priors.make_success(f"learned:{tmp_path / 'missing.msgpack'}")
 
 
+def test_shipped_learned_priors_cover_every_task():
+    """The shipped weights were trained on every registered task (a new task must retrain them)
+    and the learned success prior says "not yet" at each task's reset state."""
+    import json
+    import os
+
+    from conftest import compiled
+    shipped = os.path.join(os.path.dirname(__file__), "..", "experiments", "results", "priors")
+    success_info = json.load(open(os.path.join(shipped, "success.json")))
+    assert set(success_info["tasks"]) == set(mjx_envs.TASKS)
+    for task, rates in success_info["held_out_per_task"].items():
+        assert rates["false_positive"] < 0.02 and rates["false_negative"] < 0.1, (task, rates)
+    assert set(json.load(open(os.path.join(shipped, "distilled.json")))["tasks"]) == set(
+        mjx_envs.TASKS)
+    success = priors.make_success(f"learned:{os.path.join(shipped, 'success.msgpack')}")
+    policy = priors.make_policy(f"distilled:{os.path.join(shipped, 'distilled.msgpack')}")
+    for task in mjx_envs.TASKS:
+        _, reset, _ = compiled(task)
+        inp = priors.prior_input(reset(jax.random.key(0)).obs[None], task)
+        assert float(priors.success(success, inp, jax.random.key(0))[0]) == 0.0, task
+        action, _ = priors.act(policy, inp, (), jax.random.key(0))
+        assert action.shape == (1, 4) and bool(jnp.all(jnp.abs(action) <= 1.0)), task
+
+
 def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
     from flax import serialization
 
