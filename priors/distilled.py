@@ -54,6 +54,17 @@ def load_params(path: str, net: nn.Module, what: str, module: str):
         return serialization.from_bytes(template, f.read())
 
 
+def save_params(out: str, params, report: dict) -> None:
+    """Writes the weights to `out` and the training record (what it was trained on, its
+    rates) to `out` with .json for .msgpack, and prints the record."""
+    os.makedirs(os.path.dirname(os.path.abspath(out)), exist_ok=True)
+    with open(out, "wb") as f:
+        f.write(serialization.to_bytes(params))
+    with open(os.path.splitext(out)[0] + ".json", "w") as f:
+        json.dump(report, f, indent=2)
+    print(json.dumps(report))
+
+
 def load(path: str) -> PolicyPrior:
     return distilled_policy(load_params(path, DistilledNet(), "distilled prior",
                                         "priors.distilled"))
@@ -90,7 +101,10 @@ def fit(net: nn.Module, loss_fn, data: tuple, *, epochs: int, batch: int = 256,
     cosine schedule, gradient norm 1). `data` = (states, task_ids, *targets);
     `loss_fn(outputs, *targets) -> scalar`. Returns (params, last batch loss)."""
     n = len(data[0])
-    steps_per_epoch = max(1, n // batch)
+    if n == 0:
+        raise ValueError("fit: no training samples (more episodes or tasks?)")
+    batch = min(batch, n)  # a tiny dataset trains in one full batch per epoch
+    steps_per_epoch = n // batch
     total = epochs * steps_per_epoch
     opt = optax.chain(optax.clip_by_global_norm(1.0),
                       optax.adamw(optax.cosine_decay_schedule(lr, total), weight_decay=1e-4))
@@ -138,11 +152,9 @@ def main(argv=None) -> None:
         xs.append(x), ys.append(y), ts.append(np.full(len(x), mjx_envs.task_id(t), np.int32))
     params, loss = train(np.concatenate(xs), np.concatenate(ys), np.concatenate(ts),
                          epochs=a.epochs, seed=a.seed)
-    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-    with open(a.out, "wb") as f:
-        f.write(serialization.to_bytes(params))
-    print(json.dumps({"out": a.out, "tasks": a.tasks, "source": a.source,
-                      "samples": int(sum(len(x) for x in xs)), "final_bc_loss": loss}))
+    save_params(a.out, params, {"out": a.out, "tasks": a.tasks, "source": a.source,
+                                "episodes": a.episodes, "epochs": a.epochs, "seed": a.seed,
+                                "samples": int(sum(len(x) for x in xs)), "final_bc_loss": loss})
 
 
 if __name__ == "__main__":

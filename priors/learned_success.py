@@ -13,19 +13,16 @@ simulator's success flag; held-out rates come from rollouts with other seeds.
 from __future__ import annotations
 
 import argparse
-import json
-import os
 
 import flax.linen as nn
 import jax
 import jax.numpy as jnp
 import numpy as np
 import optax
-from flax import serialization
 
 import mjx_envs
 from priors.base import SuccessPrior
-from priors.distilled import collect, fit, load_params
+from priors.distilled import collect, fit, load_params, save_params
 
 HIDDEN = (256, 256)
 SOURCES = ("expert", "expert+uniform(0.5)", "expert+invert(0.5)")
@@ -91,18 +88,13 @@ def main(argv=None) -> None:
     train_data = dataset(a.tasks, a.sources, a.episodes, a.seed)
     held_out = dataset(a.tasks, a.sources, max(1, a.episodes // 4), a.seed + 1000)
     params, loss = train(*train_data, epochs=a.epochs, seed=a.seed)
-    os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
-    with open(a.out, "wb") as f:
-        f.write(serialization.to_bytes(params))
     report = {"out": a.out, "tasks": a.tasks, "sources": a.sources, "final_bce": loss,
               "train": error_rates(params, *train_data),
               "held_out": error_rates(params, *held_out),
               "held_out_per_task": {t: error_rates(params, *(d[held_out[1] == mjx_envs.task_id(t)]
                                                              for d in held_out))
                                     for t in a.tasks}}
-    with open(os.path.splitext(a.out)[0] + ".json", "w") as f:
-        json.dump(report, f, indent=2)
-    print(json.dumps(report))
+    save_params(a.out, params, report)
 
 
 if __name__ == "__main__":

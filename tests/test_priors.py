@@ -117,7 +117,7 @@ def test_plan_parse_errors():
 
 
 def test_distilled_prior_trains_saves_and_loads(tmp_path):
-    from flax import serialization
+    import json
 
     from priors import distilled
     rng = np.random.default_rng(0)
@@ -126,8 +126,12 @@ def test_distilled_prior_trains_saves_and_loads(tmp_path):
     actions = np.clip(states[:, :4] * 0.8, -1, 1) * (1 - 2 * (task_ids[:, None] % 2))
     params, loss = distilled.train(states, actions, task_ids, epochs=100, batch=128)
     assert loss < 0.04 < 0.2 < np.mean(np.square(actions))  # fits a task-dependent map
+    distilled.train(states[:50], actions[:50], task_ids[:50], epochs=2)  # fewer than a batch
+    with pytest.raises(ValueError, match="no training samples"):
+        distilled.train(states[:0], actions[:0], task_ids[:0], epochs=1)
     path = tmp_path / "d.msgpack"
-    path.write_bytes(serialization.to_bytes(params))
+    distilled.save_params(str(path), params, {"tasks": ["drawer-open"], "final_bc_loss": loss})
+    assert json.load(open(tmp_path / "d.json"))["tasks"] == ["drawer-open"]
     prior = priors.make_policy(f"distilled:{path}+invert(0.5)")
     inp = priors.PriorInput(state=jnp.asarray(states), task_id=jnp.asarray(task_ids),
                             env_success=jnp.zeros(512))
@@ -171,7 +175,8 @@ def test_shipped_learned_priors_cover_every_task():
     import os
 
     from conftest import compiled
-    shipped = os.path.join(os.path.dirname(__file__), "..", "experiments", "results", "priors")
+    from experiments.sweep.grids import LEARNED_SUCCESS
+    shipped = os.path.dirname(LEARNED_SUCCESS)
     success_info = json.load(open(os.path.join(shipped, "success.json")))
     assert set(success_info["tasks"]) == set(mjx_envs.TASKS)
     for task, rates in success_info["held_out_per_task"].items():
