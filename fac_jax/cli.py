@@ -78,9 +78,11 @@ def _parse_set(items: list[str]) -> dict:
 
 
 def _sweep(args) -> int:
-    from experiments.sweep import sweep
+    from experiments.sweep import hosts, sweep
 
     try:
+        hosts.initialize(args.coordinator, args.num_processes, args.process_id,
+                         auto=args.distributed)
         sweep(args.grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
               tasks=args.tasks, seeds=args.seeds, frames=args.frames,
               overrides=_parse_set(args.set), max_runs_per_program=args.max_runs_per_program)
@@ -105,7 +107,15 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--out", default=None, help="default: sweeps/GRID")
     sw.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE",
                     help="config overrides for every run, e.g. num_envs=32 agent.hidden_dim=256")
-    sw.add_argument("--max-runs-per-program", type=int, default=64)
+    sw.add_argument("--max-runs-per-program", type=int, default=64,
+                    help="per process (each process takes its share of every program)")
+    mh = sw.add_argument_group("multi-process (jax.distributed; --out on a shared filesystem)")
+    mh.add_argument("--coordinator", default=None, metavar="HOST:PORT",
+                    help="process 0's address, the same on every process")
+    mh.add_argument("--num-processes", type=int, default=None)
+    mh.add_argument("--process-id", type=int, default=None)
+    mh.add_argument("--distributed", action="store_true",
+                    help="read the three above from the cluster (SLURM, Open MPI, TPU)")
     sw.set_defaults(fn=_sweep)
     bench = sub.add_parser("bench", help="benchmarks (print JSON lines)")
     bsub = bench.add_subparsers(dest="what", required=True)

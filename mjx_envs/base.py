@@ -129,14 +129,17 @@ class FrankaTaskEnv:
         self.mocap_low = np.maximum(np.array(self.spec.hand_low), HAND_SPACE[0]).astype(np.float32)
         self.mocap_high = np.minimum(np.array(self.spec.hand_high), HAND_SPACE[1]).astype(np.float32)
         self._qpos_settled, self.init_tcp = self._settle_hand()
+        # this process's device: MJX's default, jax.devices()[0], belongs to process 0 under
+        # jax.distributed, and a model there cannot be closed over by other processes
+        device = jax.local_devices()[0]
         if impl == "warp":
-            self.mx = mjx.put_model(m, impl="warp")
-            self._data0 = mjx.make_data(m, impl="warp",
+            self.mx = mjx.put_model(m, device=device, impl="warp")
+            self._data0 = mjx.make_data(m, device=device, impl="warp",
                                         naconmax=self.spec.max_contacts * max_worlds,
                                         njmax=self._njmax())
         else:
-            self.mx = mjx.put_model(m, impl="jax")
-            self._data0 = mjx.make_data(m, impl="jax")
+            self.mx = mjx.put_model(m, device=device, impl="jax")
+            self._data0 = mjx.make_data(m, device=device, impl="jax")
 
     # ----------------------------------------------------------------- task hooks (override)
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:

@@ -1,11 +1,12 @@
 """`fac sweep` end to end on CPU at toy sizes: planning, outputs, seeds, identical configs,
 a diverging run kept apart, resume (between and inside programs), and sharding over two fake
-CPU devices giving the results of one."""
+CPU devices in each of two jax.distributed processes giving the results of one device."""
 
 import csv
 import glob
 import json
 import os
+import socket
 import subprocess
 import sys
 
@@ -123,23 +124,71 @@ def test_seeds_differ_identical_configs_agree_divergence_stays_apart(tiny_sweep)
             assert np.isfinite([float(r["critic_loss"]) for r in rows[1:]]).all(), name
 
 
-def test_two_fake_devices_give_the_one_device_results(tiny_sweep, tmp_path):
-    out2 = str(tmp_path / "sharded")
-    env = dict(os.environ, XLA_FLAGS="--xla_force_host_platform_device_count=2",
+def _free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("localhost", 0))
+        return s.getsockname()[1]
+
+
+def _processes(args_of, n: int = 2, devices: int = 2, timeout: int = 1200):
+    """`fac sweep` in n jax.distributed processes on this machine, each with `devices` fake CPU
+    devices; args_of(i) -> process i's arguments. Returns the finished processes."""
+    env = dict(os.environ, XLA_FLAGS=f"--xla_force_host_platform_device_count={devices}",
                PYTHONPATH=ROOT + os.pathsep + os.environ.get("PYTHONPATH", ""))
-    p = subprocess.run([sys.executable, "-m", "fac_jax.cli", "sweep", GRID, "--out", out2],
-                       env=env, capture_output=True, text=True, timeout=1200)
-    assert p.returncode == 0, p.stderr[-3000:]
-    assert len(json.load(open(os.path.join(out2, "sweep.json")))["devices"]) == 2
+    coord = f"localhost:{_free_port()}"
+    procs = [subprocess.Popen([sys.executable, "-m", "fac_jax.cli", "sweep", *args_of(i),
+                               "--coordinator", coord, "--num-processes", str(n),
+                               "--process-id", str(i)], env=env, stdout=subprocess.PIPE,
+                              stderr=subprocess.PIPE, text=True) for i in range(n)]
+    for p in procs:
+        p.stdout_text, p.stderr_text = p.communicate(timeout=timeout)
+    return procs
+
+
+def test_two_processes_of_two_fake_devices_give_the_one_device_results(tiny_sweep, tmp_path):
+    """Sharding over 2 fake CPU devices, and a multi-process (jax.distributed) sweep splitting
+    every program between 2 processes, reproduce the one-device sweep."""
+    out2 = str(tmp_path / "sharded")
+    procs = _processes(lambda i: [GRID, "--out", out2])
+    for p in procs:
+        assert p.returncode == 0, p.stderr_text[-3000:]
+    info = json.load(open(os.path.join(out2, "sweep.json")))
+    assert info["processes"] == 2 and len(info["devices"]) == 2
+    shares = {json.load(open(f))["process"] for f in glob.glob(f"{out2}/runs/*/status.json")}
+    assert shares == {0, 1}  # both processes trained runs
     one, two = _by_run(_summary(tiny_sweep)), _by_run(_summary(out2))
     assert one.keys() == two.keys()
     for name in one:
         if "nan_lr" in name:
+            assert {r["status"] for r in two[name]} == {"failed"}
             continue
-        for r1, r2 in zip(one[name], two[name]):
+        for r1, r2 in zip(one[name], two[name], strict=True):
             x1 = np.array([float(r1[k]) for k in NUMERIC])
             x2 = np.array([float(r2[k]) for k in NUMERIC])
             np.testing.assert_allclose(x1, x2, rtol=1e-3, atol=1e-5, err_msg=name)
+
+
+def test_multi_process_input_is_checked_before_compiling(tmp_path):
+    from experiments.sweep import hosts
+    from experiments.sweep.plan import share
+
+    with pytest.raises(ValueError, match="all of --coordinator"):
+        hosts.initialize("localhost:1234", None, 0)
+    with pytest.raises(ValueError, match="HOST:PORT"):
+        hosts.initialize("localhost", 2, 0)
+    with pytest.raises(ValueError, match=r"--process-id must be in \[0, 2\)"):
+        hosts.initialize("localhost:1234", 2, 2)
+    prog = group(expand(load_grid(GRID)), max_runs=64)[0]
+    parts = [share(prog, i, 4) for i in range(4)]
+    assert [len(p.runs) for p in parts] == [2, 2, 1, 1]
+    assert sum((p.runs for p in parts), ()) == prog.runs and len({p.id for p in parts}) == 4
+    assert share(prog, 6, 7) is None and share(prog, 0, 1) is prog
+    # an --out that is not one shared folder: every process says so, nothing runs
+    procs = _processes(lambda i: [GRID, "--out", str(tmp_path / f"host{i}")], devices=1,
+                       timeout=300)
+    for p in procs:
+        assert p.returncode == 2 and "shared filesystem" in p.stderr_text, p.stderr_text[-2000:]
+    assert not glob.glob(str(tmp_path / "host*" / "runs"))
 
 
 def test_orthogonal_init_under_vmap_matches_one_at_a_time():

@@ -5,7 +5,8 @@
 
 Runs already finished in `out` are skipped, so a killed sweep restarted with the same
 arguments finishes only the missing runs (a program stopped mid-way resumes from its
-checkpoint).
+checkpoint). Several processes (`jax.distributed`, see `experiments.sweep.hosts`) split every
+program between them.
 """
 
 from __future__ import annotations
@@ -16,9 +17,10 @@ import time
 
 import jax
 
+from experiments.sweep import hosts
 from experiments.sweep.execute import check_run_dirs, is_done, make_mesh, run_program
 from experiments.sweep.grids import BUILTIN, Grid, Variant, load_grid
-from experiments.sweep.plan import Program, Run, expand, group
+from experiments.sweep.plan import Program, Run, expand, group, share
 from experiments.sweep.report import collect, plot, write_report, write_summary
 
 __all__ = ["BUILTIN", "Grid", "Program", "Run", "Variant", "expand", "group", "load_grid",
@@ -32,33 +34,42 @@ def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
     """Runs every missing run of `grid` into `out`; writes summary.csv, GRID.png, report.md.
     Every config is validated before anything compiles. `stop_after_programs` /
     `stop_after_chunks` (per program) stop early as a kill would (tests use them)."""
-    if jax.process_count() > 1:
-        raise ValueError("fac sweep runs in one process (all local devices); multi-host "
-                         "sweeps are not supported yet")
     g = load_grid(grid) if isinstance(grid, str) else grid
     runs = expand(g, tasks, seeds, frames, overrides)
+    index, count = jax.process_index(), jax.process_count()
     os.makedirs(out, exist_ok=True)
+    hosts.check_shared_out(out)
     check_run_dirs(out, runs)
     mesh = make_mesh(devices)
     todo = [r for r in runs if not is_done(out, r)]
-    programs = group(todo, max_runs_per_program, devices=mesh.devices.size)
-    with open(os.path.join(out, "sweep.json"), "w") as f:
-        json.dump({"grid": g.name, "tasks": sorted({r.task for r in runs}),
-                   "runs": len(runs), "devices": [str(d) for d in mesh.devices.flat]}, f,
-                  indent=2)
+    hosts.check_same_plan([r.name for r in todo])
+    hosts.barrier("fac-sweep-plan")  # nobody writes a status before everyone has read them
+    # max_runs is per process; each process takes its share of every program
+    programs = group(todo, max_runs_per_program * count, devices=mesh.devices.size * count)
+    if index == 0:
+        with open(os.path.join(out, "sweep.json"), "w") as f:
+            json.dump({"grid": g.name, "tasks": sorted({r.task for r in runs}),
+                       "runs": len(runs), "processes": count,
+                       "devices": [str(d) for d in mesh.devices.flat]}, f, indent=2)
     if progress:
         print(json.dumps({"sweep": g.name, "runs": len(runs), "missing": len(todo),
-                          "programs": len(programs), "devices": mesh.devices.size}), flush=True)
+                          "programs": len(programs), "devices": mesh.devices.size}
+                         | ({"process": index, "processes": count} if count > 1 else {})),
+              flush=True)
     t0 = time.perf_counter()
     finished = 0
-    for prog in programs:
+    for prog in programs:  # every process walks every program, so they stop alike
         if stop_after_programs is not None and finished >= stop_after_programs:
             break
-        if not run_program(prog, out, mesh, progress=progress,
-                           stop_after_chunks=stop_after_chunks):
+        mine = share(prog, index, count)
+        if mine is not None and not run_program(mine, out, mesh, progress=progress,
+                                                stop_after_chunks=stop_after_chunks):
             break
         finished += 1
+    hosts.barrier("fac-sweep-done")
     outputs = {"programs_run": finished, "wall_time_s": time.perf_counter() - t0}
+    if index != 0:  # process 0 writes the sweep's outputs
+        return outputs
     rows = collect(out, runs)
     tasks_ = list(dict.fromkeys(r.task for r in runs))
     variants = [v.name for v in g.variants]

@@ -5,9 +5,8 @@ checkpointed so a killed sweep resumes mid-program.
 Sharding: `shard_map` over a 1-d mesh ("runs") of all local devices; each device runs
 `vmap(train)` over its share. (Warp's FFI calls cannot be partitioned by GSPMD, so the split is
 explicit.) A program's runs are padded with copies of its last run to a multiple of the device
-count; padded results are dropped. One process only: results come back with `device_get`,
-which needs every device addressable (multi-host would gather them with
-`multihost_utils.process_allgather` and write from one process; not built).
+count; padded results are dropped. Under `jax.distributed` each process runs its share of a
+program on its local devices (`experiments.sweep.hosts`), so every array stays addressable.
 """
 
 from __future__ import annotations
@@ -51,7 +50,7 @@ def check_run_dirs(out: str, runs: list[Run]) -> None:
 
 
 def make_mesh(devices=None) -> Mesh:
-    return Mesh(np.array(devices if devices is not None else jax.devices()), (AXIS,))
+    return Mesh(np.array(devices if devices is not None else jax.local_devices()), (AXIS,))
 
 
 def _one(fn):
@@ -168,20 +167,21 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
         if it >= total:
             break
         runner.save_checkpoint(ckpt, ts, it, wall)
-    _finish(prog, out, runs, rows, ok, time.perf_counter() - t0)
+    _finish(prog, out, runs, rows, ok, time.perf_counter() - t0, mesh)
     if os.path.exists(ckpt):
         os.remove(ckpt)
     return True
 
 
-def _finish(prog, out, runs, rows, ok, wall):
+def _finish(prog, out, runs, rows, ok, wall, mesh):
     for i, r in enumerate(runs):
         if rows[r.name]:
             runner.plot_success(rows[r.name], os.path.join(run_dir(out, r), "success.png"), r.task)
         status = {"status": "done" if ok[i] else "failed", "program": prog.id,
                   "runs_in_program": len(runs), "program_wall_time_s": wall,
-                  "wall_time_s_per_run": wall / len(runs), "devices": jax.device_count(),
-                  "device": str(jax.devices()[0].device_kind)}
+                  "wall_time_s_per_run": wall / len(runs), "devices": mesh.devices.size,
+                  "device": str(mesh.devices.flat[0].device_kind),
+                  "process": jax.process_index(), "processes": jax.process_count()}
         if not ok[i]:
             status["why"] = "non-finite agent parameters (diverged)"
         tmp = os.path.join(run_dir(out, r), "status.json.tmp")
@@ -209,5 +209,5 @@ def _prior_program(prog, out, mesh, padded, local):
         rows[r.name] = [{"frames": 0, "eval_success_rate": float(won[i].mean()),
                          "eval_return": float(ret[i].mean()), "wall_time_s": wall}]
         runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
-    _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall)
+    _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall, mesh)
     return True

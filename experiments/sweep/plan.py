@@ -127,3 +127,14 @@ def group(runs: list[Run], max_runs: int, devices: int = 1) -> list[Program]:
             h = hashlib.sha1("\n".join(r.name for r in part).encode()).hexdigest()[:10]
             programs.append(Program(f"{part[0].task}-{h}", part[0].kind, part))
     return programs
+
+
+def share(prog: Program, index: int, count: int) -> Program | None:
+    """Process `index` of `count`'s contiguous share of a program's runs (None when it gets
+    none), with its own id so each process checkpoints its share apart."""
+    if count == 1:
+        return prog
+    n, extra = divmod(len(prog.runs), count)
+    start = index * n + min(index, extra)
+    part = prog.runs[start:start + n + (index < extra)]
+    return Program(f"{prog.id}-p{index}of{count}", prog.kind, part) if part else None
