@@ -36,6 +36,13 @@ def test_bad_grids_fail_before_compile(tmp_path):
     assert not os.path.exists(tmp_path / "out" / "runs")
     assert cli.main(["sweep", "policy-noise", "--tasks", "hammer-time", "--out",
                      str(tmp_path / "o2")]) == 2
+    # --set must not undo what a variant tests (here "w/o value prior"'s oracle(0))
+    assert cli.main(["sweep", "prior-ablation", "--set", "prior.value=oracle", "--out",
+                     str(tmp_path / "o3")]) == 2
+    with pytest.raises(ValueError, match="would replace variant 'w/o value prior'"):
+        expand(BUILTIN["prior-ablation"], tasks=["drawer-close"], extra={"prior.value": "oracle"})
+    assert expand(BUILTIN["prior-ablation"], tasks=["drawer-close"], seeds=1,
+                  extra={"prior.value": "oracle(0)", "agent.hidden_dim": 64})
     with pytest.raises(SystemExit, match="PATH=VALUE"):
         cli._parse_set(["agent.lam"])
     assert cli._parse_set(["agent.lam=10", "obs=pixels"]) == {"agent.lam": 10, "obs": "pixels"}

@@ -66,6 +66,12 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
         for v in grid.variants:
             if v.kind not in KINDS:
                 raise ValueError(f"variant {v.name!r}: kind must be one of {KINDS}")
+            clash = {k for k in (extra or {}) if k in v.overrides and extra[k] != v.overrides[k]}
+            if clash:  # e.g. --set prior.value=vip:P would undo "w/o value prior"'s oracle(0)
+                k = sorted(clash)[0]
+                raise ValueError(f"--set {k}={extra[k]!r} would replace variant {v.name!r}'s own "
+                                 f"{k}={v.overrides[k]!r} (what that variant tests); write a grid "
+                                 "file that sets it per variant instead")
             try:
                 cfg = C.preset(v.preset)
                 for path, value in {**grid.base, **v.overrides, **(extra or {}),
