@@ -61,6 +61,9 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     assert len(group(expand(BUILTIN["success-noise"], tasks=["drawer-close"]), 64)) == 2
     for name in BUILTIN:  # every built-in grid's configs validate (the learned weights load)
         assert expand(BUILTIN[name], tasks=["drawer-close"], seeds=1)
+    vip = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "prior_ablation_vip.py")))
+    assert {r.cfg.prior.value.split(":")[0] for r in vip} == {"vip", "oracle(0)"}
+    assert sorted(len(p.runs) for p in group(vip, max_runs=64)) == [3, 12]
     g = load_grid(GRID)
     progs = group(expand(g), max_runs=64)  # lr is a vmapped HParam: nan-lr joins clean
     assert sorted(len(p.runs) for p in progs) == [4, 6]
