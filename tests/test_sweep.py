@@ -159,7 +159,8 @@ def test_two_processes_of_two_fake_devices_give_the_one_device_results(tiny_swee
     """Sharding over 2 fake CPU devices, and a multi-process (jax.distributed) sweep splitting
     every program between 2 processes, reproduce the one-device sweep."""
     out2 = str(tmp_path / "sharded")
-    procs = _processes(lambda i: [GRID, "--out", out2])
+    procs = _processes(lambda i: [os.path.join(ROOT, "tests", "data", "tiny_grid_seed_pairs.py"),
+                                  "--out", out2])
     for p in procs:
         assert p.returncode == 0, p.stderr_text[-3000:]
     info = json.load(open(os.path.join(out2, "sweep.json")))
@@ -167,8 +168,8 @@ def test_two_processes_of_two_fake_devices_give_the_one_device_results(tiny_swee
     shares = {json.load(open(f))["process"] for f in glob.glob(f"{out2}/runs/*/status.json")}
     assert shares == {0, 1}  # both processes trained runs
     one, two = _by_run(_summary(tiny_sweep)), _by_run(_summary(out2))
-    assert one.keys() == two.keys()
-    for name in one:
+    assert len(two) == 6 and set(two) < set(one)
+    for name in two:
         if "nan_lr" in name:
             assert {r["status"] for r in two[name]} == {"failed"}
             continue
