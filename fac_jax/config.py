@@ -130,7 +130,7 @@ def validate(cfg: TrainConfig) -> None:
     if a.batch_size < 1 or a.nstep < 1:
         raise ValueError("batch_size and nstep must be >= 1")
     priors.make_policy(cfg.prior.policy, cfg.task)
-    priors.make_value(cfg.prior.value)
+    priors.make_value(cfg.prior.value, cfg.task)
     priors.make_success(cfg.prior.success)
 
 

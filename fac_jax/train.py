@@ -49,7 +49,7 @@ def build_priors(cfg: TrainConfig) -> dict:
     pytree leaves (corruption and noise rates, value scale, weights), so runs whose prior
     specs differ only in numbers can share a program: pass each run's params to `init`."""
     return {"policy": priors.make_policy(cfg.prior.policy, cfg.task),
-            "value": priors.make_value(cfg.prior.value),
+            "value": priors.make_value(cfg.prior.value, cfg.task),
             "success": priors.make_success(cfg.prior.success)}
 
 

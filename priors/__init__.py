@@ -86,13 +86,14 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
     return apply_corruptions(prior, corruptions)
 
 
-def make_value(spec: str = "oracle") -> ValuePrior:
-    """`vip:PATH` loads a phi trained by `python -m priors.vip`."""
+def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
+    """`vip:PATH` loads a phi trained by `python -m priors.vip` (refused for a `task` it has
+    no goal for)."""
     if spec in _REGISTERED["value"]:
         return _REGISTERED["value"][spec]()
     if spec.startswith("vip:"):
         from priors.vip import load
-        return load(spec.split(":", 1)[1])
+        return load(spec.split(":", 1)[1], task)
     name, args = _split_call(spec, VALUE_PRIORS, "value")
     if name == "none":
         return no_value()

@@ -143,12 +143,20 @@ def train(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
     return params, jnp.asarray(goals), float(loss)
 
 
-def load(path: str) -> ValuePrior:
+def load(path: str, task: str | None = None) -> ValuePrior:
+    """The VIP value prior at `path`; with `task`, refused unless it was trained on it (other
+    tasks' goal rows are zeros: a meaningless potential)."""
     if not os.path.exists(path):
         raise ValueError(f"vip prior: no weights at {path!r}; train them with "
                          "`python -m priors.vip --out PATH`")
     with open(path, "rb") as f:
         blob = serialization.msgpack_restore(f.read())
+    if task is not None:
+        trained = [t for i, t in enumerate(mjx_envs.PAPER_TASKS) if np.any(blob["goals"][i])]
+        if mjx_envs.PAPER_TASKS[mjx_envs.task_id(task)] not in trained:
+            raise ValueError(f"vip prior {path} has no goal for {task} (trained on "
+                             f"{', '.join(trained)}); train one with `python -m priors.vip "
+                             f"--tasks {task} ...`")
     pixels = bool(blob["pixels"])
     example = jnp.zeros((1, 84, 84, 3), jnp.uint8) if pixels else jnp.zeros((1, mjx_envs.OBS_SIZE))
     template = Phi(pixels).init(jax.random.key(0), example)

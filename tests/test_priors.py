@@ -216,6 +216,9 @@ def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
     assert np.corrcoef(np.arange(20), v)[0, 1] > 0.9  # closer to the goal, higher value
     with pytest.raises(ValueError, match="no weights"):
         priors.make_value(f"vip:{tmp_path / 'nope'}")
+    assert priors.make_value(f"vip:{path}", "drawer-open-v3").name == "vip"
+    with pytest.raises(ValueError, match="no goal for door-open .trained on drawer-open"):
+        priors.make_value(f"vip:{path}", "door-open")
 
 
 def test_host_callable_priors_jit_and_vmap():
