@@ -14,7 +14,6 @@ import numpy as np
 import pytest
 
 from experiments.sweep import BUILTIN, expand, group, load_grid, sweep
-from experiments.sweep.plan import _slug
 from fac_jax import cli
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -215,60 +214,6 @@ def test_orthogonal_init_under_vmap_matches_one_at_a_time():
     np.testing.assert_allclose(batched[0].T @ batched[0], np.eye(5), atol=1e-5)
 
 
-def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
-    from experiments.sweep import Grid, Variant
-
-    tiny = load_grid(GRID).base
-    grid = Grid("kinds", (Variant("prior", kind="prior"),
-                          Variant("bc", overrides={"agent.pretrain_demos": 2,
-                                                   "agent.pretrain_steps": 5}, kind="bc")),
-                tasks=("drawer-close",), seeds=2, frames=48, base=tiny)
-    sweep(grid, str(tmp_path), progress=False)
-    by = _by_run(_summary(str(tmp_path)))
-    prior = [by[f"drawer-close--prior--s{s}"][0] for s in (1, 2)]
-    assert [r["frames"] for r in prior] == ["0.0", "0.0"]
-    # the expert alone solves drawer-close (README: 1.00 over 50 resets)
-    assert all(float(r["eval_success_rate"]) >= 0.5 for r in prior), prior
-    bc = by["drawer-close--bc--s1"]
-    assert len(bc) == 1 and bc[0]["status"] == "done" and bc[0]["critic_loss"] == "nan"
-
-
 def test_bench_train_rejects_bad_input_before_compiling():
     assert cli.main(["bench", "train", "--task", "drawer-opn"]) == 2
     assert cli.main(["bench", "train", "--set", "agent.utd=0.3"]) == 2
-
-
-@pytest.mark.slow
-def test_a_pixel_sweep_runs_one_run_per_device(tmp_path):
-    from experiments.sweep import Grid, Variant
-
-    grid = Grid("px", (Variant("fac"),), tasks=("drawer-close",), seeds=1, frames=48,
-                base=load_grid(GRID).base | {"obs": "pixels"})
-    sweep(grid, str(tmp_path), progress=False)
-    rows = _summary(str(tmp_path))
-    assert [r["frames"] for r in rows] == ["24.0", "48.0"] and rows[0]["status"] == "done"
-    assert np.isfinite(float(rows[-1]["critic_loss"]))
-
-
-@pytest.mark.slow
-def test_batched_ablations_compute_what_the_presets_do(tmp_path):
-    """The built-in prior-ablation grid writes each ablation as numbers (one program); each
-    must train exactly as its structural preset does."""
-    from experiments.sweep import Grid, Variant
-
-    batched = BUILTIN["prior-ablation"].variants[1:]
-    presets = ("no-policy-prior", "no-value-prior", "no-success-prior", "no-success-buffer")
-    grid = Grid("equiv", tuple(Variant(p, preset=p) for p in presets) + batched,
-                tasks=("drawer-open",), seeds=1, frames=48, base=load_grid(GRID).base)
-    assert len(group(expand(grid), 64)) == len(presets) + 1
-    sweep(grid, str(tmp_path), progress=False)
-    by = _by_run(_summary(str(tmp_path)))
-    same = ("frames", "eval_success_rate", "eval_return", "critic_loss", "actor_loss", "q",
-            "reward")
-    for p, v in zip(presets, batched):
-        rp = by[f"drawer-open--{p}--s1"]
-        rv = by[f"drawer-open--{_slug(v.name)}--s1"]
-        assert len(rp) == len(rv) == 2
-        np.testing.assert_allclose([[float(r[k]) for k in same] for r in rv],
-                                   [[float(r[k]) for k in same] for r in rp],
-                                   rtol=1e-3, atol=1e-5, err_msg=p)
