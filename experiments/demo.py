@@ -28,11 +28,12 @@ def scripted_policy(task: str):
     return getattr(policies, POLICIES[name])()
 
 
-def scripted_success_rate(task: str, episodes: int, seed: int = 0) -> float:
+def scripted_success_rate(task: str, episodes: int, seed: int = 0,
+                          impl: str | None = None) -> float:
     """Fraction of `episodes` random resets (batched, the task's horizon) in which Meta-World's
     numpy scripted policy, fed our observations row by row on the host, reaches success at
     some step."""
-    env = mjx_envs.make(task, max_worlds=episodes)
+    env = mjx_envs.make(task, impl=impl, max_worlds=episodes)
     reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
     policy = scripted_policy(task)
     s = reset(jax.random.split(jax.random.key(seed), episodes))

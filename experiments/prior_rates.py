@@ -20,11 +20,13 @@ import priors
 
 
 def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = None,
-                  num_runs: int = 1, vmapped: bool | None = None, action_repeat: int = 1):
+                  num_runs: int = 1, vmapped: bool | None = None, action_repeat: int = 1,
+                  record=None):
     """-> rollout(key, params=None) -> (success at any step [episodes], return [episodes],
     final obj_to_target [episodes]): the prior acting alone from `episodes` random resets for
     the task's horizon; `params` replaces the prior's (same structure: another rate).
-    `num_runs`, `vmapped`: as for `fac_jax.make_train`."""
+    `num_runs`, `vmapped`: as for `fac_jax.make_train`. `record(state) -> pytree`, if given,
+    is applied after every step and its values come back stacked over steps, as a 4th item."""
     prior = priors.make_policy(policy, task)
     vmapped = num_runs > 1 if vmapped is None else vmapped
     venv = mjx_envs.make_vec(task, episodes, action_repeat=action_repeat, impl=impl,
@@ -42,11 +44,13 @@ def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = N
             s, carry, won, ret = c
             a, carry = priors.act(pol, priors.prior_input(s.obs, tid), carry, k)
             s = venv.step(s, a)
-            return (s, carry, jnp.maximum(won, s.metrics["success"]), ret + s.reward), None
+            out = None if record is None else record(s)
+            return (s, carry, jnp.maximum(won, s.metrics["success"]), ret + s.reward), out
 
         init = (s, carry, jnp.zeros(episodes), jnp.zeros(episodes))
-        (s, _, won, ret), _ = jax.lax.scan(body, init, jax.random.split(k_run, steps))
-        return won, ret, s.metrics["obj_to_target"]
+        (s, _, won, ret), recs = jax.lax.scan(body, init, jax.random.split(k_run, steps))
+        out = (won, ret, s.metrics["obj_to_target"])
+        return out if record is None else out + (recs,)
 
     rollout.name, rollout.impl = prior.name, venv.task_env.impl
     return rollout

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import time
 
 import mjx_envs
 from experiments.demo import POLICIES, scripted_success_rate
@@ -24,11 +25,16 @@ def main() -> None:
     p.add_argument("--episodes", type=int, default=50)
     p.add_argument("--tasks", nargs="*", default=[t for t in POLICIES if t in mjx_envs.TASKS])
     p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--impl", choices=mjx_envs.IMPLS, default=None,
+                   help="physics backend (default: mjx_envs.default_impl())")
     args = p.parse_args()
     for task in args.tasks:
-        rate = scripted_success_rate(task, args.episodes, seed=args.seed)
-        expert = prior_success_rate(task, "expert", args.episodes, seed=args.seed)
-        print(json.dumps({"task": task, "episodes": args.episodes, "metaworld_policy": rate,
+        t0 = time.perf_counter()
+        rate = scripted_success_rate(task, args.episodes, seed=args.seed, impl=args.impl)
+        expert = prior_success_rate(task, "expert", args.episodes, seed=args.seed,
+                                    impl=args.impl)
+        print(json.dumps({"task": task, "impl": expert["impl"], "episodes": args.episodes,
+                          "wall_s": round(time.perf_counter() - t0, 1), "metaworld_policy": rate,
                           "jax_expert": expert["success_rate"],
                           "metaworld_sawyer": METAWORLD_SAWYER.get(task)}), flush=True)
 

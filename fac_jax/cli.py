@@ -42,7 +42,7 @@ def _bench_train(args) -> int:
     try:
         cfg = C.preset(args.preset)
         for path, value in {"task": args.task, "obs": args.obs, "num_envs": args.num_envs,
-                            **_parse_set(args.set)}.items():
+                            "impl": args.impl, **_parse_set(args.set)}.items():
             cfg = C.replace_path(cfg, path, value)
         C.validate(cfg)
     except ValueError as e:
@@ -93,6 +93,8 @@ def _sweep(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from mjx_envs.base import IMPLS
+
     p = argparse.ArgumentParser(prog="fac", description=__doc__)
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("train", help="train FAC or a baseline (fac train --help)")
@@ -122,7 +124,8 @@ def build_parser() -> argparse.ArgumentParser:
     be = bsub.add_parser("env", help="vectorized env steps/s")
     be.add_argument("--task", default="drawer-open")
     be.add_argument("--num-envs", type=int, nargs="+", default=[32])
-    be.add_argument("--impl", choices=("jax", "warp"), default=None)
+    be.add_argument("--impl", choices=IMPLS, default=None,
+                    help="physics backend (default: mjx_envs.default_impl())")
     be.add_argument("--obs", choices=("state", "pixels"), default="state")
     be.add_argument("--steps", type=int, default=20, help="timed agent steps")
     be.add_argument("--action-repeat", type=int, default=1)
@@ -134,6 +137,8 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--task", default="drawer-close")
     bt.add_argument("--obs", choices=("state", "pixels"), default="state")
     bt.add_argument("--num-envs", type=int, default=16)
+    bt.add_argument("--impl", choices=IMPLS, default=None,
+                    help="physics backend (default: mjx_envs.default_impl())")
     bt.add_argument("--runs", type=int, nargs="*", default=[1],
                     help="vmapped runs (seeds); none: only --profile")
     bt.add_argument("--iterations", type=int, default=50, help="timed iterations of all envs")

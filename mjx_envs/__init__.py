@@ -6,8 +6,9 @@
 
 from __future__ import annotations
 
+import jax
 
-from mjx_envs.base import ACTION_SIZE, OBS_SIZE, FrankaTaskEnv, State, TaskSpec
+from mjx_envs.base import ACTION_SIZE, IMPLS, OBS_SIZE, FrankaTaskEnv, State, TaskSpec
 from mjx_envs.tasks import TASK_CLASSES
 from mjx_envs.vec import VecEnv
 
@@ -17,7 +18,6 @@ PAPER_TASKS: tuple[str, ...] = ("bin-picking", "button-press-topdown", "door-ope
                                 "door-unlock", "drawer-close", "drawer-open", "hammer",
                                 "window-close")
 OBS_MODES = ("state", "pixels")
-IMPLS = ("jax", "warp")
 
 
 def canonical_task(task: str) -> str:
@@ -37,10 +37,13 @@ def task_id(task: str) -> int:
 
 
 def default_impl(obs: str = "state") -> str:
-    """Warp wherever it is installed: it alone renders pixels, and it measured faster on both
-    devices for batched rollouts (README: on this 2-core CPU, a jitted 16-env scan ran 160
-    env steps/s with Warp vs 1.5 with JAX, and compiled in 8 s vs 136 s). JAX otherwise."""
+    """MuJoCo's C engine ("cpu") where JAX runs on the CPU: on this 2-core CPU it stepped 16
+    envs ~50x faster than Warp and trained FAC faster (README); Warp on an accelerator (it
+    alone renders there, and beat MJX's JAX backend 12.6x on an H200); JAX where Warp is not
+    installed."""
     del obs
+    if jax.default_backend() == "cpu":
+        return "cpu"
     try:
         import warp  # noqa: F401
     except ImportError:
@@ -55,8 +58,9 @@ def _check(task: str, obs: str, impl: str | None) -> tuple[str, str]:
     impl = default_impl(obs) if impl is None else impl
     if impl not in IMPLS:
         raise ValueError(f"impl must be one of {IMPLS}, got {impl!r}")
-    if obs == "pixels" and impl != "warp":
-        raise ValueError("obs='pixels' needs impl='warp': only MJX's Warp backend renders")
+    if obs == "pixels" and impl == "jax":
+        raise ValueError("obs='pixels' needs impl='cpu' or 'warp': MJX's JAX backend cannot "
+                         "render (Warp renders for both)")
     return name, impl
 
 

@@ -41,6 +41,8 @@ HAND_QUAT = (0.0, 1.0, 0.0, 0.0)  # fingers down, closing along world y as Meta-
 ARM_HOME = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
 # Above this |qvel| (m/s or rad/s) the physics has blown up.
 DIVERGENCE_QVEL = 1e3
+# "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends
+IMPLS = ("cpu", "jax", "warp")
 METRIC_KEYS = ("success", "near_object", "grasp_success", "grasp_reward", "in_place_reward",
                "obj_to_target", "unscaled_reward", "diverged")
 
@@ -49,7 +51,7 @@ METRIC_KEYS = ("success", "near_object", "grasp_success", "grasp_reward", "in_pl
 class State:
     """One env's state. `data` is the MJX data; `info["task"]` the reset's random task draw."""
 
-    data: mjx.Data
+    data: Any  # mjx.Data, or mjx_envs.cpu.CpuData for impl="cpu"
     obs: jax.Array
     reward: jax.Array
     done: jax.Array
@@ -70,6 +72,29 @@ class TaskSpec:
     obj_high: tuple[float, ...]
     horizon: int = 125
     max_contacts: int = 16  # per world, sizes Warp's contact buffer
+
+
+class MjxPhysics:
+    """MJX's backends ("jax", "warp") behind the interface the tasks use: `make_data()`,
+    `forward(data)`, `step(data, nstep)`; `mjx_envs.cpu.CpuPhysics` is the C engine's."""
+
+    def __init__(self, m: mujoco.MjModel, impl: str, *, naconmax: int, njmax: int):
+        # this process's device: MJX's default, jax.devices()[0], belongs to process 0 under
+        # jax.distributed, and a model there cannot be closed over by other processes
+        self.device = jax.local_devices()[0]
+        self.impl = impl
+        self.mj_model = m
+        self.mx = mjx.put_model(m, device=self.device, impl=impl)
+        self._sizes = dict(naconmax=naconmax, njmax=njmax) if impl == "warp" else {}
+
+    def make_data(self) -> mjx.Data:
+        return mjx.make_data(self.mj_model, device=self.device, impl=self.impl, **self._sizes)
+
+    def forward(self, data: mjx.Data) -> mjx.Data:
+        return mjx.forward(self.mx, data)
+
+    def step(self, data: mjx.Data, nstep: int) -> mjx.Data:
+        return jax.lax.fori_loop(0, nstep, lambda _, d: mjx.step(self.mx, d), data)
 
 
 def task_metrics(reward, *, success, near_object, grasp_success, grasp_reward, in_place_reward,
@@ -102,12 +127,12 @@ class FrankaTaskEnv:
         """Builds the MJX model.
 
         Args:
-          impl: MJX backend, "jax" or "warp".
+          impl: physics backend: "cpu" (MuJoCo's C engine), or MJX's "jax" or "warp".
           solver_iterations / ls_iterations: override the scene's constraint-solver budget.
           max_worlds: Warp only: contact buffers are sized for this many vmapped worlds.
         """
-        if impl not in ("jax", "warp"):
-            raise ValueError(f"impl must be 'jax' or 'warp', got {impl!r}")
+        if impl not in IMPLS:
+            raise ValueError(f"impl must be one of {IMPLS}, got {impl!r}")
         if max_worlds < 1:
             raise ValueError(f"max_worlds must be >= 1, got {max_worlds}")
         self.impl = impl
@@ -129,17 +154,14 @@ class FrankaTaskEnv:
         self.mocap_low = np.maximum(np.array(self.spec.hand_low), HAND_SPACE[0]).astype(np.float32)
         self.mocap_high = np.minimum(np.array(self.spec.hand_high), HAND_SPACE[1]).astype(np.float32)
         self._qpos_settled, self.init_tcp = self._settle_hand()
-        # this process's device: MJX's default, jax.devices()[0], belongs to process 0 under
-        # jax.distributed, and a model there cannot be closed over by other processes
-        device = jax.local_devices()[0]
-        if impl == "warp":
-            self.mx = mjx.put_model(m, device=device, impl="warp")
-            self._data0 = mjx.make_data(m, device=device, impl="warp",
-                                        naconmax=self.spec.max_contacts * max_worlds,
-                                        njmax=self._njmax())
+        if impl == "cpu":
+            from mjx_envs.cpu import CpuPhysics
+            self.physics = CpuPhysics(m)
         else:
-            self.mx = mjx.put_model(m, device=device, impl="jax")
-            self._data0 = mjx.make_data(m, device=device, impl="jax")
+            self.physics = MjxPhysics(m, impl, naconmax=self.spec.max_contacts * max_worlds,
+                                      njmax=self.njmax)
+        self.mx = getattr(self.physics, "mx", None)
+        self._data0 = self.physics.make_data()
 
     # ----------------------------------------------------------------- task hooks (override)
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
@@ -185,7 +207,7 @@ class FrankaTaskEnv:
             mocap_quat=jnp.asarray([HAND_QUAT], jnp.float32),
             ctrl=self._gripper_ctrl(jnp.float32(-1.0)),
         )
-        data = mjx.forward(self.mx, data)
+        data = self.physics.forward(data)
         current = self._obs18(data, task)
         obs = jnp.concatenate([current, current, self.goal_pos(task)])
         _, metrics = self.evaluate(data, obs, jnp.zeros(ACTION_SIZE), task)
@@ -209,7 +231,7 @@ class FrankaTaskEnv:
                          self.mocap_high)
         data = prev.replace(mocap_pos=prev.mocap_pos.at[0].set(mocap),
                             ctrl=self._gripper_ctrl(a[3]))
-        data = jax.lax.fori_loop(0, N_SUBSTEPS, lambda _, d: mjx.step(self.mx, d), data)
+        data = self.physics.step(data, N_SUBSTEPS)
         diverged = ~(jnp.all(jnp.isfinite(data.qpos)) & jnp.all(jnp.isfinite(data.qvel))
                      & (jnp.max(jnp.abs(data.qvel)) < DIVERGENCE_QVEL))
         current = self._obs18(data, task)
@@ -250,7 +272,9 @@ class FrankaTaskEnv:
         ctrl = jnp.zeros(self.mj_model.nu, jnp.float32)
         return ctrl.at[jnp.array(self._finger_act)].set(target)
 
-    def _njmax(self) -> int:
+    @property
+    def njmax(self) -> int:
+        """Constraint rows per world in Warp's buffers."""
         m = self.mj_model
         # weld rows + joint limits + pyramidal contact rows (2 * (condim - 1) per contact).
         return int(6 * m.neq + m.njnt + 6 * self.spec.max_contacts + 8)

@@ -1,6 +1,9 @@
-"""84x84 RGB observations from MJX's batch renderer (Warp backend; runs on GPU and CPU).
+"""84x84 RGB observations from MJX's batch renderer (Warp; runs on GPU and CPU).
 
-A Warp render context is built for a fixed number of worlds. `Renderer(env, num_worlds=1)`
+Envs on the Warp backend are rendered from their own data; envs on MuJoCo's C engine
+(`impl="cpu"`) from a Warp data that takes the poses the C engine computed (geoms, cameras,
+lights), so the frames are Warp's either way. A Warp render context is built for a fixed
+number of worlds. `Renderer(env, num_worlds=1)`
 renders one env (what `mjx_envs.make(..., obs="pixels")` uses); `make_vec` builds one for its
 whole batch. Feeding a batch of another size raises a ValueError before anything is compiled.
 """
@@ -14,6 +17,7 @@ from mujoco import mjx
 from mjx_envs.base import FrankaTaskEnv
 
 IMAGE_SIZE = 84
+RENDER_IMPLS = ("warp", "cpu")
 PIXEL_CAMERA = "corner"
 
 
@@ -22,9 +26,9 @@ class Renderer:
 
     def __init__(self, env: FrankaTaskEnv, num_worlds: int, *, camera: str = PIXEL_CAMERA,
                  size: int = IMAGE_SIZE):
-        if env.impl != "warp":
-            raise ValueError("pixel observations need impl='warp' (only MJX's Warp backend "
-                             f"renders); got impl={env.impl!r}")
+        if env.impl not in RENDER_IMPLS:
+            raise ValueError(f"pixel observations need impl in {RENDER_IMPLS} (MJX's JAX "
+                             f"backend cannot render); got impl={env.impl!r}")
         m = env.mj_model
         try:
             cam_id = m.camera(camera).id
@@ -33,7 +37,11 @@ class Renderer:
                              f"{[m.camera(i).name for i in range(m.ncam)]}") from None
         self.num_worlds = num_worlds
         self.size = size
-        self._mx = env.mx
+        if env.impl == "warp":
+            self._mx, self._pose_data = env.mx, None
+        else:  # C-engine poses into a Warp data, per world
+            self._mx = mjx.put_model(m, impl="warp")
+            self._pose_data = mjx.make_data(m, impl="warp", naconmax=1, njmax=1)
         # One camera rendered: contexts hold buffers for every camera flagged here.
         self._rc = mjx.create_render_context(
             mjm=m, nworld=num_worlds, cam_res=(size, size), use_textures=False,
@@ -54,12 +62,24 @@ class Renderer:
         rc = self._rc.pytree()
 
         def one(d):
+            d = self.warp_data(d)
             d = mjx.refit_bvh(self._mx, d, rc)
             packed, _, _ = mjx.render(self._mx, d, rc)
             return packed
 
         packed = jax.vmap(one)(data)
         return self._unpack(packed)
+
+    def warp_data(self, data) -> mjx.Data:
+        """The Warp data to render: the env's own, or one holding a C-engine state's poses."""
+        if self._pose_data is None:
+            return data
+        c = data
+        d = self._pose_data.replace(
+            qpos=c.qpos, geom_xpos=c.geom_xpos, geom_xmat=c.geom_xmat.reshape(-1, 3, 3),
+            cam_xpos=c.cam_xpos, cam_xmat=c.cam_xmat.reshape(-1, 3, 3))
+        return d.tree_replace({"_impl.light_xpos": c.light_xpos,
+                               "_impl.light_xdir": c.light_xdir})
 
     def render_one(self, data: mjx.Data) -> jax.Array:
         """One unbatched world -> uint8 [H, W, 3]. Needs num_worlds == 1; refuses vmap."""
@@ -77,7 +97,7 @@ class Renderer:
 def _single(renderer: Renderer, data: mjx.Data) -> jax.Array:
     # unbatched MJX-Warp calls run as one world
     rc = renderer._rc.pytree()  # noqa: SLF001
-    d = mjx.refit_bvh(renderer._mx, data, rc)  # noqa: SLF001
+    d = mjx.refit_bvh(renderer._mx, renderer.warp_data(data), rc)  # noqa: SLF001
     packed, _, _ = mjx.render(renderer._mx, d, rc)  # noqa: SLF001
     return renderer._unpack(packed)[0]  # noqa: SLF001
 

@@ -10,7 +10,7 @@ from tests.conftest import compiled
     (dict(task="drawer-opn"), "unknown task"),
     (dict(task="drawer-open", obs="rgb"), "obs must be"),
     (dict(task="drawer-open", impl="cuda"), "impl must be"),
-    (dict(task="drawer-open", obs="pixels", impl="jax"), "needs impl='warp'"),
+    (dict(task="drawer-open", obs="pixels", impl="jax"), "needs impl='cpu' or 'warp'"),
     (dict(task="drawer-open", frictionless=True), "unsupported option"),
 ])
 def test_make_rejects_bad_input(kwargs, msg):
