@@ -74,6 +74,29 @@ def _shapes(m: mujoco.MjModel) -> dict[str, tuple[int, ...]]:
         f: () for f in COUNT_FIELDS}
 
 
+class _Layout:
+    """Fields packed side by side into one float32 vector per simulation: the callback moves
+    one array each way (marshalling many small arrays cost more than the physics)."""
+
+    def __init__(self, shapes: dict[str, tuple[int, ...]], fields: tuple[str, ...]):
+        self.fields = fields
+        self.shapes = {f: shapes[f] for f in fields}
+        sizes = [int(np.prod(self.shapes[f], dtype=np.int64)) for f in fields]
+        ends = np.cumsum(sizes)
+        self.slices = {f: slice(int(e - n), int(e)) for f, n, e in zip(fields, sizes, ends)}
+        self.size = int(ends[-1])
+
+    def pack(self, data: CpuData) -> jax.Array:
+        lead = data.qpos.shape[:-1]
+        return jnp.concatenate([getattr(data, f).astype(jnp.float32).reshape(lead + (-1,))
+                                for f in self.fields], axis=-1)
+
+    def unpack(self, flat: jax.Array) -> dict[str, jax.Array]:
+        lead = flat.shape[:-1]
+        return {f: flat[..., self.slices[f]].reshape(lead + self.shapes[f]).astype(_dtype(f))
+                for f in self.fields}
+
+
 def _dtype(field: str):
     return jnp.int32 if field in COUNT_FIELDS else jnp.float32
 
@@ -82,12 +105,14 @@ class CpuPhysics:
     """`forward(data)` and `step(data, nstep)` for CpuData of one model, batched or not.
 
     Batches are made per batch size on first use and reused; a lock keeps one call at a time
-    per batch (programs may run callbacks from several threads)."""
+    (XLA may run callbacks from several threads; a Batch allows one caller)."""
 
     def __init__(self, m: mujoco.MjModel, nthread: int = 0):
         self.mj_model = m
         self.nthread = int(nthread)
         self._shapes = _shapes(m)
+        self._in = _Layout(self._shapes, STATE_FIELDS)
+        self._out = _Layout(self._shapes, STATE_FIELDS + DERIVED_FIELDS + COUNT_FIELDS)
         self._batches: dict[int, tuple] = {}
         self._lock = threading.Lock()
 
@@ -110,45 +135,48 @@ class CpuPhysics:
 
     # ------------------------------------------------------------------ the callback
     def _call(self, data: CpuData, nstep: int) -> CpuData:
-        spec = jax.tree.map(lambda a: jax.ShapeDtypeStruct(a.shape, a.dtype), data)
-        inputs = tuple(getattr(data, f) for f in STATE_FIELDS)
-        return jax.pure_callback(lambda *xs: self._host(nstep, xs), spec, *inputs,
-                                 vmap_method="expand_dims")
+        flat = self._in.pack(data)
+        spec = jax.ShapeDtypeStruct(flat.shape[:-1] + (self._out.size,), jnp.float32)
+        out = jax.pure_callback(lambda x: self._host(nstep, x), spec, flat,
+                                vmap_method="expand_dims")
+        return CpuData(**self._out.unpack(out))
 
     def _batch(self, n: int):
         if n not in self._batches:
             b = mujoco.batch.Batch(self.mj_model, n, nthread=self.nthread)
             b.reset()  # rows hold the model's defaults for the components we never write
-            views = {f: b.bind(f) for f in STATE_FIELDS}
-            outs = {f: b.bind(f) for f in DERIVED_FIELDS + COUNT_FIELDS}
+            views = {f: b.bind(f).reshape(n, -1) for f in STATE_FIELDS}
+            outs = {f: b.bind(f).reshape(n, -1) for f in DERIVED_FIELDS + COUNT_FIELDS}
             self._batches[n] = (b, views, outs)
         return self._batches[n]
 
-    def _host(self, nstep: int, xs: tuple) -> CpuData:
-        # expand_dims: every input has the same leading (batch) dims, possibly size 1
-        lead = np.broadcast_shapes(*(np.shape(x)[:np.ndim(x) - len(self._shapes[f])]
-                                     for f, x in zip(STATE_FIELDS, xs)))
-        n = int(np.prod(lead, dtype=np.int64))
+    def _host(self, nstep: int, flat) -> np.ndarray:
+        # one conversion: slicing the callback's argument itself cost ~0.1 ms per slice
+        flat = np.array(flat, np.float32)
         with self._lock:
-            b, views, outs = self._batch(n)
-            for f, x in zip(STATE_FIELDS, xs):
-                views[f][...] = np.broadcast_to(x, lead + self._shapes[f]).reshape(
-                    (n,) + self._shapes[f])
-            warn0 = b.warning[..., 1].copy()  # (n, mjNWARNING) counts
-            failed = np.zeros(n, bool)
-            try:
-                if nstep:
-                    b.step(nstep=nstep)
-                else:
-                    b.forward()
-            except mujoco.batch.SimulationError as e:
-                failed[e.ids] = True
-            rose = b.warning[..., 1] - warn0
-            bad = failed | np.any(rose[:, list(map(int, _BAD_WARNINGS))] > 0, axis=-1)
-            result = {f: np.array(views[f], np.float32) for f in STATE_FIELDS}
-            result |= {f: np.array(outs[f], np.float32) for f in DERIVED_FIELDS}
-            result |= {"ncon": np.array(outs["ncon"]), "nefc": np.array(outs["nefc"]),
-                       "solver_niter": np.array(outs["solver_niter"]).max(axis=-1)}
-        if bad.any():
-            result["qvel"][bad] = np.nan  # the env's guard reverts these steps
-        return CpuData(**{f: v.reshape(lead + self._shapes[f]) for f, v in result.items()})
+            return self._run(nstep, flat)
+
+    def _run(self, nstep: int, flat: np.ndarray) -> np.ndarray:
+        lead = flat.shape[:-1]
+        flat = flat.reshape(-1, self._in.size)
+        n = flat.shape[0]
+        out = np.empty((n, self._out.size), np.float32)
+        b, views, outs = self._batch(n)
+        for f in STATE_FIELDS:
+            views[f][...] = flat[:, self._in.slices[f]]
+        warn0 = b.warning[..., 1].copy()  # (n, mjNWARNING) counts
+        failed = np.zeros(n, bool)
+        try:
+            b.step(nstep=nstep) if nstep else b.forward()
+        except mujoco.batch.SimulationError as e:
+            failed[e.ids] = True
+        rose = b.warning[..., 1] - warn0
+        bad = failed | np.any(rose[:, list(map(int, _BAD_WARNINGS))] > 0, axis=-1)
+        for f in STATE_FIELDS:
+            out[:, self._out.slices[f]] = views[f]
+        for f in DERIVED_FIELDS + ("ncon", "nefc"):
+            out[:, self._out.slices[f]] = outs[f]
+        out[:, self._out.slices["solver_niter"]] = outs["solver_niter"].max(-1, keepdims=True)
+        if bad.any():  # NaN velocities: the env's divergence guard reverts these steps
+            out[bad, self._out.slices["qvel"]] = np.nan
+        return out.reshape(lead + (self._out.size,))
