@@ -7,6 +7,7 @@ all worlds, njmax rows per world) and flags what it dropped or cut short (`overf
 it runs the same policies and we report which flags were raised and how often.
 
     python -m experiments.physics_limits --episodes 16          # one JSON line per task
+    python -m experiments.physics_limits --impls cpu --more-iterations 50   # does the limit matter?
 """
 
 from __future__ import annotations
@@ -26,15 +27,17 @@ WARP_FLAGS = {"nefc": 1 << 0, "broadphase": 1 << 2, "narrowphase": 1 << 3,
               "solver_iterations": 1 << 9, "ls_iterations": 1 << 10}
 
 
-def cpu_peaks(task: str, episodes: int, seed: int = 0) -> dict:
+def cpu_peaks(task: str, episodes: int, seed: int = 0, solver_iterations: int | None = None
+              ) -> dict:
     """Peak contacts, constraint rows and solver iterations on the C engine, and the share of
-    steps whose solver hit its iteration limit, per policy."""
-    env = mjx_envs.make(task, impl="cpu")
+    steps whose solver hit its iteration limit, per policy (with the scene's iteration limit
+    or `solver_iterations`)."""
+    env = mjx_envs.make(task, impl="cpu", solver_iterations=solver_iterations)
     limit = int(env.mj_model.opt.iterations)
     out = {}
     for policy in POLICIES:
-        roll = prior_rollout(task, policy, episodes, impl="cpu", record=lambda s: (
-            s.data.ncon, s.data.nefc, s.data.solver_niter))
+        roll = prior_rollout(task, policy, episodes, impl="cpu", solver_iterations=limit,
+                             record=lambda s: (s.data.ncon, s.data.nefc, s.data.solver_niter))
         won, _, _, (ncon, nefc, niter) = jax.device_get(jax.jit(roll)(jax.random.key(seed)))
         out[policy] = {"success": float(np.mean(won)), "ncon": int(ncon.max()),
                        "nefc": int(nefc.max()), "solver_niter": int(niter.max()),
@@ -43,13 +46,14 @@ def cpu_peaks(task: str, episodes: int, seed: int = 0) -> dict:
 
 
 def warp_flags(task: str, episodes: int, seed: int = 0) -> dict:
-    """Share of steps (of all envs) on which Warp raised each overflow flag, per policy."""
+    """Share of steps (of all envs) on which Warp raised each overflow flag, and the peak of
+    the constraint rows it asked for (`nefc`, counted before the njmax cut), per policy."""
     out = {}
     for policy in POLICIES:
-        roll = prior_rollout(task, policy, episodes, impl="warp",
-                             record=lambda s: s.data._impl.overflow)
-        won, _, _, flags = jax.device_get(jax.jit(roll)(jax.random.key(seed)))
-        out[policy] = {"success": float(np.mean(won))} | {
+        roll = prior_rollout(task, policy, episodes, impl="warp", record=lambda s: (
+            s.data._impl.overflow, s.data._impl.nefc))
+        won, _, _, (flags, nefc) = jax.device_get(jax.jit(roll)(jax.random.key(seed)))
+        out[policy] = {"success": float(np.mean(won)), "nefc_peak": int(nefc.max())} | {
             k: float(np.mean((flags & bit) > 0)) for k, bit in WARP_FLAGS.items()}
     return out
 
@@ -59,6 +63,8 @@ def main(argv=None) -> None:
     p.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
     p.add_argument("--episodes", type=int, default=16)
     p.add_argument("--impls", nargs="+", default=["cpu", "warp"], choices=("cpu", "warp"))
+    p.add_argument("--more-iterations", type=int, default=None, metavar="N",
+                   help="also run the C engine with N solver iterations: does the limit matter?")
     a = p.parse_args(argv)
     for t in a.tasks:
         mjx_envs.canonical_task(t)
@@ -69,6 +75,9 @@ def main(argv=None) -> None:
                "ls_iterations": int(env.mj_model.opt.ls_iterations)}
         if "cpu" in a.impls:
             row["cpu"] = cpu_peaks(t, a.episodes)
+            if a.more_iterations:
+                row[f"cpu_iterations_{a.more_iterations}"] = cpu_peaks(
+                    t, a.episodes, solver_iterations=a.more_iterations)
         if "warp" in a.impls:
             row["warp"] = warp_flags(t, a.episodes)
         print(json.dumps(row), flush=True)

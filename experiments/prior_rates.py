@@ -21,16 +21,17 @@ import priors
 
 def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = None,
                   num_runs: int = 1, vmapped: bool | None = None, action_repeat: int = 1,
-                  record=None):
+                  record=None, **overrides):
     """-> rollout(key, params=None) -> (success at any step [episodes], return [episodes],
     final obj_to_target [episodes]): the prior acting alone from `episodes` random resets for
     the task's horizon; `params` replaces the prior's (same structure: another rate).
     `num_runs`, `vmapped`: as for `fac_jax.make_train`. `record(state) -> pytree`, if given,
-    is applied after every step and its values come back stacked over steps, as a 4th item."""
+    is applied after every step and its values come back stacked over steps, as a 4th item.
+    `overrides` go to `mjx_envs.make_vec` (e.g. solver_iterations)."""
     prior = priors.make_policy(policy, task)
     vmapped = num_runs > 1 if vmapped is None else vmapped
     venv = mjx_envs.make_vec(task, episodes, action_repeat=action_repeat, impl=impl,
-                             max_worlds=episodes * num_runs, lazy_reset=not vmapped)
+                             max_worlds=episodes * num_runs, lazy_reset=not vmapped, **overrides)
     tid = mjx_envs.task_id(task)
     steps = -(-venv.horizon // action_repeat)
 

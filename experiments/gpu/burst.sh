@@ -10,6 +10,11 @@
 #                on the machine, so a call that runs out of time resumes in the next one;
 #                each call archives the results (not the checkpoints) to $OUT/GRID.tgz
 # Every step has its own timeout so one slow size cannot eat the call.
+# Wheels (cp312; ../shared/tools/device-wheels .wheels/g3 PKG==VER ...): mujoco==3.17.0
+# mujoco-mjx==3.17.0 warp-lang==1.18.0 tyro==1.0.17 typeguard==4.7.0 docstring-parser==0.18.0
+# glfw==2.11.1 trimesh==5.2.5 tensorboardx==2.6.5 pyopengl==4.0.0 websockets==17.4 (mujoco
+# 3.17 needs websockets, which the image lacks); three parts, stashed in back-to-back calls,
+# the last one together with the phase.
 set -u
 out=${OUT:?set OUT}; export PYTHONPATH=$PWD${PYTHONPATH:+:$PYTHONPATH}
 nvidia-smi --query-gpu=name,memory.total --format=csv,noheader > "$out/gpu.txt" 2>&1
@@ -27,13 +32,16 @@ case ${1:?phase} in
   bench-jax)
     bench 400 --task drawer-open --impl jax --obs state --num-envs 1024 4096 16384 --steps 50 ;;
   bench-train)  # most wanted first: the pixel profile, the env render profile, state
-    timeout "${PIX_S:-300}" python -m fac_jax.cli bench train --task drawer-close --obs pixels \
-      --runs --iterations 40 --profile /tmp/fac-trace 2>>"$out/bench.log" | grep '^{' \
-      | tee -a "$out/bench-train.jsonl"
+    train_bench() {  # train_bench SECONDS ARGS...
+      local t=$1; shift
+      timeout "$t" python -m fac_jax.cli bench train --task drawer-close "$@" \
+        2>>"$out/bench.log" | grep '^{' | tee -a "$out/bench-train.jsonl"
+    }
+    train_bench "${PIX_S:-300}" --obs pixels --runs --iterations 40 --profile /tmp/fac-trace
     bench 60 --task drawer-open --impl warp --obs pixels --num-envs 16384 --steps 10 \
       --profile /tmp/fac-trace-env
-    timeout 150 python -m fac_jax.cli bench train --task drawer-close --obs state --runs 1 \
-      --iterations 100 2>>"$out/bench.log" | grep '^{' | tee -a "$out/bench-train.jsonl" ;;
+    train_bench 300 --obs state --runs 1 16 64 --iterations 100
+    train_bench 200 --obs state --runs --iterations 100 --profile /tmp/fac-trace-state ;;
   sweep)
     grid=${2:?grid}; shift 2
     dir=/tmp/fac-sweeps/$grid
