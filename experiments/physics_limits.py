@@ -45,12 +45,17 @@ def cpu_peaks(task: str, episodes: int, seed: int = 0, solver_iterations: int | 
     return out
 
 
-def warp_flags(task: str, episodes: int, seed: int = 0) -> dict:
-    """Share of steps (of all envs) on which Warp raised each overflow flag, and the peak of
-    the constraint rows it asked for (`nefc`, counted before the njmax cut), per policy."""
+def warp_flags(task: str, episodes: int, seed: int = 0, policies=POLICIES,
+               iterations: int | None = None) -> dict:
+    """Share of steps (of all envs) on which Warp's overflow flags were set, and the peak of
+    the constraint rows it asked for (`nefc`, counted before the njmax cut), per policy. Warp
+    keeps a flag set until the env resets, so a share counts steps from an episode's first
+    hit on. `iterations` replaces both the solver's and the line search's iteration limits."""
+    its = {} if iterations is None else dict(solver_iterations=iterations,
+                                             ls_iterations=iterations)
     out = {}
-    for policy in POLICIES:
-        roll = prior_rollout(task, policy, episodes, impl="warp", record=lambda s: (
+    for policy in policies:
+        roll = prior_rollout(task, policy, episodes, impl="warp", **its, record=lambda s: (
             s.data._impl.overflow, s.data._impl.nefc))
         won, _, _, (flags, nefc) = jax.device_get(jax.jit(roll)(jax.random.key(seed)))
         out[policy] = {"success": float(np.mean(won)), "nefc_peak": int(nefc.max())} | {
@@ -64,7 +69,8 @@ def main(argv=None) -> None:
     p.add_argument("--episodes", type=int, default=16)
     p.add_argument("--impls", nargs="+", default=["cpu", "warp"], choices=("cpu", "warp"))
     p.add_argument("--more-iterations", type=int, default=None, metavar="N",
-                   help="also run the C engine with N solver iterations: does the limit matter?")
+                   help="also run with N solver (and, on Warp, line-search) iterations: does "
+                        "the limit matter?")
     a = p.parse_args(argv)
     for t in a.tasks:
         mjx_envs.canonical_task(t)
@@ -80,6 +86,9 @@ def main(argv=None) -> None:
                     t, a.episodes, solver_iterations=a.more_iterations)
         if "warp" in a.impls:
             row["warp"] = warp_flags(t, a.episodes)
+            if a.more_iterations:
+                row[f"warp_iterations_{a.more_iterations}"] = warp_flags(
+                    t, a.episodes, iterations=a.more_iterations)
         print(json.dumps(row), flush=True)
 
 

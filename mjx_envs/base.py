@@ -71,7 +71,10 @@ class TaskSpec:
     obj_low: tuple[float, ...]
     obj_high: tuple[float, ...]
     horizon: int = 125
-    max_contacts: int = 16  # per world, sizes Warp's contact buffer
+    # Contacts per world: sizes Warp's contact buffer and, through `njmax`, its constraint rows.
+    # At least twice the peak that `python -m experiments.physics_limits` measured over expert,
+    # noisy-expert and random episodes (README), headroom for an exploring agent.
+    max_contacts: int = 16
 
 
 class MjxPhysics:

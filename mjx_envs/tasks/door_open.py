@@ -31,7 +31,7 @@ def scipy_quat(wxyz: jax.Array) -> jax.Array:
 class DoorOpen(FrankaTaskEnv):
     spec = TaskSpec(name="door-open", xml="door_open.xml", hand_init=(0.0, 0.6, 0.2),
                     hand_low=(-0.5, 0.40, 0.05), hand_high=(0.5, 1.0, 0.5),
-                    obj_low=(0.0, 0.85, 0.15), obj_high=(0.1, 0.95, 0.15), max_contacts=24)
+                    obj_low=(0.0, 0.85, 0.15), obj_high=(0.1, 0.95, 0.15), max_contacts=36)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

@@ -18,7 +18,7 @@ HANDLE_OBS = HANDLE_FROM_COM + np.array([0.0, 0.0, 0.05], np.float32)
 class DrawerClose(DrawerEnv):
     spec = TaskSpec(name="drawer-close", xml="drawer.xml", hand_init=(0.0, 0.6, 0.2),
                     hand_low=(-0.5, 0.40, 0.05), hand_high=(0.5, 1.0, 0.5),
-                    obj_low=(-0.1, 0.9, 0.0), obj_high=(0.1, 0.9, 0.0))
+                    obj_low=(-0.1, 0.9, 0.0), obj_high=(0.1, 0.9, 0.0), max_contacts=32)
     target_offset = np.array([0.0, -0.16, 0.09], np.float32)  # the closed drawer's handle
 
     def sample_task(self, key):

@@ -15,7 +15,7 @@ MAX_DIST = 0.2  # Meta-World's maxDist for drawer-open
 class DrawerOpen(DrawerEnv):
     spec = TaskSpec(name="drawer-open", xml="drawer.xml", hand_init=(0.0, 0.6, 0.2),
                     hand_low=(-0.5, 0.40, 0.05), hand_high=(0.5, 1.0, 0.5),
-                    obj_low=(-0.1, 0.9, 0.0), obj_high=(0.1, 0.9, 0.0))
+                    obj_low=(-0.1, 0.9, 0.0), obj_high=(0.1, 0.9, 0.0), max_contacts=32)
     # target: the closed drawer's position pulled MAX_DIST out, at handle height
     target_offset = np.array([0.0, -0.16 - MAX_DIST, 0.09], np.float32)
 
