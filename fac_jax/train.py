@@ -16,6 +16,7 @@ from __future__ import annotations
 from typing import Any
 
 import jax
+import numpy as np
 import jax.numpy as jnp
 from flax import struct
 
@@ -61,21 +62,18 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
 
     `num_runs`: how many runs you will vmap `init`/`run`/`evaluate` over (seeds x float
     hyper-parameters) on one device. It sizes the Warp contact buffer, which all worlds of a
-    program share. `vmapped` (default: num_runs > 1) makes env resets unconditional: lax.cond
-    under vmap becomes a select, which Warp's batching rejects."""
+    program share, and for pixels the render context, which draws all runs' envs in one
+    call. `vmapped` (default: num_runs > 1) makes env resets unconditional: lax.cond under
+    vmap becomes a select, which Warp's batching rejects."""
     validate(cfg)
     if num_runs < 1:
         raise ValueError(f"num_runs must be >= 1, got {num_runs}")
-    if num_runs > 1 and cfg.obs == "pixels":
-        # the Warp render context is built for one run's worlds; vmapped pixel runs would
-        # need it sized for all of them
-        raise ValueError("vmapping pixel runs (num_runs > 1) is not supported yet; run pixel "
-                         "seeds as separate programs")
     a = cfg.agent
     pixels = cfg.obs == "pixels"
     vmapped = num_runs > 1 if vmapped is None else vmapped
     batched = dict(obs=cfg.obs, impl=cfg.impl, action_repeat=cfg.action_repeat,
-                   frame_stack=cfg.frame_stack, lazy_reset=not vmapped)
+                   frame_stack=cfg.frame_stack, lazy_reset=not vmapped,
+                   num_runs=num_runs)
     if envs is None:
         venv = mjx_envs.make_vec(cfg.task, cfg.num_envs, max_worlds=cfg.num_envs * num_runs,
                                  **batched)
@@ -243,3 +241,18 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
 
     run.frames_per_iteration = frames_per_iter
     return init, run, evaluate
+
+
+def run_memory_bytes(cfg: TrainConfig) -> dict:
+    """Device memory one run needs, estimated before anything compiles: its TrainState exactly
+    (shapes from `jax.eval_shape(init)`: replay frames stored once as uint8, the success
+    buffer, networks, optimizer and env states) plus the update's working set, taken as 8
+    float32 copies of a batch of observations (stacked obs, next obs, success-buffer obs,
+    their augmentations and the first layers' activations and gradients)."""
+    init, _, _ = make_train(cfg)
+    shapes = jax.eval_shape(init, jax.random.key(0))
+    state = sum(int(np.prod(x.shape)) * x.dtype.itemsize for x in jax.tree.leaves(shapes)
+                if hasattr(x, "dtype") and not jax.dtypes.issubdtype(x.dtype, jax.dtypes.prng_key))
+    obs = shapes.env_state.obs.shape[1:]  # one env's observation
+    work = 8 * cfg.agent.batch_size * int(np.prod(obs)) * 4
+    return {"state_bytes": state, "work_bytes": work, "total_bytes": state + work}

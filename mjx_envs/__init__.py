@@ -80,20 +80,25 @@ def make(task: str, *, obs: str = "state", impl: str | None = None, **overrides)
 
 def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int = 2,
              frame_stack: int = 3, horizon: int | None = None, impl: str | None = None,
-             lazy_reset: bool = True, **overrides) -> VecEnv:
+             lazy_reset: bool = True, num_runs: int = 1, **overrides) -> VecEnv:
     """`num_envs` envs of `task` in the paper's training setting (action repeat 2, 3 stacked
     84x84 frames for pixels, the task's horizon in env steps: 125, or 175 for bin-picking and
     button-press-topdown), auto-reset. frame_stack only applies to pixels. Pass
-    lazy_reset=False to vmap the VecEnv itself (e.g. over seeds): see VecEnv."""
+    lazy_reset=False to vmap the VecEnv itself (e.g. over seeds): see VecEnv. With pixels,
+    `num_runs=R` sizes the renderer for R vmapped copies (runs) of the batch; the VecEnv must
+    then be vmapped over exactly R."""
     name, impl = _check(task, obs, impl)
     if not isinstance(num_envs, int) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+    if not isinstance(num_runs, int) or num_runs < 1:
+        raise ValueError(f"num_runs must be a positive int, got {num_runs!r}")
     cls = TASK_CLASSES[name]
     _check_overrides(cls, overrides)
     overrides.setdefault("max_worlds", num_envs)
     env = cls(impl=impl, **overrides)
     return VecEnv(env, num_envs, obs=obs, action_repeat=action_repeat, frame_stack=frame_stack,
-                  horizon=env.horizon if horizon is None else horizon, lazy_reset=lazy_reset)
+                  horizon=env.horizon if horizon is None else horizon, lazy_reset=lazy_reset,
+                  num_runs=num_runs)
 
 
 def _check_overrides(cls, overrides: dict) -> None:

@@ -1,11 +1,13 @@
 """84x84 RGB observations from MJX's batch renderer (Warp; runs on GPU and CPU).
 
-Envs on the Warp backend are rendered from their own data; envs on MuJoCo's C engine
-(`impl="cpu"`) from a Warp data that takes the poses the C engine computed (geoms, cameras,
-lights), so the frames are Warp's either way. A Warp render context is built for a fixed
-number of worlds. `Renderer(env, num_worlds=1)`
-renders one env (what `mjx_envs.make(..., obs="pixels")` uses); `make_vec` builds one for its
-whole batch. Feeding a batch of another size raises a ValueError before anything is compiled.
+Frames are drawn from the poses a state holds (geoms, cameras, lights), copied into a Warp
+data: envs on the Warp backend and on MuJoCo's C engine (`impl="cpu"`) render the same way.
+A Warp render context is built for a fixed number of worlds: `Renderer(env, num_worlds)`
+renders batches of `num_worlds` envs, and with `num_runs=R` also R vmapped runs of them in one
+call (the context then holds R x num_worlds worlds; a `jax.vmap` over exactly R runs, as
+`fac_jax.make_train(cfg, num_runs=R)` does, flattens runs and envs for the renderer).
+`Renderer(env, 1)` renders one env (what `mjx_envs.make(..., obs="pixels")` uses). A batch of
+another size raises a ValueError before anything is compiled.
 """
 
 from __future__ import annotations
@@ -21,14 +23,28 @@ RENDER_IMPLS = ("warp", "cpu")
 PIXEL_CAMERA = "corner"
 
 
-class Renderer:
-    """Renders one camera of a Warp-backed env as uint8 (H, W, 3) images."""
+def poses(data) -> dict[str, jax.Array]:
+    """The fields the renderer reads, from MJX data or a C-engine `CpuData`."""
+    impl = getattr(data, "_impl", None)
+    light = impl if impl is not None and hasattr(impl, "light_xpos") else data
+    lead = data.geom_xpos.shape[:-2]
+    return {"geom_xpos": data.geom_xpos,
+            "geom_xmat": data.geom_xmat.reshape(lead + (-1, 3, 3)),
+            "cam_xpos": data.cam_xpos, "cam_xmat": data.cam_xmat.reshape(lead + (-1, 3, 3)),
+            "light_xpos": light.light_xpos, "light_xdir": light.light_xdir}
 
-    def __init__(self, env: FrankaTaskEnv, num_worlds: int, *, camera: str = PIXEL_CAMERA,
-                 size: int = IMAGE_SIZE):
+
+class Renderer:
+    """Renders one camera of an env as uint8 (H, W, 3) images."""
+
+    def __init__(self, env: FrankaTaskEnv, num_worlds: int, *, num_runs: int = 1,
+                 camera: str = PIXEL_CAMERA, size: int = IMAGE_SIZE):
         if env.impl not in RENDER_IMPLS:
             raise ValueError(f"pixel observations need impl in {RENDER_IMPLS} (MJX's JAX "
                              f"backend cannot render); got impl={env.impl!r}")
+        if num_worlds < 1 or num_runs < 1:
+            raise ValueError(f"num_worlds and num_runs must be >= 1, got {num_worlds}, "
+                             f"{num_runs}")
         m = env.mj_model
         try:
             cam_id = m.camera(camera).id
@@ -36,56 +52,86 @@ class Renderer:
             raise ValueError(f"unknown camera {camera!r}; the scene has "
                              f"{[m.camera(i).name for i in range(m.ncam)]}") from None
         self.num_worlds = num_worlds
+        self.num_runs = num_runs
         self.size = size
-        if env.impl == "warp":
-            self._mx, self._pose_data = env.mx, None
-        else:  # C-engine poses into a Warp data, per world
-            self._mx = mjx.put_model(m, impl="warp")
-            self._pose_data = mjx.make_data(m, impl="warp", naconmax=1, njmax=1)
+        self._mx = env.mx if env.impl == "warp" else mjx.put_model(m, impl="warp")
+        self._pose_data = mjx.make_data(m, impl="warp", naconmax=1, njmax=1)
         # One camera rendered: contexts hold buffers for every camera flagged here.
         self._rc = mjx.create_render_context(
-            mjm=m, nworld=num_worlds, cam_res=(size, size), use_textures=False,
+            mjm=m, nworld=num_worlds * num_runs, cam_res=(size, size), use_textures=False,
             use_shadows=False, render_rgb=[i == cam_id for i in range(m.ncam)],
             render_depth=[False] * m.ncam, enabled_geom_groups=[0, 1, 2])
         from mujoco.mjx.warp import render_context  # only importable with Warp installed
 
         self._rgb_adr = int(render_context.get(self._rc.pytree()).rgb_adr.numpy()[cam_id])
+        self._runs = self._runs_fn()
 
-    def render_batch(self, data: mjx.Data) -> jax.Array:
-        """data batched over exactly `num_worlds` worlds -> uint8 [num_worlds, H, W, 3]."""
+    def render_batch(self, data) -> jax.Array:
+        """data batched over exactly `num_worlds` worlds -> uint8 [num_worlds, H, W, 3]
+        (under a vmap over `num_runs` runs: all runs' worlds in one render)."""
         batch = data.qpos.shape[0] if data.qpos.ndim == 2 else None
         if batch != self.num_worlds:
             raise ValueError(
                 f"this renderer was made for {self.num_worlds} worlds but got a batch of "
                 f"{batch if batch is not None else 'one unbatched'} env(s); make a renderer "
                 "(or use mjx_envs.make_vec) with num_envs equal to the batch")
+        return self._runs(poses(data))
+
+    def _runs_fn(self):
+        runs, n = self.num_runs, self.num_worlds
+
+        @jax.custom_batching.custom_vmap
+        def render(p):
+            # outside a vmap over runs: every run draws these poses (also the shape trace)
+            flat = {k: jnp.broadcast_to(v, (runs,) + v.shape).reshape((runs * n,) + v.shape[1:])
+                    for k, v in p.items()}
+            return self._render_flat(flat)[:n]
+
+        @render.def_vmap
+        def _(axis_size, in_batched, p):
+            if axis_size != runs:
+                raise ValueError(f"this renderer was made for {runs} vmapped run(s) of {n} "
+                                 f"worlds but was vmapped over {axis_size}; pass "
+                                 f"num_runs={axis_size} (make_vec / make_train)")
+            batched = in_batched[0]  # one entry per argument: the dict of poses
+            p = {k: v if batched[k] else jnp.broadcast_to(v, (runs,) + v.shape)
+                 for k, v in p.items()}
+            flat = {k: v.reshape((runs * n,) + v.shape[2:]) for k, v in p.items()}
+            img = self._render_flat(flat)
+            return img.reshape((runs, n) + img.shape[1:]), True
+
+        return render
+
+    def _warp_data(self, p: dict[str, jax.Array]) -> mjx.Data:
+        d = self._pose_data.replace(geom_xpos=p["geom_xpos"], geom_xmat=p["geom_xmat"],
+                                    cam_xpos=p["cam_xpos"], cam_xmat=p["cam_xmat"])
+        return d.tree_replace({"_impl.light_xpos": p["light_xpos"],
+                               "_impl.light_xdir": p["light_xdir"]})
+
+    def _render_flat(self, p: dict[str, jax.Array]) -> jax.Array:
+        """Poses of all the context's worlds, batched [W] -> uint8 [W, H, W, 3]."""
         rc = self._rc.pytree()
 
-        def one(d):
-            d = self.warp_data(d)
+        def one(q):
+            d = self._warp_data(q)
             d = mjx.refit_bvh(self._mx, d, rc)
             packed, _, _ = mjx.render(self._mx, d, rc)
             return packed
 
-        packed = jax.vmap(one)(data)
-        return self._unpack(packed)
+        return self._unpack(jax.vmap(one)(p))
 
-    def warp_data(self, data) -> mjx.Data:
-        """The Warp data to render: the env's own, or one holding a C-engine state's poses."""
-        if self._pose_data is None:
-            return data
-        c = data
-        d = self._pose_data.replace(
-            qpos=c.qpos, geom_xpos=c.geom_xpos, geom_xmat=c.geom_xmat.reshape(-1, 3, 3),
-            cam_xpos=c.cam_xpos, cam_xmat=c.cam_xmat.reshape(-1, 3, 3))
-        return d.tree_replace({"_impl.light_xpos": c.light_xpos,
-                               "_impl.light_xdir": c.light_xdir})
-
-    def render_one(self, data: mjx.Data) -> jax.Array:
+    def render_one(self, data) -> jax.Array:
         """One unbatched world -> uint8 [H, W, 3]. Needs num_worlds == 1; refuses vmap."""
-        if self.num_worlds != 1:
+        if self.num_worlds != 1 or self.num_runs != 1:
             raise ValueError("render_one needs a renderer made for 1 world")
         return _render_single(self, data)
+
+    def render_unbatched(self, data) -> jax.Array:
+        """One world, rendered by a 1-world context (MJX-Warp runs unbatched calls as one)."""
+        rc = self._rc.pytree()
+        d = mjx.refit_bvh(self._mx, self._warp_data(poses(data)), rc)
+        packed, _, _ = mjx.render(self._mx, d, rc)
+        return self._unpack(packed)[0]
 
     def _unpack(self, packed: jax.Array) -> jax.Array:
         n = self.size * self.size
@@ -94,20 +140,12 @@ class Renderer:
         return rgb.astype(jnp.uint8).reshape(packed.shape[:-1] + (self.size, self.size, 3))
 
 
-def _single(renderer: Renderer, data: mjx.Data) -> jax.Array:
-    # unbatched MJX-Warp calls run as one world
-    rc = renderer._rc.pytree()  # noqa: SLF001
-    d = mjx.refit_bvh(renderer._mx, renderer.warp_data(data), rc)  # noqa: SLF001
-    packed, _, _ = mjx.render(renderer._mx, d, rc)  # noqa: SLF001
-    return renderer._unpack(packed)[0]  # noqa: SLF001
-
-
 def _render_single(renderer: Renderer, data: mjx.Data) -> jax.Array:
     """Renders one world; a vmap over it would silently mismatch the 1-world context."""
 
     @jax.custom_batching.custom_vmap
     def f(d):
-        return _single(renderer, d)
+        return renderer.render_unbatched(d)
 
     @f.def_vmap
     def _(axis_size, in_batched, d):

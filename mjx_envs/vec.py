@@ -4,7 +4,7 @@
 actions of shape [num_envs, 4]. Inside: each env is ActionRepeat(EpisodeLimit(task)), vmapped;
 finished envs are reset in place (`AutoReset.merge`), with the reset computed only on steps where
 some env finished; pixels are rendered for the whole batch by one Warp render context sized for
-`num_envs`, and stacked over `frame_stack` frames (uint8 [num_envs, 84, 84, 3 * frame_stack]).
+`num_envs` (times `num_runs`: a VecEnv made for R runs must be vmapped over exactly R), and stacked over `frame_stack` frames (uint8 [num_envs, 84, 84, 3 * frame_stack]).
 With pixels, the 39-float state stays in `info["state_obs"]` (priors and success detectors read
 it) and `info["final_obs"]` holds the true last frame stack of a finished episode
 (`info["final_state_obs"]` its state).
@@ -34,7 +34,7 @@ def check_step_inputs(num_envs: int, state: State, action, what: str) -> jax.Arr
 
 class VecEnv:
     def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
-                 horizon: int, lazy_reset: bool = True):
+                 horizon: int, lazy_reset: bool = True, num_runs: int = 1):
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         if frame_stack < 1:
@@ -51,7 +51,9 @@ class VecEnv:
         self.lazy_reset = bool(lazy_reset)
         self._inner = ActionRepeat(EpisodeLimit(env, horizon), action_repeat)
         self._auto = AutoReset(self._inner)
-        self.renderer = Renderer(env, num_envs) if obs == "pixels" else None
+        self.num_runs = int(num_runs)
+        self.renderer = (Renderer(env, num_envs, num_runs=num_runs) if obs == "pixels"
+                         else None)
 
     @property
     def observation_shape(self) -> tuple[int, ...]:

@@ -67,8 +67,11 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     progs = group(expand(g), max_runs=64)  # lr is a vmapped HParam: nan-lr joins clean
     assert sorted(len(p.runs) for p in progs) == [4, 6]
     assert [len(p.runs) for p in group(expand(g), max_runs=4)] == [4, 2, 4]
-    pixels = expand(g, extra={"obs": "pixels"})
-    assert [len(p.runs) for p in group(pixels, max_runs=64, devices=2)] == [2] * 5
+    pixels = expand(g, extra={"obs": "pixels"})  # pixel runs batch like state runs
+    assert sorted(len(p.runs) for p in group(pixels, max_runs=64, devices=2)) == [4, 6]
+    # a memory cap splits a structure's programs
+    assert [len(p.runs) for p in group(expand(g), 64, runs_that_fit=lambda cfg: 3)] == [
+        3, 3, 3, 1]
 
 
 def _summary(out):

@@ -29,15 +29,34 @@ def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
 
 
 @pytest.mark.slow
-def test_a_pixel_sweep_runs_one_run_per_device(tmp_path):
+def test_a_pixel_sweep_batches_runs_and_resumes(tmp_path):
+    """2 seeds x 2 variants of pixel runs: one vmapped program, killed after its first chunk
+    and resumed to the end."""
     from experiments.sweep import Grid, Variant
 
-    grid = Grid("px", (Variant("fac"),), tasks=("drawer-close",), seeds=1, frames=48,
+    grid = Grid("px", (Variant("fac"), Variant("lam 10", overrides={"agent.lam": 10.0})),
+                tasks=("drawer-close",), seeds=2, frames=48,
                 base=load_grid(GRID).base | {"obs": "pixels"})
+    assert [len(p.runs) for p in group(expand(grid), 64)] == [4]
+    sweep(grid, str(tmp_path), progress=False, stop_after_chunks=1)
+    first = _by_run(_summary(str(tmp_path)))
+    assert all(len(rows) == 1 for rows in first.values()) and len(first) == 4
     sweep(grid, str(tmp_path), progress=False)
-    rows = _summary(str(tmp_path))
-    assert [r["frames"] for r in rows] == ["24.0", "48.0"] and rows[0]["status"] == "done"
-    assert np.isfinite(float(rows[-1]["critic_loss"]))
+    by = _by_run(_summary(str(tmp_path)))
+    assert len(by) == 4
+    for name, rows in by.items():
+        assert [r["frames"] for r in rows] == ["24.0", "48.0"], name
+        assert rows[-1]["status"] == "done" and np.isfinite(float(rows[-1]["critic_loss"]))
+        keep = ("frames", "eval_success_rate", "eval_return", "critic_loss", "q")
+        assert [rows[0][k] for k in keep] == [first[name][0][k] for k in keep], name
+
+
+def test_a_run_too_large_for_the_device_is_refused_before_compiling():
+    from experiments.sweep.execute import make_mesh, runs_that_fit
+    from fac_jax import TrainConfig
+
+    with pytest.raises(ValueError, match="lower replay_size"):
+        runs_that_fit(TrainConfig(task="drawer-close"), make_mesh(), fraction=1e-6)
 
 
 @pytest.mark.slow

@@ -18,7 +18,8 @@ import time
 import jax
 
 from experiments.sweep import hosts
-from experiments.sweep.execute import check_run_dirs, is_done, make_mesh, run_program
+from experiments.sweep.execute import (check_run_dirs, is_done, make_mesh, run_program,
+                                       runs_that_fit)
 from experiments.sweep.grids import BUILTIN, Grid, Variant, load_grid
 from experiments.sweep.plan import Program, Run, expand, group, share
 from experiments.sweep.report import collect, plot, write_report, write_summary
@@ -45,7 +46,9 @@ def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
     hosts.check_same_plan([r.name for r in todo])
     hosts.barrier("fac-sweep-plan")  # nobody writes a status before everyone has read them
     # max_runs is per process; each process takes its share of every program
-    programs = group(todo, max_runs_per_program * count, devices=mesh.devices.size * count)
+    # programs no larger than the devices hold (estimated per structure, before any compile)
+    programs = group(todo, max_runs_per_program * count, devices=mesh.devices.size * count,
+                     runs_that_fit=lambda cfg: runs_that_fit(cfg, mesh) * count)
     if index == 0:
         with open(os.path.join(out, "sweep.json"), "w") as f:
             json.dump({"grid": g.name, "tasks": sorted({r.task for r in runs}),

@@ -24,7 +24,7 @@ from jax.sharding import PartitionSpec as P
 from experiments.sweep.plan import Program, Run
 from fac_jax import runner
 from fac_jax.agent import HParams
-from fac_jax.train import build_priors, make_train
+from fac_jax.train import build_priors, make_train, run_memory_bytes
 
 AXIS = "runs"
 
@@ -72,6 +72,31 @@ def _stack(xs):
     return jax.tree.map(lambda *a: jnp.stack(a), *xs)
 
 
+def device_memory_bytes(device) -> int:
+    """What one device can hold: the allocator's limit on an accelerator, the host's
+    physical memory on a CPU."""
+    stats = device.memory_stats() if hasattr(device, "memory_stats") else None
+    if stats and stats.get("bytes_limit"):
+        return int(stats["bytes_limit"])
+    return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+
+
+def runs_that_fit(cfg, mesh: Mesh, fraction: float = 0.8) -> int:
+    """How many runs of `cfg` the mesh's devices hold together, from `run_memory_bytes` and
+    `fraction` of each device's memory; a run that fits no device alone is a clear error."""
+    need = run_memory_bytes(cfg)
+    have = fraction * device_memory_bytes(mesh.devices.flat[0])
+    per_device = int(have // need["total_bytes"])
+    if per_device < 1:
+        gib = lambda b: f"{b / 2**30:.2f} GiB"  # noqa: E731
+        raise ValueError(
+            f"one {cfg.task} {cfg.obs} run needs ~{gib(need['total_bytes'])} (train state "
+            f"{gib(need['state_bytes'])}: replay, success buffer, networks; update working set "
+            f"{gib(need['work_bytes'])}) but a device holds {gib(have)} ({fraction:.0%} of its "
+            "memory); lower replay_size (or success_buffer_episodes, num_envs, batch size)")
+    return per_device * mesh.devices.size
+
+
 def run_prior_params(run: Run) -> dict:
     """This run's prior params (its rates, scale, weights), for a program built from another
     run's config with the same `prior_signature`."""
@@ -101,10 +126,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     if prog.kind == "prior":
         return _prior_program(prog, out, mesh, padded, local)
 
-    # pixel programs hold one run per device (the render context is built for one run)
-    vmapped = cfg.obs != "pixels"
-    if not vmapped and local != 1:
-        raise ValueError("pixel programs take one run per device; group() caps them")
+    vmapped = True
     init, run, evaluate = make_train(cfg, num_runs=local, vmapped=vmapped)
     per_iter = run.frames_per_iteration
     chunk, total = runner.eval_schedule(cfg, per_iter)

@@ -117,9 +117,11 @@ def structure(run: Run) -> str:
     return json.dumps({"kind": run.kind, "cfg": d}, sort_keys=True)
 
 
-def group(runs: list[Run], max_runs: int, devices: int = 1) -> list[Program]:
-    """Programs of at most max_runs runs each, in first-seen order. Pixel runs are not
-    vmapped (one Warp render context per run), so their programs hold one run per device."""
+def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
+          ) -> list[Program]:
+    """Programs of at most max_runs runs each, in first-seen order. `runs_that_fit(cfg)`, if
+    given, caps a structure's programs at the runs its devices hold in memory (all
+    `devices` together)."""
     if max_runs < 1:
         raise ValueError(f"max runs per program must be >= 1, got {max_runs}")
     by: dict[str, list[Run]] = {}
@@ -127,7 +129,7 @@ def group(runs: list[Run], max_runs: int, devices: int = 1) -> list[Program]:
         by.setdefault(structure(r), []).append(r)
     programs = []
     for rs in by.values():
-        cap = devices if rs[0].cfg.obs == "pixels" else max_runs
+        cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].cfg))
         for i in range(0, len(rs), cap):
             part = tuple(rs[i:i + cap])
             h = hashlib.sha1("\n".join(r.name for r in part).encode()).hexdigest()[:10]
