@@ -2,6 +2,8 @@
 test workers share the compile-heavy sweeps evenly): the prior alone and BC evaluated, a pixel
 sweep, and the batched ablations computing what the presets do."""
 
+import glob
+
 import numpy as np
 import pytest
 from test_sweep import GRID, _by_run, _summary  # the tests folder is on sys.path (no package)
@@ -38,17 +40,28 @@ def test_a_pixel_sweep_batches_runs_and_resumes(tmp_path):
                 tasks=("drawer-close",), seeds=2, frames=48,
                 base=load_grid(GRID).base | {"obs": "pixels"})
     assert [len(p.runs) for p in group(expand(grid), 64)] == [4]
-    sweep(grid, str(tmp_path), progress=False, stop_after_chunks=1)
-    first = _by_run(_summary(str(tmp_path)))
-    assert all(len(rows) == 1 for rows in first.values()) and len(first) == 4
-    sweep(grid, str(tmp_path), progress=False)
+    killed = sweep(grid, str(tmp_path), progress=False, stop_after_chunks=1)
+    assert killed["programs_run"] == 0
+    assert len(glob.glob(f"{tmp_path}/programs/*/checkpoint.npz")) == 1
+    first = {p: _rows(p)[0] for p in glob.glob(f"{tmp_path}/runs/*/metrics.csv")}
+    assert len(first) == 4
+    assert sweep(grid, str(tmp_path), progress=False)["programs_run"] == 1
     by = _by_run(_summary(str(tmp_path)))
     assert len(by) == 4
     for name, rows in by.items():
         assert [r["frames"] for r in rows] == ["24.0", "48.0"], name
         assert rows[-1]["status"] == "done" and np.isfinite(float(rows[-1]["critic_loss"]))
-        keep = ("frames", "eval_success_rate", "eval_return", "critic_loss", "q")
-        assert [rows[0][k] for k in keep] == [first[name][0][k] for k in keep], name
+    for p, row in first.items():  # the resumed runs kept the rows written before the kill
+        np.testing.assert_equal(_rows(p)[0], row, err_msg=p)
+
+
+def _rows(path):
+    """metrics.csv as floats (a resumed run rewrites its earlier rows: 24 comes back as 24.0)."""
+    import csv
+
+    with open(path) as f:
+        return [{k: float(v) for k, v in r.items() if k != "wall_time_s"}
+                for r in csv.DictReader(f)]
 
 
 def test_a_run_too_large_for_the_device_is_refused_before_compiling():

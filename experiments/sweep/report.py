@@ -87,8 +87,9 @@ def plot(out: str, rows: list[dict], name: str, tasks, variants) -> str:
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
-    fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 6), fontsize=7,
-               frameon=False)
+    if labels:  # none while no run has an evaluation yet (a sweep stopped early)
+        fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 6), fontsize=7,
+                   frameon=False)
     fig.tight_layout(rect=(0, 0.08, 1, 1))
     path = os.path.join(out, f"{name}.png")
     fig.savefig(path)
