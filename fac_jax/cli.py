@@ -95,7 +95,8 @@ def _sweep(args) -> int:
 def build_parser() -> argparse.ArgumentParser:
     from mjx_envs.base import IMPLS
 
-    p = argparse.ArgumentParser(prog="fac", description=__doc__)
+    p = argparse.ArgumentParser(prog="fac", description=__doc__,
+                                epilog="--verbose (anywhere): keep Warp's module-load lines")
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("train", help="train FAC or a baseline (fac train --help)")
     sub.add_parser("env-info", help="tasks, JAX backend and devices").set_defaults(fn=_env_info)
@@ -167,6 +168,10 @@ def _train(argv: list[str]) -> int:
     pre.add_argument("--resume", default=None, metavar="DIR")
     pre.add_argument("--no-video", action="store_true")
     known, rest = pre.parse_known_args(argv)
+    if known.resume and not os.path.isfile(os.path.join(known.resume, "config.json")):
+        print(f"fac train: error: --resume {known.resume}: no run there (config.json missing)",
+              file=sys.stderr)
+        return 2
     if known.resume:
         if rest:
             raise SystemExit(f"fac train --resume DIR takes the run's own config; got {rest}")
@@ -187,12 +192,29 @@ def _train(argv: list[str]) -> int:
     return 0
 
 
+def _quiet_warp() -> None:
+    """Warp prints a line per kernel module it loads (hundreds per run); `--verbose` keeps them."""
+    try:
+        import warp
+    except ImportError:
+        return
+    warp.config.log_level = warp.LOG_WARNING
+
+
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
+    argv = list(sys.argv[1:] if argv is None else argv)
+    if "--verbose" in argv:
+        argv.remove("--verbose")
+    else:
+        _quiet_warp()
     if argv and argv[0] == "train":
         return _train(argv[1:])
     args = build_parser().parse_args(argv)
-    return args.fn(args)
+    try:
+        return args.fn(args)
+    except (ValueError, FileNotFoundError) as e:  # bad input: one line, no traceback
+        print(f"fac {args.command}: error: {e}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -88,12 +88,32 @@ PRESETS: dict[str, dict] = {
 def replace_path(cfg, path: str, value):
     """cfg with the dotted field `path` ("agent.lam") set to value."""
     head, _, rest = path.partition(".")
-    names = {f.name for f in dataclasses.fields(cfg)}
-    if head not in names:
+    fields = {f.name: f for f in dataclasses.fields(cfg)}
+    if head not in fields:
         raise ValueError(f"unknown config field {path!r}")
     if rest:
-        return dataclasses.replace(cfg, **{head: replace_path(getattr(cfg, head), rest, value)})
-    return dataclasses.replace(cfg, **{head: value})
+        try:
+            inner = replace_path(getattr(cfg, head), rest, value)
+        except ValueError as e:  # name the whole path
+            raise ValueError(str(e).replace(rest, path, 1)) from None
+        return dataclasses.replace(cfg, **{head: inner})
+    return dataclasses.replace(cfg, **{head: _typed(path, str(fields[head].type), value)})
+
+
+def _typed(path: str, kind: str, value):
+    """value checked against the field's annotation ("float", "int | None", ...): ints pass as
+    floats, anything else of the wrong kind is an error naming the field."""
+    want = {"float": (float, int), "int": (int,), "bool": (bool,), "str": (str,)}
+    types = [t.strip() for t in kind.split("|")]
+    if value is None and "None" in types:
+        return value
+    for t in types:
+        ok = want.get(t)
+        if ok is None:  # an annotation this check does not know: leave it to validation
+            return value
+        if isinstance(value, ok) and not (t != "bool" and isinstance(value, bool)):
+            return float(value) if t == "float" else value
+    raise ValueError(f"{path} must be {kind}, got {value!r}")
 
 
 def preset(name: str, cfg: TrainConfig | None = None) -> TrainConfig:

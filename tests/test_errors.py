@@ -35,3 +35,30 @@ def test_wrong_action_shape_fails_before_compile():
     s = reset(jax.random.key(0))
     with pytest.raises(ValueError, match="action must have shape"):
         jax.eval_shape(env.step, s, jnp.zeros(3))
+
+
+@pytest.mark.parametrize("argv, msg", [
+    (["bench", "env", "--impl", "cpu", "--num-envs", "-3", "--steps", "1"], "num_envs must be"),
+    (["train", "--resume", "/nonexistent/run"], "no run there"),
+    (["bench", "train", "--set", "agent.lr=abc", "--runs"], "agent.lr must be float"),
+    (["sweep", "policy-noise", "--set", "num_envs=2.5", "--out", "/tmp/fac-never"],
+     "num_envs must be int"),
+])
+def test_cli_bad_input_is_one_line(argv, msg, capsys):
+    from fac_jax import cli
+
+    assert cli.main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert msg in err and "Traceback" not in err and len(err.splitlines()) == 1, err
+
+
+def test_cli_is_quiet_about_warp_modules_unless_verbose():
+    import subprocess
+    import sys
+
+    cmd = [sys.executable, "-m", "fac_jax.cli", "bench", "env", "--impl", "warp",
+           "--num-envs", "1", "--steps", "1"]
+    quiet = subprocess.run(cmd, capture_output=True, text=True, check=True)
+    assert "Module" not in quiet.stdout + quiet.stderr and '"env_steps_per_s"' in quiet.stdout
+    loud = subprocess.run(cmd + ["--verbose"], capture_output=True, text=True, check=True)
+    assert "Module" in loud.stdout + loud.stderr
