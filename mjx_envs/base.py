@@ -163,7 +163,6 @@ class FrankaTaskEnv:
         else:
             self.physics = MjxPhysics(m, impl, naconmax=self.spec.max_contacts * max_worlds,
                                       njmax=self.njmax)
-        self.mx = getattr(self.physics, "mx", None)
         self._data0 = self.physics.make_data()
 
     # ----------------------------------------------------------------- task hooks (override)

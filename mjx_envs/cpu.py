@@ -35,8 +35,9 @@ DERIVED_FIELDS = ("xpos", "xquat", "site_xpos", "geom_xpos", "geom_xmat", "cam_x
                   "cam_xmat", "light_xpos", "light_xdir")
 # diagnostics of the last substep (int32): contacts, constraint rows, solver iterations
 COUNT_FIELDS = ("ncon", "nefc", "solver_niter")
-_BAD_WARNINGS = (mujoco.mjtWarning.mjWARN_BADQACC, mujoco.mjtWarning.mjWARN_BADQPOS,
-                 mujoco.mjtWarning.mjWARN_BADQVEL)
+_BAD_WARNINGS = [int(w) for w in (mujoco.mjtWarning.mjWARN_BADQACC,
+                                   mujoco.mjtWarning.mjWARN_BADQPOS,
+                                   mujoco.mjtWarning.mjWARN_BADQVEL)]
 
 
 @struct.dataclass
@@ -171,7 +172,7 @@ class CpuPhysics:
         except mujoco.batch.SimulationError as e:
             failed[e.ids] = True
         rose = b.warning[..., 1] - warn0
-        bad = failed | np.any(rose[:, list(map(int, _BAD_WARNINGS))] > 0, axis=-1)
+        bad = failed | np.any(rose[:, _BAD_WARNINGS] > 0, axis=-1)
         for f in STATE_FIELDS:
             out[:, self._out.slices[f]] = views[f]
         for f in DERIVED_FIELDS + ("ncon", "nefc"):

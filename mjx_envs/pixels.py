@@ -54,7 +54,7 @@ class Renderer:
         self.num_worlds = num_worlds
         self.num_runs = num_runs
         self.size = size
-        self._mx = env.mx if env.impl == "warp" else mjx.put_model(m, impl="warp")
+        self._mx = env.physics.mx if env.impl == "warp" else mjx.put_model(m, impl="warp")
         self._pose_data = mjx.make_data(m, impl="warp", naconmax=1, njmax=1)
         # One camera rendered: contexts hold buffers for every camera flagged here.
         self._rc = mjx.create_render_context(

@@ -53,19 +53,11 @@ def make_mesh(devices=None) -> Mesh:
     return Mesh(np.array(devices if devices is not None else jax.local_devices()), (AXIS,))
 
 
-def _one(fn):
-    """fn on a leading axis of size 1, without vmap (pixel runs: one per device)."""
-    def run(*args):
-        out = fn(*jax.tree.map(lambda a: a[0], args))
-        return jax.tree.map(lambda a: a[None], out)
-    return run
-
-
-def _sharded(mesh: Mesh, fn, n_in: int, vmapped: bool = True):
+def _sharded(mesh: Mesh, fn, n_in: int):
     spec = P(AXIS)
     # check_vma off: scan carries inside the envs start unvarying and become per-run
-    return jax.jit(jax.shard_map(jax.vmap(fn) if vmapped else _one(fn), mesh=mesh,
-                                 in_specs=(spec,) * n_in, out_specs=spec, check_vma=False))
+    return jax.jit(jax.shard_map(jax.vmap(fn), mesh=mesh, in_specs=(spec,) * n_in,
+                                 out_specs=spec, check_vma=False))
 
 
 def _stack(xs):
@@ -126,8 +118,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     if prog.kind == "prior":
         return _prior_program(prog, out, mesh, padded, local)
 
-    vmapped = True
-    init, run, evaluate = make_train(cfg, num_runs=local, vmapped=vmapped)
+    init, run, evaluate = make_train(cfg, num_runs=local, vmapped=True)
     per_iter = run.frames_per_iteration
     chunk, total = runner.eval_schedule(cfg, per_iter)
     if prog.kind == "bc":
@@ -137,9 +128,9 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     keys = put(jnp.stack([jax.random.key(r.seed) for r in padded]))
     hps = put(_stack([HParams.from_config(r.cfg.agent) for r in padded]))
     pri = put(_stack([run_prior_params(r) for r in padded]))
-    init_j = _sharded(mesh, init, 3, vmapped)
-    run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1, vmapped) if chunk else None
-    eval_j = _sharded(mesh, evaluate, 2, vmapped)
+    init_j = _sharded(mesh, init, 3)
+    run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1) if chunk else None
+    eval_j = _sharded(mesh, evaluate, 2)
 
     prog_dir = os.path.join(out, "programs", prog.id)
     os.makedirs(prog_dir, exist_ok=True)
@@ -171,16 +162,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
         ev = jax.device_get(eval_j(ts, ev_keys))
         ok &= _finite(ts.agent)
         wall = time.perf_counter() - t0
-        for i, r in enumerate(runs):
-            if m is None:
-                row = {"frames": it * per_iter, "wall_time_s": wall,
-                       "eval_success_rate": float(ev["eval_success_rate"][i]),
-                       "eval_return": float(ev["eval_return"][i])}
-            else:
-                row = runner.metrics_row(jax.tree.map(lambda x: x[i], m),
-                                         jax.tree.map(lambda x: x[i], ev), it * per_iter, wall)
-            rows[r.name].append(row)
-            runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
+        _append_rows(out, runs, rows, m, ev, it * per_iter, wall)
         if progress:
             rates = [round(float(x), 2) for x in ev["eval_success_rate"][:len(runs)]]
             print(json.dumps({"program": prog.id, "frames": it * per_iter,
@@ -193,6 +175,21 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     if os.path.exists(ckpt):
         os.remove(ckpt)
     return True
+
+
+def _append_rows(out, runs, rows, m, ev, frames, wall):
+    """One metrics row per run (m: the chunk's training metrics, None when only evaluated),
+    each run's metrics.csv rewritten."""
+    for i, r in enumerate(runs):
+        if m is None:
+            row = {"frames": frames, "wall_time_s": wall,
+                   "eval_success_rate": float(ev["eval_success_rate"][i]),
+                   "eval_return": float(ev["eval_return"][i])}
+        else:
+            row = runner.metrics_row(jax.tree.map(lambda x: x[i], m),
+                                     jax.tree.map(lambda x: x[i], ev), frames, wall)
+        rows[r.name].append(row)
+        runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
 
 
 def _finish(prog, out, runs, rows, ok, wall, mesh):
