@@ -8,9 +8,17 @@ import dataclasses
 import time
 
 import jax
+import jax.numpy as jnp
 
 from fac_jax import config as C
+from fac_jax.agent import Networks, update
 from fac_jax.train import make_train
+
+# Dense peak rates per card (NVIDIA's data sheets, SXM parts): FLOP/s for float32 matmuls and
+# convolutions on tensor cores (TF32, XLA's default on these cards), for bfloat16, and HBM
+# bytes/s.
+PEAKS = {"H100": {"tf32": 494.7e12, "bf16": 989.4e12, "hbm": 3.35e12},
+         "H200": {"tf32": 494.7e12, "bf16": 989.4e12, "hbm": 4.8e12}}
 
 
 def bench_train(cfg: C.TrainConfig, runs: int = 1, iterations: int = 50) -> dict:
@@ -103,6 +111,35 @@ def summarize_trace(trace_dir: str, wall_s: float, top: int = 30) -> dict:
                                    for n, t in by_kernel.items()), key=lambda x: -x[1])[:top]}
 
 
+def update_cost(cfg: C.TrainConfig) -> dict:
+    """One gradient update as XLA compiles it for this device: its floating-point operations
+    and bytes accessed (XLA's cost analysis), and, on a card in PEAKS, the shortest time those
+    allow (`bound_s_per_update`: the larger of FLOPs over the peak rate of the encoder's dtype
+    and bytes over the memory bandwidth)."""
+    init, _, _ = make_train(cfg)
+    ts = jax.eval_shape(init, jax.random.key(0))
+    nets = Networks(cfg.agent, cfg.obs == "pixels")
+    b, f = cfg.agent.batch_size, jax.ShapeDtypeStruct
+    obs = f((b,) + ts.env_state.obs.shape[1:], ts.env_state.obs.dtype)
+    vec = lambda *shape: f((b,) + shape, jnp.float32)  # noqa: E731
+    batch = {"obs": obs, "next_obs": obs, "action": vec(4), "prior_action": vec(4),
+             "return": vec(), "discount": vec(), "valid": vec()}
+    succ = {"obs": obs, "action": vec(4), "valid": vec()}
+    compiled = jax.jit(lambda ag, hp, bt, sc, k: update(nets, ag, hp, bt, sc, k, 0.2, 1.0)).lower(
+        ts.agent, ts.hparams, batch, succ, jax.random.key(0)).compile()
+    cost = compiled.cost_analysis()
+    cost = cost[0] if isinstance(cost, (list, tuple)) else cost
+    out = {"update_gflop": cost.get("flops", 0.0) / 1e9,
+           "update_gbytes": cost.get("bytes accessed", 0.0) / 1e9}
+    kind = str(jax.devices()[0].device_kind)
+    peak = next((v for k, v in PEAKS.items() if k in kind), None)
+    if peak:
+        rate = peak["bf16" if cfg.agent.encoder_dtype == "bfloat16" else "tf32"]
+        out["bound_s_per_update"] = max(out["update_gflop"] * 1e9 / rate,
+                                        out["update_gbytes"] * 1e9 / peak["hbm"])
+    return out
+
+
 def profile_train(cfg: C.TrainConfig, iterations: int, trace_dir: str) -> dict:
     """One traced `run` of `iterations` iterations (compiled and warmed first), summarised by
     `summarize_trace`; plus the same config with one gradient update per iteration, so the
@@ -139,4 +176,7 @@ def profile_train(cfg: C.TrainConfig, iterations: int, trace_dir: str) -> dict:
             "s_per_update": per_update, "update_fraction": u_hi * per_update / per_iter,
             "s_per_iteration_without_updates": per_iter - u_hi * per_update,
             "s_for_100k_frames": per_iter * 100_000 / (cfg.num_envs * cfg.action_repeat)}
+    out |= update_cost(cfg)
+    if "bound_s_per_update" in out:
+        out["update_fraction_of_bound"] = out["bound_s_per_update"] / per_update
     return out

@@ -49,7 +49,7 @@ class Networks:
 
     def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int = 4):
         self.cfg, self.pixels = cfg, pixels
-        self.encoder = Encoder() if pixels else None
+        self.encoder = Encoder(cfg.encoder_dtype) if pixels else None
         self.actor = Actor(action_dim, cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
         self.critic = Critic(cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
         self.optimizer = optax.inject_hyperparams(optax.adam)(learning_rate=1e-4)
@@ -73,11 +73,17 @@ class Networks:
         state.hyperparams["learning_rate"] = lr
         return state
 
-    def mean_action(self, agent: AgentState, obs):
-        return self.actor.apply(agent.actor, self.encode(agent.encoder, obs))
+    def features(self, agent: AgentState, obs):
+        return self.encode(agent.encoder, obs)
 
-    def min_q(self, agent: AgentState, obs, action):
-        q1, q2 = self.critic.apply(agent.critic, self.encode(agent.encoder, obs), action)
+    def mean_action(self, agent: AgentState, obs, h=None):
+        """Actor mean on `obs` (or on its features `h`, if encoded already)."""
+        h = self.features(agent, obs) if h is None else h
+        return self.actor.apply(agent.actor, h)
+
+    def min_q(self, agent: AgentState, h, action):
+        """min(Q1, Q2) on features `h` (from `features`)."""
+        q1, q2 = self.critic.apply(agent.critic, h, action)
         return jnp.minimum(q1, q2)
 
 
@@ -92,10 +98,16 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
         obs, next_obs = random_shift(k_aug1, obs), random_shift(k_aug2, next_obs)
         succ_obs = random_shift(k_aug3, succ_obs)
 
+    # next and success-buffer observations pass the (pre-update) encoder without gradient,
+    # in one batch: one conv pass instead of two
+    n = next_obs.shape[0]
+    h_rest = jax.lax.stop_gradient(nets.encode(
+        agent.encoder, jnp.concatenate([next_obs, succ_obs.astype(next_obs.dtype)])))
+    h_next, h_succ = h_rest[:n], h_rest[n:]
+
     def critic_loss_fn(params):
         enc, critic = params
         h = nets.encode(enc, obs)
-        h_next = jax.lax.stop_gradient(nets.encode(enc, next_obs))
         mu_next = nets.actor.apply(agent.actor, h_next)
         a_next = losses.sample_clipped(k_next, mu_next, std, cfg.std_clip)
         tq1, tq2 = nets.critic.apply(agent.critic_target, h_next, a_next)
@@ -109,7 +121,6 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
     critic, critic_opt = _apply(nets, agent.critic, agent.critic_opt, g_critic, hp.lr)
     enc, enc_opt = _apply(nets, agent.encoder, agent.encoder_opt, g_enc, hp.lr)
     h = jax.lax.stop_gradient(h)
-    h_succ = jax.lax.stop_gradient(nets.encode(agent.encoder, succ_obs))
 
     def actor_loss_fn(actor):
         mu = nets.actor.apply(actor, h)

@@ -128,9 +128,11 @@ def replay_sample(buf: Replay, key: jax.Array, batch: int, nstep: int, gamma,
 @struct.dataclass
 class SuccessBuffer:
     """Whole episodes judged successful by M_R, in a ring of `capacity` episodes; episodes are
-    staged per env while they run."""
+    staged per env while they run. Stacked pixel observations are stored as their newest
+    frame per step (a third of the memory) and re-stacked at sampling, as the env stacks
+    them: step t holds frames max(t - k + 1, 0) .. t of its episode."""
 
-    obs: jax.Array      # [S, H, ...]
+    obs: jax.Array      # [S, H, ...] (pixels: [S, H, 84, 84, 3], one frame per step)
     action: jax.Array   # [S, H, 4]
     length: jax.Array   # [S] int32 (0 = empty slot)
     ptr: jax.Array
@@ -139,8 +141,10 @@ class SuccessBuffer:
     stage_action: jax.Array  # [E, H, 4]
 
 
-def success_init(capacity: int, num_envs: int, horizon: int, obs_example: jax.Array):
-    o = obs_example
+def success_init(capacity: int, num_envs: int, horizon: int, obs_example: jax.Array,
+                 frame_stack: int = 1):
+    """`frame_stack` > 1: `obs_example` is a stack of that many frames on its last axis."""
+    o = obs_example[..., -(obs_example.shape[-1] // frame_stack):] if frame_stack > 1 else obs_example
     return SuccessBuffer(obs=jnp.zeros((capacity, horizon) + o.shape, o.dtype),
                          action=jnp.zeros((capacity, horizon, 4), jnp.float32),
                          length=jnp.zeros((capacity,), jnp.int32), ptr=jnp.int32(0),
@@ -150,11 +154,12 @@ def success_init(capacity: int, num_envs: int, horizon: int, obs_example: jax.Ar
 
 
 def success_stage(sb: SuccessBuffer, obs, action, t_in_ep, last, judged_success) -> SuccessBuffer:
-    """Write this step into each env's staging row; episodes that end judged successful are
-    copied into the ring (all of them in one scatter)."""
+    """Write this step into each env's staging row (a stacked observation: its newest frame);
+    episodes that end judged successful are copied into the ring (all in one scatter)."""
     e = jnp.arange(obs.shape[0])
     t = jnp.minimum(t_in_ep, sb.stage_obs.shape[1] - 1)
-    stage_obs = sb.stage_obs.at[e, t].set(obs.astype(sb.stage_obs.dtype))
+    stored = obs[..., -sb.stage_obs.shape[-1]:]
+    stage_obs = sb.stage_obs.at[e, t].set(stored.astype(sb.stage_obs.dtype))
     stage_action = sb.stage_action.at[e, t].set(action)
     keep = last & (judged_success > 0)
     order = jnp.cumsum(keep) - 1
@@ -168,14 +173,19 @@ def success_stage(sb: SuccessBuffer, obs, action, t_in_ep, last, judged_success)
                       stage_obs=stage_obs, stage_action=stage_action)
 
 
-def success_sample(sb: SuccessBuffer, key: jax.Array, batch: int) -> dict:
+def success_sample(sb: SuccessBuffer, key: jax.Array, batch: int, frame_stack: int = 1) -> dict:
     """Uniform (obs, action) pairs over the stored episodes' steps (episodes weighted by
-    length); `valid` is 0 while the buffer is empty."""
+    length); `valid` is 0 while the buffer is empty. `frame_stack` as at `success_init`."""
     k1, k2 = jax.random.split(key)
     weights = sb.length.astype(jnp.float32)
     total = weights.sum()
     ep = jax.random.choice(k1, sb.length.shape[0], (batch,), p=jnp.where(
         total > 0, weights / jnp.maximum(total, 1.0), 1.0 / sb.length.shape[0]))
     t = jnp.floor(jax.random.uniform(k2, (batch,)) * jnp.maximum(sb.length[ep], 1)).astype(jnp.int32)
-    return {"obs": sb.obs[ep, t], "action": sb.action[ep, t],
+    if frame_stack > 1:
+        obs = jnp.concatenate([sb.obs[ep, jnp.maximum(t - j, 0)]
+                               for j in range(frame_stack - 1, -1, -1)], axis=-1)
+    else:
+        obs = sb.obs[ep, t]
+    return {"obs": obs, "action": sb.action[ep, t],
             "valid": jnp.broadcast_to(total > 0, (batch,)).astype(jnp.float32)}

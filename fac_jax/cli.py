@@ -83,13 +83,15 @@ def _sweep(args) -> int:
     try:
         hosts.initialize(args.coordinator, args.num_processes, args.process_id,
                          auto=args.distributed)
-        sweep(args.grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
-              tasks=args.tasks, seeds=args.seeds, frames=args.frames,
-              overrides=_parse_set(args.set), max_runs_per_program=args.max_runs_per_program)
+        out = sweep(args.grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
+                    tasks=args.tasks, seeds=args.seeds, frames=args.frames,
+                    overrides=_parse_set(args.set),
+                    max_runs_per_program=args.max_runs_per_program,
+                    time_limit_s=args.time_limit, checkpoint_every_s=args.checkpoint_every)
     except (ValueError, FileNotFoundError) as e:
         print(f"fac sweep: error: {e}", file=sys.stderr)
         return 2
-    return 0
+    return 0 if out.get("complete", True) else 3
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -112,6 +114,12 @@ def build_parser() -> argparse.ArgumentParser:
                     help="config overrides for every run, e.g. num_envs=32 agent.hidden_dim=256")
     sw.add_argument("--max-runs-per-program", type=int, default=64,
                     help="per process (each process takes its share of every program)")
+    sw.add_argument("--time-limit", type=float, default=None, metavar="S",
+                    help="stop, checkpointed, before an evaluation chunk that would end after "
+                         "S seconds (exit 3; rerun to resume); one process only")
+    sw.add_argument("--checkpoint-every", type=float, default=0.0, metavar="S",
+                    help="least seconds between checkpoints (default 0: after every "
+                         "evaluation chunk)")
     mh = sw.add_argument_group("multi-process (jax.distributed; --out on a shared filesystem)")
     mh.add_argument("--coordinator", default=None, metavar="HOST:PORT",
                     help="process 0's address, the same on every process")

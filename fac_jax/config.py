@@ -42,6 +42,9 @@ class AgentConfig:
     pretrain_demos: int = 0  # drqv2-warmup: BC the actor on this many successful prior episodes
     pretrain_rounds: int = 2  # prior episodes collected for it: rounds x num_envs
     pretrain_steps: int = 1000
+    # conv encoder compute dtype; parameters and optimizer stay float32. "bfloat16" is a
+    # speed option for GPUs (tensor cores), not the paper's setting
+    encoder_dtype: str = "float32"
 
 
 @dataclass(frozen=True)
@@ -153,6 +156,9 @@ def validate(cfg: TrainConfig) -> None:
     per_env = cfg.replay_size // cfg.num_envs
     if per_env < a.nstep + cfg.frame_stack + 2:
         raise ValueError(f"replay_size {cfg.replay_size} leaves {per_env} rows per env; too few")
+    if a.encoder_dtype not in ("float32", "bfloat16"):
+        raise ValueError(f"agent.encoder_dtype must be float32 or bfloat16, got "
+                         f"{a.encoder_dtype!r}")
     if a.batch_size < 1 or a.nstep < 1:
         raise ValueError("batch_size and nstep must be >= 1")
     priors.make_policy(cfg.prior.policy, cfg.task)

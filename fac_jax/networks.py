@@ -28,15 +28,20 @@ def orthogonal(scale: float):
 
 
 class Encoder(nn.Module):
-    """4 conv 3x3, 32 channels, first stride 2, on obs/255 - 0.5 (NHWC uint8 in)."""
+    """4 conv 3x3, 32 channels, first stride 2, on obs/255 - 0.5 (NHWC uint8 in).
+    `dtype`: compute dtype of the convolutions (float32 parameters either way); the features
+    come out float32."""
+
+    dtype: str = "float32"
 
     @nn.compact
     def __call__(self, pixels: jax.Array) -> jax.Array:
-        x = pixels.astype(jnp.float32) / 255.0 - 0.5
+        x = (pixels.astype(jnp.float32) / 255.0 - 0.5).astype(self.dtype)
         for i in range(4):
             x = nn.relu(nn.Conv(32, (3, 3), strides=2 if i == 0 else 1, padding="VALID",
-                                kernel_init=orthogonal(jnp.sqrt(2.0)))(x))
-        return x.reshape(x.shape[:-3] + (-1,))
+                                kernel_init=orthogonal(jnp.sqrt(2.0)), dtype=self.dtype,
+                                param_dtype=jnp.float32)(x))
+        return x.reshape(x.shape[:-3] + (-1,)).astype(jnp.float32)
 
 
 def _mlp(x, hidden: int, out: int, layernorm: bool):

@@ -28,12 +28,22 @@ CSV_FIELDS = ("frames", "eval_success_rate", "eval_return", "wall_time_s", "trai
 
 
 def save_checkpoint(path: str, ts, iteration: int, wall: float) -> None:
+    """Writes beside the previous checkpoint, then replaces it (a kill mid-save keeps the
+    previous one), unless the disk cannot hold both: then the previous one goes first."""
+    import shutil
+    import sys
+
     leaves = jax.tree.leaves(ts)
     arrays = {f"l{i}": np.asarray(jax.random.key_data(x) if _is_key(x) else x)
               for i, x in enumerate(leaves)}
     tmp = path + ".tmp.npz"
+    need = sum(a.nbytes for a in arrays.values()) + (1 << 20)
+    if os.path.exists(path) and shutil.disk_usage(os.path.dirname(path) or ".").free < need:
+        print(f"fac: {need / 1e9:.1f} GB checkpoint: too little disk space to keep the "
+              f"previous one while writing; replacing {path} in place", file=sys.stderr)
+        os.remove(path)
     np.savez(tmp, iteration=iteration, wall=wall, **arrays)
-    os.replace(tmp, path)  # atomic: a kill mid-save keeps the previous checkpoint
+    os.replace(tmp, path)
 
 
 def load_checkpoint(path: str, template):

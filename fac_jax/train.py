@@ -96,6 +96,7 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
     horizon = -(-venv.horizon // cfg.action_repeat)  # agent steps per episode
     updates_per_iter = int(round(a.utd * n_env))
     frames_per_iter = n_env * cfg.action_repeat
+    stack = cfg.frame_stack if pixels else 1  # the success buffer re-stacks pixel frames
     # never allocate (or checkpoint) more rows than the run can write; the runner may go
     # one iteration per evaluation interval past cfg.frames
     run_iters = -(-cfg.frames // frames_per_iter) + -(-cfg.frames // cfg.eval_every_frames) + 1
@@ -139,7 +140,7 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
             value_prior=pri["value"], success_prior=pri["success"],
             replay=buffers.replay_init(n_env, capacity, env_state.obs[0], pixels, horizon),
             success_buffer=buffers.success_init(cfg.success_buffer_episodes, n_env, horizon,
-                                                env_state.obs[0]),
+                                                env_state.obs[0], stack),
             t_in_ep=jnp.zeros(n_env, jnp.int32), episodes=jnp.int32(0),
             agent_steps=jnp.int32(0), key=key)
 
@@ -155,10 +156,11 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
         std = std_at(ts.agent_steps * n_env)
         inp = prior_in(state_obs(s), frames=s.obs)
         prior_a, carry = priors.act(ts.policy_prior, inp, ts.prior_carry, k_prior)
-        mu = nets.mean_action(ts.agent, s.obs)
+        h = nets.features(ts.agent, s.obs)  # encoded once for the actor and the Q-filter
+        mu = nets.mean_action(ts.agent, s.obs, h)
         action = losses.sample_clipped(k_act, mu, std, a.std_clip)
         if a.q_filter and policy_prior.active:
-            better = nets.min_q(ts.agent, s.obs, prior_a) > nets.min_q(ts.agent, s.obs, action)
+            better = nets.min_q(ts.agent, h, prior_a) > nets.min_q(ts.agent, h, action)
             action = jnp.where(better[:, None], prior_a, action)
         random_a = jax.random.uniform(k_rand, action.shape, minval=-1.0, maxval=1.0)
         action = jnp.where(frames < cfg.seed_frames, random_a, action)
@@ -197,7 +199,7 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
                 k1, k2, k3 = jax.random.split(k, 3)
                 batch = buffers.replay_sample(ts.replay, k1, a.batch_size, a.nstep,
                                               ts.hparams.gamma, cfg.frame_stack, pixels)
-                succ = buffers.success_sample(ts.success_buffer, k2, a.batch_size)
+                succ = buffers.success_sample(ts.success_buffer, k2, a.batch_size, stack)
                 if not a.use_success_buffer:
                     succ = succ | {"valid": jnp.zeros(a.batch_size)}
                 return update(nets, agent, ts.hparams, batch, succ, k3, std, use_prior)

@@ -90,3 +90,22 @@ def test_shaped_reward_is_potential_based():
     v = jnp.array([-3.0, -1.0, -2.0])
     loop = losses.shaped_reward(0.0, v, jnp.roll(v, -1), 100.0, 1.0).sum()
     assert abs(float(loop)) < 1e-6
+
+
+def test_success_buffer_restacks_pixel_frames_as_the_env_stacked_them():
+    k = 3
+    sb = buffers.success_init(2, 1, 5, jnp.zeros((2, 2, 3 * k), jnp.uint8), frame_stack=k)
+    assert sb.obs.shape == (2, 5, 2, 2, 3)  # one frame per step is stored
+    frames = []
+    for t in range(5):
+        frames = [t] * k if t == 0 else frames[1:] + [t]  # the env's stack after step t
+        obs = jnp.concatenate([jnp.full((1, 2, 2, 3), f, jnp.uint8) for f in frames], -1)
+        sb = buffers.success_stage(sb, obs, jnp.full((1, 4), float(t)), jnp.full(1, t),
+                                   jnp.array([t == 4]), jnp.ones(1))
+    s = buffers.success_sample(sb, jax.random.key(0), 64, frame_stack=k)
+    assert s["obs"].shape == (64, 2, 2, 3 * k)
+    for o, a in zip(np.asarray(s["obs"]), np.asarray(s["action"])):
+        t = int(a[0])
+        expect = [max(t - 2, 0)] * 3 + [max(t - 1, 0)] * 3 + [t] * 3
+        np.testing.assert_array_equal(o[0, 0], expect)
+    assert len({int(a[0]) for a in np.asarray(s["action"])}) > 2

@@ -23,6 +23,7 @@ def test_bad_configs_fail_before_compile():
         (C.replace_path(TINY, "prior.policy", "expert+flip"), "unknown corruption"),
         (dataclasses.replace(TINY, obs="rgb"), "obs must be"),
         (C.replace_path(TINY, "agent.reward", "dense"), "agent.reward"),
+        (C.replace_path(TINY, "agent.encoder_dtype", "float16"), "encoder_dtype"),
     ]:
         with pytest.raises(ValueError, match=msg):
             make_train(cfg)

@@ -94,8 +94,10 @@ def tiny_sweep(tmp_path_factory):
     done = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*/metrics.csv")
             if os.path.exists(os.path.join(os.path.dirname(p), "status.json"))}
     assert len(done) == 6  # the 6-run program
-    killed = sweep(GRID, out, stop_after_chunks=1, progress=False)  # the rest, killed mid-way
-    assert killed["programs_run"] == 0
+    # the rest, stopped at a time limit after its first chunk; periodic checkpoints off, so
+    # the checkpoint found is the one written at the stop
+    killed = sweep(GRID, out, time_limit_s=1e-6, checkpoint_every_s=1e9, progress=False)
+    assert killed["programs_run"] == 0 and not killed["complete"]
     assert len(glob.glob(f"{out}/programs/*/checkpoint.npz")) == 1
     last = sweep(GRID, out, progress=False)
     assert last["programs_run"] == 1

@@ -1,34 +1,51 @@
 #!/usr/bin/env bash
-# Copied to /root/work.sh on the device by the first stash call (experiments/results/gpu/bench-train-NOTES.md);
-# runs from /root/snap, a `git archive HEAD` copy of the code carried as .gpu-snap.
-# work.sh SECONDS STEP...  (runs in /root/snap, the committed code; JSON lines to $OUT/bench-train.jsonl)
+# One device call's measurements, run from copies of the code on the device:
+#   /root/snap      `git archive` of the commit being measured (carried as .gpu-snap)
+#   /root/snap-old  the commit before a speed change, for side-by-side ratios (.gpu-snap-old)
+# Copied to /root/work.sh by the first call of a lease (experiments/results/gpu/*-NOTES.md
+# say which calls). JSON lines go to $OUT/bench-train.jsonl, step times to $OUT/log.txt.
+#   work.sh SECONDS STEP...   steps run in order; one that would pass SECONDS is skipped
+#   work.sh SECONDS sweep GRID TASK [fac sweep args]   resumable sweep, results to $OUT/GRID.tgz
 set -u -o pipefail
 out=${OUT:?}; total=${1:?}; shift
-cd /root/snap || exit 3
-export PYTHONPATH=$PWD PYTHONUNBUFFERED=1
+export PYTHONUNBUFFERED=1
 nvidia-smi > "$out/nvidia-smi.txt" 2>&1
 end=$(( $(date +%s) + total ))
-step() {  # step MAX NAME CLI-ARGS...
-  local t=$1 name=$2; shift 2
+step() {  # step MAX NAME DIR CLI-ARGS...
+  local t=$1 name=$2 dir=$3; shift 3
   local l=$(( end - $(date +%s) )); (( l < t )) && t=$l
   if (( t < 40 )); then echo "== $name skipped ($t s left)" | tee -a "$out/log.txt"; return; fi
-  echo "== $name start $(date +%T) timeout $t: fac $*" | tee -a "$out/log.txt"
+  echo "== $name start $(date +%T) timeout $t: ($dir) fac $*" | tee -a "$out/log.txt"
   local t0=$(date +%s)
-  timeout "$t" python -m fac_jax.cli "$@" 2> >(tee -a "$out/stderr.txt" | grep -E "Error|error|Traceback" >&2) \
-    | tee -a "$out/raw.txt" | grep --line-buffered '^{' \
-    | sed -u "s/^{/{\"step\": \"$name\", /" | tee -a "$out/bench-train.jsonl"
+  (cd "$dir" && PYTHONPATH=$dir timeout "$t" python -m fac_jax.cli "$@") \
+    2> >(tee -a "$out/stderr.txt" | grep -E "Error|error|Traceback" >&2) \
+    | grep --line-buffered '^{' | sed -u "s/^{/{\"step\": \"$name\", /" \
+    | tee -a "$out/bench-train.jsonl"
   echo "== $name end rc=${PIPESTATUS[0]} $(( $(date +%s) - t0 )) s" | tee -a "$out/log.txt"
 }
+new=/root/snap old=/root/snap-old
+px="bench train --task drawer-close --obs pixels"
+bf="--set agent.encoder_dtype=bfloat16"
+if [[ ${1:-} == sweep ]]; then  # sweep GRID TASK [ARGS...]: stops itself before SECONDS
+  grid=$2 task=$3; shift 3
+  dir=/root/sweeps/$grid
+  (cd $new && PYTHONPATH=$new python -m fac_jax.cli sweep "$grid" --tasks "$task" --out "$dir" \
+     --time-limit $(( total - 30 )) --checkpoint-every 100000 "$@") 2>>"$out/stderr.txt" \
+    | grep '^{' | tee -a "$out/sweep.jsonl"
+  echo "sweep rc=${PIPESTATUS[0]}" | tee -a "$out/log.txt"
+  tar -C "$dir" --exclude=programs -czf "$out/$grid.tgz" . ; ls -la "$out"; df -h /root | tail -1
+  exit 0
+fi
 for s in "$@"; do case $s in
-  check) python -c 'import mujoco, warp, tyro, tensorboardX, trimesh, jax; from mujoco import mjx; from mujoco.mjx.warp import render_context; print("mujoco", mujoco.__version__, "warp", warp.__version__, "jax", jax.__version__, jax.devices())' 2>&1 | tail -3 | tee -a "$out/log.txt" ;;
-  pixprof) step 330 pixprof bench train --task drawer-close --obs pixels --runs --iterations 40 --profile /tmp/fac-trace ;;
-  envprof) step 100 envprof bench env --task drawer-open --impl warp --obs pixels --num-envs 16384 --steps 10 --profile /tmp/fac-trace-env ;;
-  state) step 330 state bench train --task drawer-close --obs state --runs 1 16 64 --iterations 100 ;;
-  state64) step 200 state64 bench train --task drawer-close --obs state --runs 64 --iterations 100 ;;
-  stateprof) step 220 stateprof bench train --task drawer-close --obs state --runs --iterations 100 --profile /tmp/fac-trace-state ;;
-  pix1) step 260 pix1 bench train --task drawer-close --obs pixels --runs 1 --iterations 100 ;;
+  check) python -c 'import mujoco, warp, jax; print("mujoco", mujoco.__version__, "warp", warp.__version__, "jax", jax.__version__, jax.devices())' 2>&1 | tail -1 | tee -a "$out/log.txt" ;;
+  old1) step 120 old1 $old $px --runs 1 --iterations 100 ;;   # before the update changes
+  pix1) step 120 pix1 $new $px --runs 1 --iterations 100 ;;
+  pix1bf) step 120 pix1bf $new $px --runs 1 --iterations 100 $bf ;;
+  pixR) step 200 pixR $new $px --runs 4 16 --iterations 30 ;;
+  pixRbf) step 150 pixRbf $new $px --runs 16 --iterations 30 $bf ;;
+  prof) step 200 prof $new $px --runs --iterations 20 --profile /tmp/fac-trace ;;
+  profbf) step 200 profbf $new $px --runs --iterations 20 --profile /tmp/fac-trace-bf $bf ;;
+  state) step 200 state $new bench train --task drawer-close --obs state --runs 1 64 --iterations 100 ;;
 esac; done
-f=$(find /tmp/fac-trace /tmp/fac-trace-state -name '*.trace.json.gz' 2>/dev/null)
-[[ -n $f ]] && tar czf "$out/traces.tgz" $f 2>/dev/null && (( $(stat -c %s "$out/traces.tgz") > 15000000 )) && rm -f "$out/traces.tgz"
 ls -la "$out"
 exit 0

@@ -31,13 +31,23 @@ __all__ = ["BUILTIN", "Grid", "Program", "Run", "Variant", "expand", "group", "l
 def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
           frames: int | None = None, overrides: dict | None = None,
           max_runs_per_program: int = 64, devices=None, progress: bool = True,
-          stop_after_programs: int | None = None, stop_after_chunks: int | None = None) -> dict:
+          stop_after_programs: int | None = None, stop_after_chunks: int | None = None,
+          time_limit_s: float | None = None, checkpoint_every_s: float = 0.0) -> dict:
     """Runs every missing run of `grid` into `out`; writes summary.csv, GRID.png, report.md.
     Every config is validated before anything compiles. `stop_after_programs` /
-    `stop_after_chunks` (per program) stop early as a kill would (tests use them)."""
+    `stop_after_chunks` (per program) stop early as a kill would (tests use them).
+    `time_limit_s`: stop, checkpointed, before an evaluation chunk that would end later than
+    this many seconds from the start (a program's first chunk, which compiles, always runs);
+    rerun to resume. `checkpoint_every_s`: the least time between checkpoints (0: after
+    every evaluation chunk; large pixel programs write GBs per checkpoint)."""
     g = load_grid(grid) if isinstance(grid, str) else grid
     runs = expand(g, tasks, seeds, frames, overrides)
     index, count = jax.process_index(), jax.process_count()
+    if time_limit_s is not None and (time_limit_s <= 0 or count > 1):
+        raise ValueError(f"time_limit_s must be > 0 and needs one process (processes would "
+                         f"stop at different chunks); got {time_limit_s} with {count}")
+    if checkpoint_every_s < 0:
+        raise ValueError(f"checkpoint_every_s must be >= 0, got {checkpoint_every_s}")
     os.makedirs(out, exist_ok=True)
     hosts.check_shared_out(out)
     check_run_dirs(out, runs)
@@ -60,17 +70,20 @@ def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
                          | ({"process": index, "processes": count} if count > 1 else {})),
               flush=True)
     t0 = time.perf_counter()
+    deadline = None if time_limit_s is None else t0 + time_limit_s
     finished = 0
     for prog in programs:  # every process walks every program, so they stop alike
         if stop_after_programs is not None and finished >= stop_after_programs:
             break
         mine = share(prog, index, count)
-        if mine is not None and not run_program(mine, out, mesh, progress=progress,
-                                                stop_after_chunks=stop_after_chunks):
+        if mine is not None and not run_program(
+                mine, out, mesh, progress=progress, stop_after_chunks=stop_after_chunks,
+                deadline=deadline, checkpoint_every_s=checkpoint_every_s):
             break
         finished += 1
     hosts.barrier("fac-sweep-done")
-    outputs = {"programs_run": finished, "wall_time_s": time.perf_counter() - t0}
+    outputs = {"programs_run": finished, "programs": len(programs),
+               "complete": finished == len(programs), "wall_time_s": time.perf_counter() - t0}
     if index != 0:  # process 0 writes the sweep's outputs
         return outputs
     rows = collect(out, runs)

@@ -103,9 +103,14 @@ def _finite(tree) -> np.ndarray:
 
 
 def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
-                stop_after_chunks: int | None = None) -> bool:
+                stop_after_chunks: int | None = None, deadline: float | None = None,
+                checkpoint_every_s: float = 0.0) -> bool:
     """Trains (or evaluates) every run of `prog` into out/runs/NAME. Returns True when the
-    program finished; False when stopped early (as a kill would)."""
+    program finished; False when stopped early: after `stop_after_chunks` chunks (as a kill
+    would), or, with `deadline` (a `time.perf_counter()` value), before a chunk and its
+    checkpoint would end past it (the checkpoint is written first, so the program resumes).
+    A checkpoint is written after a chunk when `checkpoint_every_s` have passed since the
+    last one (0: after every chunk)."""
     runs = list(prog.runs)
     n_dev = mesh.devices.size
     padded = runs + [runs[-1]] * (-len(runs) % n_dev)
@@ -147,15 +152,25 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
             rows[r.name] = [x for x in old if int(x["frames"]) <= it * per_iter]
     t0 = t_start - wall0
     ok = np.ones(len(padded), bool)
-    chunks = 0
+    chunks, saved_at, chunk_s, wall = 0, time.perf_counter(), 0.0, wall0
+    last_chunk_end = saved_at
+    # until one is timed, assume a checkpoint writes at 0.5 GB/s
+    save_s = sum(x.nbytes for x in jax.tree.leaves(ts) if hasattr(x, "nbytes")) / 0.5e9
     while True:
         if it < total:
             if stop_after_chunks is not None and chunks >= stop_after_chunks:
                 return False
+            if (deadline is not None and chunks > 0
+                    and time.perf_counter() + chunk_s + save_s > deadline):
+                if saved_at < last_chunk_end:  # the newest chunk is not in the checkpoint
+                    runner.save_checkpoint(ckpt, ts, it, wall)
+                return False
             chunks += 1
+            t_chunk = time.perf_counter()
             ts, m = run_j(ts)
             it += chunk
             m = jax.device_get(m)
+            chunk_s = time.perf_counter() - t_chunk  # the latest (the first one compiles)
         else:
             m = None
         ev_keys = put(jnp.stack([runner.eval_key(r.seed, it) for r in padded]))
@@ -170,7 +185,11 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
                   flush=True)
         if it >= total:
             break
-        runner.save_checkpoint(ckpt, ts, it, wall)
+        last_chunk_end = time.perf_counter()
+        if last_chunk_end - saved_at >= checkpoint_every_s:
+            runner.save_checkpoint(ckpt, ts, it, wall)
+            saved_at = time.perf_counter()
+            save_s = saved_at - last_chunk_end
     _finish(prog, out, runs, rows, ok, time.perf_counter() - t0, mesh)
     if os.path.exists(ckpt):
         os.remove(ckpt)

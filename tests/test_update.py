@@ -1,0 +1,43 @@
+"""One gradient update on a synthetic pixel batch: the bf16 encoder option."""
+
+import dataclasses
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from fac_jax.agent import HParams, Networks, update
+from fac_jax.config import AgentConfig
+
+CFG = AgentConfig(hidden_dim=32, feature_dim=8, batch_size=4)
+
+
+def _batch(key, b=4):
+    k1, k2, k3, k4 = jax.random.split(key, 4)
+    img = lambda k: jax.random.randint(k, (b, 84, 84, 9), 0, 256).astype(jnp.uint8)  # noqa: E731
+    batch = {"obs": img(k1), "next_obs": img(k2), "action": jnp.zeros((b, 4)),
+             "prior_action": jnp.zeros((b, 4)), "return": jnp.ones(b),
+             "discount": jnp.full(b, 0.99), "valid": jnp.ones(b)}
+    succ = {"obs": img(k3), "action": jax.random.uniform(k4, (b, 4), minval=-1, maxval=1),
+            "valid": jnp.ones(b)}
+    return batch, succ
+
+
+def test_bfloat16_encoder_keeps_float32_params_and_close_features():
+    hp = HParams.from_config(CFG)
+    batch, succ = _batch(jax.random.key(1))
+    f32 = Networks(CFG, pixels=True)
+    b16 = Networks(dataclasses.replace(CFG, encoder_dtype="bfloat16"), pixels=True)
+    agent = f32.init(jax.random.key(0), batch["obs"][0], hp)
+    h32 = f32.features(agent, batch["obs"])
+    h16 = b16.features(agent, batch["obs"])  # same float32 parameters, bf16 convolutions
+    assert h16.dtype == jnp.float32
+    rel = float(jnp.linalg.norm(h16 - h32) / jnp.linalg.norm(h32))
+    assert 0 < rel < 0.05, rel
+    for nets in (f32, b16):
+        new, m = jax.jit(lambda ag, bt, sc, k: update(nets, ag, hp, bt, sc, k, 0.2, 1.0))(
+            agent, batch, succ, jax.random.key(2))
+        assert all(np.isfinite(float(v)) for v in m.values())
+        for leaf, old in zip(jax.tree.leaves(new.encoder), jax.tree.leaves(agent.encoder)):
+            assert leaf.dtype == jnp.float32
+            assert not np.array_equal(np.asarray(leaf), np.asarray(old))  # the encoder learns
