@@ -12,6 +12,8 @@ it) and `info["final_obs"]` holds the true last frame stack of a finished episod
 
 from __future__ import annotations
 
+from typing import Any
+
 import jax
 import jax.numpy as jnp
 
@@ -75,6 +77,12 @@ class VecEnv:
                                                    "final_obs": stack})
 
     def step(self, state: State, action: jax.Array) -> State:
+        return self.step_with_final_data(state, action)[0]
+
+    def step_with_final_data(self, state: State, action: jax.Array) -> tuple[State, Any]:
+        """`step`, and each env's physics data before auto-resets (a finished episode's last
+        state, which `mjx_envs.gym` renders as its final frame). Under jit an unused second
+        output costs nothing."""
         action = check_step_inputs(self.num_envs, state, action, "VecEnv")
         pixels = self.renderer is not None
         inner = state.replace(obs=state.info["state_obs"]) if pixels else state
@@ -90,7 +98,7 @@ class VecEnv:
         merged = jax.vmap(AutoReset.merge)(
             inner, stepped, fresh, keys[:, 0])
         if not pixels:
-            return merged
+            return merged, stepped.data
         done = (stepped.done > 0)[:, None, None, None]
         size = 3
         # the true last frame of finished episodes: rendered only on steps where one finished
@@ -103,7 +111,7 @@ class VecEnv:
         stack = jnp.where(done, jnp.tile(frame, (1, 1, 1, self.frame_stack)), rolled)
         info = merged.info | {"state_obs": merged.obs, "final_state_obs": merged.info["final_obs"],
                               "final_obs": jnp.where(done, final_stack, stack)}
-        return merged.replace(obs=stack, info=info)
+        return merged.replace(obs=stack, info=info), stepped.data
 
 
 __all__ = ["VecEnv", "AUTO_RESET_KEYS"]
