@@ -171,11 +171,17 @@ def _train(argv: list[str]) -> int:
     from fac_jax import runner
 
     pre = argparse.ArgumentParser(add_help=False)
+    pre.add_argument("--algo", default="fac", choices=("fac", "brax-ppo", "brax-sac"))
     pre.add_argument("--preset", default="fac", choices=tuple(C.PRESETS))
     pre.add_argument("--out", default=None)
     pre.add_argument("--resume", default=None, metavar="DIR")
     pre.add_argument("--no-video", action="store_true")
+    pre.add_argument("--video-size", type=int, default=256,
+                     help="pixels of each episode's tile in eval.mp4")
+    pre.add_argument("--video-episodes", type=int, default=4)
     known, rest = pre.parse_known_args(argv)
+    if known.algo != "fac":
+        return _train_brax(known, rest)
     if known.resume and not os.path.isfile(os.path.join(known.resume, "config.json")):
         print(f"fac train: error: --resume {known.resume}: no run there (config.json missing)",
               file=sys.stderr)
@@ -192,11 +198,54 @@ def _train(argv: list[str]) -> int:
                        f"{', '.join(C.PRESETS)}; pass --preset NAME before other flags)")
         out = known.out or os.path.join("runs", f"{cfg.task}-{known.preset}-s{cfg.seed}")
     try:
-        runner.train(cfg, out, resume=bool(known.resume), video=not known.no_video)
+        if not known.no_video and (known.video_size < 16 or known.video_episodes < 1):
+            raise ValueError(f"--video-size must be >= 16 and --video-episodes >= 1, got "
+                             f"{known.video_size}, {known.video_episodes}")
+        rows = runner.train(cfg, out, resume=bool(known.resume), video=not known.no_video,
+                            video_size=known.video_size, video_episodes=known.video_episodes)
     except (ValueError, FileExistsError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2
-    print(json.dumps({"out": out}))
+    _print_summary(runner.summary(rows, out))
+    return 0
+
+
+def _print_summary(s: dict) -> None:
+    """One line at the end of a run: JSON, or a sentence on a terminal."""
+    if not sys.stdout.isatty() or "final_success" not in s:
+        print(json.dumps(s), flush=True)
+        return
+    print(f"done: {s['frames']:,} frames in {s['wall_time_s']:.0f} s; success final "
+          f"{s['final_success']:.2f}, best {s['best_success']:.2f} at {s['best_at_frames']:,} "
+          f"frames; files in {s['out']}: {', '.join(s['files'])}", flush=True)
+
+
+def _train_brax(known, rest: list[str]) -> int:
+    """`fac train --algo brax-ppo|brax-sac [BraxConfig flags]`: Brax's own trainer."""
+    import tyro
+
+    from fac_jax import brax_train as B
+    from fac_jax.runner import summary as runner_summary
+
+    if known.resume:
+        print("fac train: error: --resume: Brax's trainers keep no checkpoint here; start "
+              "the run again", file=sys.stderr)
+        return 2
+    algo = known.algo.removeprefix("brax-")
+    cfg = tyro.cli(B.BraxConfig, default=B.BraxConfig(algo=algo), args=rest,
+                   prog=f"fac train --algo {known.algo}",
+                   description="Brax's PPO or SAC on a task (state observations)")
+    if cfg.algo != algo:
+        print(f"fac train: error: --algo {known.algo} with --algo {cfg.algo}", file=sys.stderr)
+        return 2
+    out = known.out or os.path.join("runs", f"{cfg.task}-{known.algo}-s{cfg.seed}")
+    try:
+        B.validate_brax(cfg)
+        rows = B.train_brax(cfg, out)
+    except (ValueError, FileNotFoundError) as e:
+        print(f"fac train: error: {e}", file=sys.stderr)
+        return 2
+    _print_summary(runner_summary(rows, out))
     return 0
 
 

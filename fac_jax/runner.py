@@ -2,7 +2,7 @@
 only place with side effects; the training itself is the pure `run`.
 
 Outputs in `out/`: config.json, metrics.csv, TensorBoard events (tb/), success.png,
-eval.gif, checkpoint.npz (full TrainState, buffers included; `resume=True` continues from it
+eval.mp4 (eval.gif without an MP4 encoder), checkpoint.npz (full TrainState, buffers included; `resume=True` continues from it
 and ends where the uninterrupted run would have, bitwise on CPU).
 """
 
@@ -20,7 +20,9 @@ import jax.numpy as jnp
 import numpy as np
 
 from fac_jax.config import TrainConfig, validate
+from fac_jax.progress import Progress, sub_chunk
 from fac_jax.train import make_train
+from fac_jax.video import write_eval_video
 
 CSV_FIELDS = ("frames", "eval_success_rate", "eval_return", "wall_time_s", "train_episodes",
               "train_success_rate", "critic_loss", "actor_loss", "l_reg", "l_succ", "q",
@@ -98,10 +100,13 @@ def metrics_row(m: dict, ev: dict, frames: int, wall: float) -> dict:
 
 def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = True,
           progress: bool = True, stop_after_chunks: int | None = None,
-          envs=None) -> list[dict]:
+          envs=None, video_size: int = 256, video_episodes: int = 4,
+          bar: bool | None = None) -> list[dict]:
     """Runs (or resumes) `cfg` into `out`; returns the metrics rows. `stop_after_chunks`
     stops early as a kill would (tests use it). `envs`: (train_env, eval_env) for
-    `make_train`, e.g. a host env (`mjx_envs.host`); no resume, no video then."""
+    `make_train`, e.g. a host env (`mjx_envs.host`); no resume, no video then. The video
+    (`fac_jax.video`): `video_episodes` episodes at `video_size` pixels. `bar`: a progress
+    bar (default: when stdout is a terminal); JSON rows are printed with `progress`."""
     validate(cfg)
     if envs is not None and resume:
         raise ValueError("--resume with given envs: a stateful (host) env cannot be restored "
@@ -135,13 +140,21 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
     writer = _tb(out)
     t0 = time.perf_counter() - wall0
     chunks = 0
+    sub = sub_chunk(chunk)  # progress between evaluations, one compiled program
+    show = Progress(total * per_iter, cfg.task, enabled=progress, bar=bar,
+                    done_frames=it * per_iter)
+    t_run, it_run = time.perf_counter(), it
     while it < total and (stop_after_chunks is None or chunks < stop_after_chunks):
         chunks += 1
-        n = min(chunk, total - it)
-        ts, m = run_j(ts, n)
-        it += n
+        parts = []
+        for _ in range(chunk // sub):
+            ts, m = run_j(ts, sub)
+            parts.append(jax.device_get(m))
+            it += sub
+            show.update(it * per_iter, (it - it_run) * per_iter / (time.perf_counter() - t_run))
+        m = jax.tree.map(lambda *xs: np.concatenate(xs), *parts)
         ev = jax.device_get(eval_j(ts, eval_key(cfg.seed, it)))
-        row = metrics_row(jax.device_get(m), ev, it * per_iter, time.perf_counter() - t0)
+        row = metrics_row(m, ev, it * per_iter, time.perf_counter() - t0)
         rows.append(row)
         write_rows(os.path.join(out, "metrics.csv"), rows)
         if writer is not None:
@@ -150,23 +163,46 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
                     writer.add_scalar(k, v, row["frames"])
             writer.flush()
         save_checkpoint(ckpt, ts, it, row["wall_time_s"])
-        if progress:
-            print(json.dumps({k: round(v, 4) if isinstance(v, float) else v
-                              for k, v in row.items()}), flush=True)
+        show.update(it * per_iter, (it - it_run) * per_iter / (time.perf_counter() - t_run),
+                    row["eval_success_rate"])
+        show.row(row)
+    show.close()
     if it < total:
         return rows
     plot_success(rows, os.path.join(out, "success.png"), cfg.task)
     if video and envs is None:  # the video renders our MJX port
-        _video(cfg, ts, os.path.join(out, "eval.gif"))
+        write_eval_video(cfg, ts.agent, os.path.join(out, "eval"), video_size, video_episodes)
     return rows
 
 
+def summary(rows: list[dict], out: str) -> dict:
+    """The end-of-run line of `fac train`: final and best success, frames, wall time, files."""
+    if not rows:
+        return {"out": out, "frames": 0}
+    best = max(rows, key=lambda r: r["eval_success_rate"])
+    files = sorted(f for f in os.listdir(out) if f != "tb" and not f.endswith(".tmp"))
+    return {"out": out, "frames": int(rows[-1]["frames"]),
+            "final_success": rows[-1]["eval_success_rate"],
+            "best_success": best["eval_success_rate"], "best_at_frames": int(best["frames"]),
+            "wall_time_s": round(rows[-1]["wall_time_s"], 1), "files": files}
+
+
 def read_rows(path):
+    """metrics.csv rows as numbers: whole numbers as int (so a rewritten row reads as it was
+    written), "" (a field a row lacks) as NaN, the rest float."""
     if not os.path.exists(path):
         return []
-    with open(path) as f:  # "" (a field a row lacks) reads as NaN
-        return [{k: float(v) if v != "" else float("nan") for k, v in r.items()}
-                for r in csv.DictReader(f)]
+    with open(path) as f:
+        return [{k: _number(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def _number(v: str):
+    if v == "":
+        return float("nan")
+    try:
+        return int(v)
+    except ValueError:
+        return float(v)
 
 
 def write_rows(path, rows):
@@ -199,27 +235,3 @@ def plot_success(rows, path, task):
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
-
-
-def _video(cfg: TrainConfig, ts, path):
-    """One evaluation episode (actor mean) seen by the corner camera, as a GIF."""
-    import imageio
-
-    import mjx_envs
-    from fac_jax.agent import Networks
-
-    env = mjx_envs.make_vec(cfg.task, 1, obs="pixels", action_repeat=cfg.action_repeat,
-                            frame_stack=cfg.frame_stack)
-    nets = Networks(cfg.agent, cfg.obs == "pixels")
-    pixels = cfg.obs == "pixels"
-
-    def body(s, _):
-        obs = s.obs if pixels else s.info["state_obs"]
-        s = env.step(s, nets.mean_action(ts.agent, obs))
-        return s, s.info["final_obs"][0, ..., -3:]
-
-    steps = -(-env.horizon // cfg.action_repeat)
-    s0 = env.reset(jax.random.key(cfg.seed + 2))
-    _, frames = jax.jit(lambda s: jax.lax.scan(body, s, None, length=steps))(s0)
-    frames = np.concatenate([np.asarray(s0.obs[0, ..., -3:])[None], np.asarray(frames)])
-    imageio.mimsave(path, list(frames), duration=0.05)

@@ -83,6 +83,11 @@ def test_resume_ends_where_the_uninterrupted_run_does(tmp_path):
         for k in x.files:
             if k != "wall":
                 np.testing.assert_array_equal(x[k], y[k])
+    def csv_without_wall(d):  # the metrics.csv text, wall times aside
+        with open(d / "metrics.csv") as f:
+            return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(f)]
+
+    assert csv_without_wall(full) == csv_without_wall(cut)  # rows before the kill: as written
     with open(full / "metrics.csv") as f:
         header = next(csv.reader(f))
     assert {"frames", "eval_success_rate", "eval_return", "wall_time_s", "critic_loss"} <= set(header)

@@ -110,7 +110,7 @@ def test_sweep_outputs_exist_and_parse(tiny_sweep):
     out = tiny_sweep
     rows = _summary(out)
     by = _by_run(rows)
-    assert len(by) == 10 and all([r["frames"] for r in v] == ["24.0", "48.0"] for v in by.values())
+    assert len(by) == 10 and all([r["frames"] for r in v] == ["24", "48"] for v in by.values())
     for name in by:
         for f in ("config.json", "metrics.csv", "status.json", "success.png"):
             assert os.path.exists(os.path.join(out, "runs", name, f)), (name, f)

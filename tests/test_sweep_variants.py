@@ -23,7 +23,7 @@ def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
     sweep(grid, str(tmp_path), progress=False)
     by = _by_run(_summary(str(tmp_path)))
     prior = [by[f"drawer-close--prior--s{s}"][0] for s in (1, 2)]
-    assert [r["frames"] for r in prior] == ["0.0", "0.0"]
+    assert [r["frames"] for r in prior] == ["0", "0"]
     # the expert alone solves drawer-close (README: 1.00 over 50 resets)
     assert all(float(r["eval_success_rate"]) >= 0.5 for r in prior), prior
     bc = by["drawer-close--bc--s1"]
@@ -49,14 +49,14 @@ def test_a_pixel_sweep_batches_runs_and_resumes(tmp_path):
     by = _by_run(_summary(str(tmp_path)))
     assert len(by) == 4
     for name, rows in by.items():
-        assert [r["frames"] for r in rows] == ["24.0", "48.0"], name
+        assert [r["frames"] for r in rows] == ["24", "48"], name
         assert rows[-1]["status"] == "done" and np.isfinite(float(rows[-1]["critic_loss"]))
     for p, row in first.items():  # the resumed runs kept the rows written before the kill
         np.testing.assert_equal(_rows(p)[0], row, err_msg=p)
 
 
 def _rows(path):
-    """metrics.csv as floats (a resumed run rewrites its earlier rows: 24 comes back as 24.0)."""
+    """metrics.csv as floats."""
     import csv
 
     with open(path) as f:

@@ -24,6 +24,7 @@ from jax.sharding import PartitionSpec as P
 from experiments.sweep.plan import Program, Run
 from fac_jax import runner
 from fac_jax.agent import HParams
+from fac_jax.progress import Progress
 from fac_jax.train import build_priors, make_train, run_memory_bytes
 
 AXIS = "runs"
@@ -31,6 +32,15 @@ AXIS = "runs"
 
 def run_dir(out: str, run: Run) -> str:
     return os.path.join(out, "runs", run.name)
+
+
+def run_config_json(run: Run) -> str:
+    """What a run's config.json holds: its TrainConfig, or its BraxConfig for Brax's
+    trainers."""
+    if run.brax is not None:
+        from fac_jax.brax_train import config_json
+        return config_json(run.brax)
+    return runner.config_json(run.cfg)
 
 
 def is_done(out: str, run: Run) -> bool:
@@ -44,7 +54,7 @@ def check_run_dirs(out: str, runs: list[Run]) -> None:
         path = os.path.join(run_dir(out, r), "config.json")
         if os.path.exists(path):
             with open(path) as f:
-                if json.load(f) != json.loads(runner.config_json(r.cfg)):
+                if json.load(f) != json.loads(run_config_json(r)):
                     raise ValueError(f"{path} holds a different config than this sweep's run "
                                      f"{r.name}; use another --out or delete that folder")
 
@@ -119,9 +129,11 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     for r in runs:
         os.makedirs(run_dir(out, r), exist_ok=True)
         with open(os.path.join(run_dir(out, r), "config.json"), "w") as f:
-            f.write(runner.config_json(r.cfg))
+            f.write(run_config_json(r))
     if prog.kind == "prior":
         return _prior_program(prog, out, mesh, padded, local)
+    if prog.kind.startswith("brax-"):
+        return _brax_program(prog, out, mesh, progress)
 
     init, run, evaluate = make_train(cfg, num_runs=local, vmapped=True)
     per_iter = run.frames_per_iteration
@@ -152,6 +164,9 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
             rows[r.name] = [x for x in old if int(x["frames"]) <= it * per_iter]
     t0 = t_start - wall0
     ok = np.ones(len(padded), bool)
+    show = Progress(total * per_iter, f"{prog.id} ({len(runs)} runs)", enabled=progress,
+                    done_frames=it * per_iter)
+    t_call, it_start = time.perf_counter(), it
     chunks, saved_at, chunk_s, wall = 0, time.perf_counter(), 0.0, wall0
     last_chunk_end = saved_at
     # until one is timed, assume a checkpoint writes at 0.5 GB/s
@@ -159,11 +174,13 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     while True:
         if it < total:
             if stop_after_chunks is not None and chunks >= stop_after_chunks:
+                show.close()
                 return False
             if (deadline is not None and chunks > 0
                     and time.perf_counter() + chunk_s + save_s > deadline):
                 if saved_at < last_chunk_end:  # the newest chunk is not in the checkpoint
                     runner.save_checkpoint(ckpt, ts, it, wall)
+                show.close()
                 return False
             chunks += 1
             t_chunk = time.perf_counter()
@@ -178,11 +195,11 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
         ok &= _finite(ts.agent)
         wall = time.perf_counter() - t0
         _append_rows(out, runs, rows, m, ev, it * per_iter, wall)
-        if progress:
-            rates = [round(float(x), 2) for x in ev["eval_success_rate"][:len(runs)]]
-            print(json.dumps({"program": prog.id, "frames": it * per_iter,
-                              "eval_success_rate": rates, "wall_time_s": round(wall, 1)}),
-                  flush=True)
+        rates = [round(float(x), 2) for x in ev["eval_success_rate"][:len(runs)]]
+        show.update(it * per_iter, len(runs) * (it - it_start) * per_iter
+                    / max(time.perf_counter() - t_call, 1e-9), float(np.mean(rates)))
+        show.row({"program": prog.id, "frames": it * per_iter, "eval_success_rate": rates,
+                  "wall_time_s": round(wall, 1)})
         if it >= total:
             break
         last_chunk_end = time.perf_counter()
@@ -190,6 +207,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
             runner.save_checkpoint(ckpt, ts, it, wall)
             saved_at = time.perf_counter()
             save_s = saved_at - last_chunk_end
+    show.close()
     _finish(prog, out, runs, rows, ok, time.perf_counter() - t0, mesh)
     if os.path.exists(ckpt):
         os.remove(ckpt)
@@ -248,4 +266,17 @@ def _prior_program(prog, out, mesh, padded, local):
                          "eval_return": float(ret[i].mean()), "wall_time_s": wall}]
         runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
     _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall, mesh)
+    return True
+
+
+def _brax_program(prog, out, mesh, progress):
+    """Brax's trainer, one run after another (no checkpoint: a killed run starts again)."""
+    from fac_jax.brax_train import train_brax
+
+    for r in prog.runs:
+        t0 = time.perf_counter()
+        rows = train_brax(r.brax, run_dir(out, r), progress=progress)
+        ok = np.array([bool(rows) and all(np.isfinite(x["eval_return"]) for x in rows)])
+        _finish(Program(prog.id, prog.kind, (r,)), out, [r], {r.name: rows}, ok,
+                time.perf_counter() - t0, mesh)
     return True

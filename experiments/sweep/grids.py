@@ -3,7 +3,9 @@
 A grid is variants x tasks x seeds. A variant is a preset plus dotted config overrides
 (`{"prior.policy": "expert+invert(0.2)"}`), or, with `kind="prior"`, the prior policy alone
 (evaluated, never trained) or, with `kind="bc"`, an actor behaviour-cloned on prior demos and
-evaluated without RL. A GRID file is a Python file defining `GRID = Grid(...)`.
+evaluated without RL, or, with `kind="brax-ppo"` / `"brax-sac"`, Brax's own trainer on the
+run's task, frames, seed and evaluation settings (state obs only: with obs=pixels such variants
+are left out). A GRID file is a Python file defining `GRID = Grid(...)`.
 """
 
 from __future__ import annotations
@@ -14,7 +16,7 @@ from dataclasses import dataclass, field
 
 import mjx_envs
 
-KINDS = ("train", "prior", "bc")
+KINDS = ("train", "prior", "bc", "brax-ppo", "brax-sac")
 
 
 @dataclass(frozen=True)
@@ -73,8 +75,11 @@ BUILTIN: dict[str, Grid] = {
         # BC keeps the successful episodes (at most 100) of 8 x num_envs prior episodes
         V("BC (prior demos)", overrides=MAIN_PRIOR | {"agent.pretrain_demos": 100,
                                                       "agent.pretrain_rounds": 8}, kind="bc"),
-    ), description="Fig. 3: FAC against DrQ-v2, DrQ-v2 with a BC warm-up, the prior alone and "
-                   "an actor behaviour-cloned on up to 100 successful prior demos"),
+        V("Brax PPO", kind="brax-ppo"),  # state obs only
+        V("Brax SAC", kind="brax-sac"),
+    ), description="Fig. 3: FAC against DrQ-v2, DrQ-v2 with a BC warm-up, the prior alone, "
+                   "an actor behaviour-cloned on up to 100 successful prior demos and (state "
+                   "obs) Brax's PPO and SAC on the dense reward"),
     "prior-ablation": Grid("prior-ablation", (
         V("FAC"), V("w/o policy prior", overrides={"agent.beta": 0.0}),
         V("w/o value prior", overrides={"prior.value": "oracle(0)"}),

@@ -14,10 +14,12 @@ import hashlib
 import json
 import re
 from dataclasses import dataclass
+from typing import Any
 
 import jax
 
 from experiments.sweep.grids import KINDS, Grid
+from fac_jax import brax_train as B
 from fac_jax import config as C
 from fac_jax.agent import HParams
 from fac_jax.train import build_priors
@@ -33,6 +35,7 @@ class Run:
     kind: str
     seed: int
     cfg: C.TrainConfig
+    brax: Any = None  # fac_jax.brax_train.BraxConfig of a brax-ppo / brax-sac run
 
 
 @dataclass(frozen=True)
@@ -72,18 +75,25 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
                 raise ValueError(f"--set {k}={extra[k]!r} would replace variant {v.name!r}'s own "
                                  f"{k}={v.overrides[k]!r} (what that variant tests); write a grid "
                                  "file that sets it per variant instead")
+            brax = v.kind.startswith("brax-")
+            # a Brax variant's "ppo.*" / "sac.*" overrides are its trainer's settings
+            own = {k: x for k, x in v.overrides.items() if brax and k.split(".")[0] in B.ALGOS}
             try:
                 cfg = C.preset(v.preset)
                 for path, value in {**grid.base, **v.overrides, **(extra or {}),
                                     "task": task, "frames": frames}.items():
-                    cfg = C.replace_path(cfg, path, value)
+                    if path not in own:
+                        cfg = C.replace_path(cfg, path, value)
                 C.validate(cfg)
+                if brax and cfg.obs != "state":
+                    continue  # Brax's trainers take state vectors
+                for s in range(seeds):
+                    c = dataclasses.replace(cfg, seed=cfg.seed + s)
+                    bc = B.from_train_config(c, v.kind.removeprefix("brax-"), own) if brax else None
+                    runs.append(Run(f"{task}--{_slug(v.name)}--s{c.seed}", task, v.name,
+                                    v.kind, c.seed, c, bc))
             except (ValueError, KeyError) as e:
                 raise ValueError(f"variant {v.name!r} on {task}: {e}") from None
-            for s in range(seeds):
-                c = dataclasses.replace(cfg, seed=cfg.seed + s)
-                runs.append(Run(f"{task}--{_slug(v.name)}--s{c.seed}", task, v.name, v.kind,
-                                c.seed, c))
     return runs
 
 
@@ -130,6 +140,8 @@ def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
     programs = []
     for rs in by.values():
         cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].cfg))
+        if rs[0].kind.startswith("brax-"):
+            cap = 1  # Brax's trainer is one run's program
         for i in range(0, len(rs), cap):
             part = tuple(rs[i:i + cap])
             h = hashlib.sha1("\n".join(r.name for r in part).encode()).hexdigest()[:10]

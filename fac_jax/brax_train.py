@@ -1,0 +1,203 @@
+"""Brax's own PPO and SAC on our tasks (`fac train --algo brax-ppo | brax-sac`), state obs.
+
+    cfg = BraxConfig(algo="ppo", task="drawer-close", frames=2_000_000)
+    rows = train_brax(cfg, "runs/drawer-close-brax-ppo")
+
+Writes what `fac train` writes for FAC (config.json, metrics.csv with frames,
+eval_success_rate, eval_return, wall_time_s; the FAC-only columns empty), so these runs sit in
+sweep summaries and figures beside FAC and DrQ-v2. Evaluation is Brax's own evaluator:
+`eval_episodes` episodes with the deterministic policy every `eval_every_frames` frames;
+success is success at any step of an episode (`mjx_envs.brax_env`'s `first_success`). Wall
+time includes compilation, as FAC's does.
+
+The defaults are sized for a laptop CPU and the tasks' dense reward (Meta-World v2, <= 10 per
+step), not tuned per task. Frames are env steps (agent steps x action repeat), as FAC's.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import json
+import os
+import time
+from dataclasses import dataclass, field
+
+import jax
+import jax.numpy as jnp
+
+ALGOS = ("ppo", "sac")
+
+
+@dataclass(frozen=True)
+class PPOConfig:
+    num_envs: int = 256
+    batch_size: int = 256
+    num_minibatches: int = 8
+    unroll_length: int = 10
+    num_updates_per_batch: int = 4
+    learning_rate: float = 3e-4
+    entropy_cost: float = 1e-2
+    discounting: float = 0.99
+    reward_scaling: float = 0.1
+    num_resets_per_eval: int = 1  # new task draws each evaluation (Brax resets to first states)
+    policy_hidden: tuple[int, ...] = (256, 256)
+    value_hidden: tuple[int, ...] = (256, 256, 256)
+
+
+@dataclass(frozen=True)
+class SACConfig:
+    num_envs: int = 16  # as FAC: 16 envs, 8 updates of 256 per iteration of all envs
+    batch_size: int = 256
+    grad_updates_per_step: int = 8
+    learning_rate: float = 3e-4
+    discounting: float = 0.99
+    reward_scaling: float = 1.0
+    tau: float = 0.005
+    min_replay_size: int = 4000
+    max_replay_size: int = 1_000_000
+    hidden: tuple[int, ...] = (256, 256)
+
+
+@dataclass(frozen=True)
+class BraxConfig:
+    algo: str = "ppo"  # "ppo" or "sac"
+    task: str = "drawer-close"
+    impl: str | None = None  # physics backend (default: mjx_envs.default_impl())
+    action_repeat: int = 2
+    frames: int = 1_000_000  # env steps, action repeat included
+    eval_every_frames: int = 50_000
+    eval_episodes: int = 10
+    seed: int = 1
+    ppo: PPOConfig = field(default_factory=PPOConfig)
+    sac: SACConfig = field(default_factory=SACConfig)
+
+
+def validate_brax(cfg: BraxConfig) -> None:
+    """Every check that can fail, before anything compiles."""
+    import mjx_envs
+
+    mjx_envs.canonical_task(cfg.task)
+    if cfg.algo not in ALGOS:
+        raise ValueError(f"algo must be one of {ALGOS}, got {cfg.algo!r}")
+    if cfg.impl is not None and cfg.impl not in mjx_envs.IMPLS:
+        raise ValueError(f"impl must be one of {mjx_envs.IMPLS} or None, got {cfg.impl!r}")
+    for name in ("action_repeat", "frames", "eval_every_frames", "eval_episodes"):
+        if getattr(cfg, name) < 1:
+            raise ValueError(f"{name} must be >= 1, got {getattr(cfg, name)}")
+    p = cfg.ppo
+    if cfg.algo == "ppo" and (p.batch_size * p.num_minibatches) % p.num_envs:
+        raise ValueError(f"ppo.batch_size * ppo.num_minibatches ({p.batch_size} * "
+                         f"{p.num_minibatches}) must be a multiple of ppo.num_envs "
+                         f"({p.num_envs}), as Brax's PPO requires")
+
+
+def from_train_config(cfg, algo: str, overrides: dict | None = None) -> BraxConfig:
+    """The BraxConfig of a `TrainConfig`'s task, backend, action repeat, frames, evaluation
+    and seed, with dotted `overrides` of its own fields ("ppo.num_envs": 64); validated."""
+    from fac_jax.config import replace_path
+
+    b = BraxConfig(algo=algo, task=cfg.task, impl=cfg.impl, action_repeat=cfg.action_repeat,
+                   frames=cfg.frames, eval_every_frames=cfg.eval_every_frames,
+                   eval_episodes=cfg.eval_episodes, seed=cfg.seed)
+    for path, value in (overrides or {}).items():
+        b = replace_path(b, path, value)
+    validate_brax(b)
+    return b
+
+
+@contextlib.contextmanager
+def _jax_compat():
+    """Brax 0.14 calls `jax.device_put_replicated`, which JAX 0.10 removed; this puts back
+    its documented drop-in (stack one copy per device) while a Brax trainer runs."""
+    had = "device_put_replicated" in vars(jax)
+
+    def device_put_replicated(x, devices):
+        return jax.tree.map(lambda y: jax.device_put(
+            jnp.stack([jnp.asarray(y)] * len(devices)), devices[0]), x)
+
+    if not had:
+        jax.device_put_replicated = device_put_replicated
+    try:
+        yield
+    finally:
+        if not had:
+            del jax.device_put_replicated
+
+
+def _trainer(cfg: BraxConfig, env, progress_fn):
+    """-> a zero-argument call of Brax's train function for cfg."""
+    import functools
+
+    # the env repeats actions itself (exact first_success), so Brax counts agent steps
+    common = dict(environment=env, num_timesteps=-(-cfg.frames // cfg.action_repeat),
+                  episode_length=env.episode_length, action_repeat=1,
+                  num_evals=cfg.frames // cfg.eval_every_frames + 1,
+                  num_eval_envs=cfg.eval_episodes, normalize_observations=True, seed=cfg.seed,
+                  progress_fn=progress_fn)
+    if cfg.algo == "ppo":
+        from brax.training.agents.ppo import networks, train as ppo
+
+        p = cfg.ppo
+        nets = functools.partial(networks.make_ppo_networks,
+                                 policy_hidden_layer_sizes=p.policy_hidden,
+                                 value_hidden_layer_sizes=p.value_hidden)
+        return functools.partial(
+            ppo.train, **common, num_envs=p.num_envs, batch_size=p.batch_size,
+            num_minibatches=p.num_minibatches, unroll_length=p.unroll_length,
+            num_updates_per_batch=p.num_updates_per_batch, learning_rate=p.learning_rate,
+            entropy_cost=p.entropy_cost, discounting=p.discounting,
+            reward_scaling=p.reward_scaling, num_resets_per_eval=p.num_resets_per_eval,
+            deterministic_eval=True, network_factory=nets)
+    from brax.training.agents.sac import networks, train as sac
+
+    s = cfg.sac
+    nets = functools.partial(networks.make_sac_networks, hidden_layer_sizes=s.hidden)
+    return functools.partial(
+        sac.train, **common, num_envs=s.num_envs, batch_size=s.batch_size,
+        grad_updates_per_step=s.grad_updates_per_step, learning_rate=s.learning_rate,
+        discounting=s.discounting, reward_scaling=s.reward_scaling, tau=s.tau,
+        min_replay_size=s.min_replay_size, max_replay_size=s.max_replay_size,
+        network_factory=nets)
+
+
+def config_json(cfg: BraxConfig) -> str:
+    """The config.json text of a Brax run (`fac train --algo` and `fac sweep` write the same)."""
+    return json.dumps(dataclasses.asdict(cfg) | {"trainer": f"brax-{cfg.algo}"}, indent=2,
+                      sort_keys=True)
+
+
+def train_brax(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict]:
+    """Runs Brax's trainer for `cfg` into `out` (config.json, metrics.csv); returns the rows."""
+    import mjx_envs
+    from fac_jax.runner import write_rows
+    from mjx_envs.brax_env import brax_env
+
+    validate_brax(cfg)
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "config.json"), "w") as f:
+        f.write(config_json(cfg))
+    impl = cfg.impl or mjx_envs.default_impl()
+    n_envs = max(cfg.ppo.num_envs if cfg.algo == "ppo" else cfg.sac.num_envs,
+                 cfg.eval_episodes)
+    env = brax_env(cfg.task, cfg.action_repeat, impl=impl,
+                   **({"max_worlds": n_envs} if impl == "warp" else {}))
+    rows: list[dict] = []
+    t0 = time.perf_counter()
+    path = os.path.join(out, "metrics.csv")
+
+    def progress_fn(step, metrics):
+        rows.append({"frames": int(step) * cfg.action_repeat,
+                     "eval_success_rate": float(metrics["eval/episode_first_success"]),
+                     "eval_return": float(metrics["eval/episode_reward"]),
+                     "wall_time_s": time.perf_counter() - t0,
+                     "diverged": int(metrics.get("eval/episode_diverged", 0) > 0)})
+        write_rows(path, rows)
+        if progress:
+            print(json.dumps({k: rows[-1][k] for k in ("frames", "eval_success_rate",
+                                                       "eval_return", "wall_time_s")}),
+                  flush=True)
+
+    with _jax_compat():
+        _trainer(cfg, env, progress_fn)()
+    return rows

@@ -1,0 +1,53 @@
+"""What a `fac train` user sees: the tiled evaluation video, the progress bar's pieces, the
+summary line."""
+
+import os
+
+import jax
+import numpy as np
+
+from fac_jax import TrainConfig, make_train, runner, video
+from fac_jax.config import AgentConfig
+from fac_jax.progress import Progress, sub_chunk
+
+TINY = TrainConfig(task="drawer-close", num_envs=2, eval_episodes=2, frames=32, seed_frames=8,
+                   replay_size=200, eval_every_frames=16, success_buffer_episodes=4,
+                   impl="cpu", agent=AgentConfig(hidden_dim=16, batch_size=4, feature_dim=8))
+
+
+def test_tile_frames_successful_episodes_green_and_lays_out_a_grid():
+    frames = np.zeros((2, 3, 20, 20, 3), np.uint8)
+    won = np.array([[0, 1, 0], [1, 1, 0]], np.float32)
+    grid = video.tile(frames, won)
+    assert grid.shape == (2, 40, 40, 3)  # 3 episodes: 2 x 2 tiles
+    assert (grid[0, 0, 20] == video.GREEN).all() and (grid[0, 0, 0] == 0).all()
+    assert (grid[1, 0, 0] == video.GREEN).all() and (grid[1, 20, 0] == 0).all()
+    assert (grid[:, 10, 10] == 0).all()  # inside a tile: the image itself
+
+
+def test_eval_video_renders_its_own_size(tmp_path, monkeypatch):
+    init, _, _ = make_train(TINY)
+    agent = jax.jit(init)(jax.random.key(0)).agent
+    frames, won = video.rollout_frames(TINY, agent, size=48, episodes=2)
+    assert frames.shape[1:] == (2, 48, 48, 3) and frames.dtype == np.uint8
+    assert frames.shape[0] == 63 and won.shape == (63, 2)  # 125 env steps at action repeat 2
+    assert frames.std() > 0
+    monkeypatch.setattr(video, "encoder_available", lambda: False)
+    path = video.write_eval_video(TINY, agent, str(tmp_path / "eval"), size=32, episodes=1)
+    assert path.endswith(".gif") and os.path.getsize(path) > 0
+
+
+def test_sub_chunks_divide_evenly_and_bar_prints_rows(capsys):
+    assert [sub_chunk(c) for c in (1, 7, 40, 100, 313)] == [1, 1, 2, 5, 313]
+    p = Progress(100, "t", bar=True)
+    p.update(50, 10.0, 0.5)
+    p.row({"frames": 50, "eval_success_rate": 0.5})
+    p.close()
+    assert '"frames": 50' in capsys.readouterr().out
+
+
+def test_train_ends_with_a_summary(tmp_path):
+    rows = runner.train(TINY, str(tmp_path), video=False, progress=False)
+    s = runner.summary(rows, str(tmp_path))
+    assert s["frames"] == rows[-1]["frames"] >= 32 and "metrics.csv" in s["files"]
+    assert s["best_success"] >= s["final_success"] and "checkpoint.npz" in s["files"]
