@@ -3,8 +3,8 @@
 
     python -m experiments.baselines_state --out results/baselines-state --tasks drawer-close door-open
 
-Three `fac sweep`s (each family at its own frame budget) into OUT/GRID/, then
-OUT/table.md and table.csv: per task and variant, the first evaluation at >= 90% success
+Per task, three `fac sweep`s (each family at its own frame budget) into OUT/GRID-TASK/;
+OUT/table.md and table.csv after each: per task and variant, the first evaluation at >= 90% success
 (frames, wall time) or "not within N frames". Resumable like any sweep.
 """
 
@@ -55,7 +55,9 @@ def table(tasks: list[str], runs: list) -> list[dict]:
             rows.append({"task": task, "variant": r.variant, "frames_budget": r.cfg.frames,
                          "frames_to_90": int(hit["frames"]) if hit else None,
                          "wall_s_to_90": round(hit["wall_time_s"]) if hit else None,
-                         "final_success": m[-1]["eval_success_rate"] if m else None,
+                         "final_success": round(m[-1]["eval_success_rate"], 2) if m else None,
+                         "best_success": round(max(r["eval_success_rate"] for r in m), 2)
+                         if m else None,
                          "wall_s_total": round(m[-1]["wall_time_s"]) if m else None})
     return rows
 
@@ -65,13 +67,14 @@ def write_table(out: str, rows: list[dict]) -> None:
         w = csv.DictWriter(f, fieldnames=list(rows[0]))
         w.writeheader()
         w.writerows(rows)
-    lines = ["| task | variant | frames to >= 90% | wall time to >= 90% | final success | "
-             "budget (frames, wall) |", "|---|---|---|---|---|---|"]
+    lines = ["| task | variant | frames to >= 90% | wall time to >= 90% | final / best "
+             "success | budget (frames, wall) |", "|---|---|---|---|---|---|"]
     for r in rows:
         hit = (f"{r['frames_to_90']:,}", f"{r['wall_s_to_90']} s") if r["frames_to_90"] \
             is not None else (f"not within {r['frames_budget']:,}", "-")
         lines.append(f"| {r['task']} | {r['variant']} | {hit[0]} | {hit[1]} | "
-                     f"{r['final_success']} | {r['frames_budget']:,}, {r['wall_s_total']} s |")
+                     f"{r['final_success']} / {r['best_success']} | {r['frames_budget']:,}, "
+                     f"{r['wall_s_total']} s |")
     with open(os.path.join(out, "table.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
 
@@ -83,15 +86,18 @@ def main(argv=None) -> None:
     p.add_argument("--out", default="sweeps/baselines-state")
     p.add_argument("--tasks", nargs="+", default=["drawer-close", "door-open"])
     p.add_argument("--hidden", type=int, default=256, help="FAC/DrQ-v2 hidden units")
-    p.add_argument("--fac-frames", type=int, default=100_000)
-    p.add_argument("--ppo-frames", type=int, default=2_000_000)
-    p.add_argument("--sac-frames", type=int, default=200_000)
+    p.add_argument("--fac-frames", type=int, default=50_000)
+    p.add_argument("--ppo-frames", type=int, default=1_000_000)
+    p.add_argument("--sac-frames", type=int, default=60_000)
     a = p.parse_args(argv)
     gs = grids(a.hidden, a.fac_frames, a.ppo_frames, a.sac_frames)
-    runs = [(os.path.join(a.out, g.name), r) for g in gs
-            for r in expand(g, a.tasks)]  # every config checked before anything runs
-    for g in gs:
-        sweep(g, os.path.join(a.out, g.name), tasks=a.tasks)
+    # every config checked before anything runs; a task's whole table first
+    jobs = [(t, g, os.path.join(a.out, f"{g.name}-{t}")) for t in a.tasks for g in gs]
+    runs = [(out, r) for t, g, out in jobs for r in expand(g, [t])]
+    for t, g, out in jobs:
+        sweep(g, out, tasks=[t])
+        write_table(a.out, table(a.tasks, [(o, r) for o, r in runs
+                                           if os.path.exists(os.path.join(o, "runs", r.name))]))
     rows = table(a.tasks, runs)
     write_table(a.out, rows)
     print(open(os.path.join(a.out, "table.md")).read())

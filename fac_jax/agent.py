@@ -12,7 +12,7 @@ from flax import struct
 
 from fac_jax import losses
 from fac_jax.config import AgentConfig
-from fac_jax.networks import Actor, Critic, Encoder, random_shift
+from fac_jax.networks import Actor, Critic, Encoder, per_run, random_shift
 
 
 @struct.dataclass
@@ -45,17 +45,22 @@ class AgentState:
 
 
 class Networks:
-    """The modules of one config; `pixels` adds the conv encoder (identity for state)."""
+    """The modules of one config; `pixels` adds the conv encoder (identity for state).
+    `vmapped_runs`: the agent will be vmapped over runs; the encoder then runs once per run
+    (`networks.per_run`) rather than as one grouped convolution."""
 
-    def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int = 4):
+    def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int = 4,
+                 vmapped_runs: bool = False):
         self.cfg, self.pixels = cfg, pixels
         self.encoder = Encoder(cfg.encoder_dtype) if pixels else None
+        self._encode = per_run(self.encoder.apply) if pixels and vmapped_runs else (
+            self.encoder.apply if pixels else None)
         self.actor = Actor(action_dim, cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
         self.critic = Critic(cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
         self.optimizer = optax.inject_hyperparams(optax.adam)(learning_rate=1e-4)
 
     def encode(self, params, obs):
-        return self.encoder.apply(params, obs) if self.pixels else obs
+        return self._encode(params, obs) if self.pixels else obs
 
     def init(self, key, obs_example, hp: HParams) -> AgentState:
         k1, k2, k3 = jax.random.split(key, 3)
@@ -69,9 +74,7 @@ class Networks:
                           encoder_opt=opt(enc), actor_opt=opt(actor), critic_opt=opt(critic))
 
     def _opt_init(self, params, lr):
-        state = self.optimizer.init(params)
-        state.hyperparams["learning_rate"] = lr
-        return state
+        return _with_lr(self.optimizer.init(params), lr)
 
     def features(self, agent: AgentState, obs):
         return self.encode(agent.encoder, obs)
@@ -138,7 +141,11 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
     return agent, c_metrics | a_metrics | {"actor_loss": a_loss}
 
 
+def _with_lr(opt_state, lr):
+    """The injected-hyperparameter state with this run's learning rate (a new state)."""
+    return opt_state._replace(hyperparams=opt_state.hyperparams | {"learning_rate": lr})
+
+
 def _apply(nets, params, opt_state, grads, lr):
-    opt_state.hyperparams["learning_rate"] = lr
-    updates, opt_state = nets.optimizer.update(grads, opt_state, params)
+    updates, opt_state = nets.optimizer.update(grads, _with_lr(opt_state, lr), params)
     return optax.apply_updates(params, updates), opt_state

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import flax.linen as nn
 import jax
+from jax.custom_batching import custom_vmap
 import jax.numpy as jnp
 
 
@@ -89,6 +90,48 @@ class Critic(nn.Module):
         q1 = _mlp(z, self.hidden_dim, 1, self.layernorm)[..., 0]
         q2 = _mlp(z, self.hidden_dim, 1, self.layernorm)[..., 0]
         return q1, q2
+
+
+def per_run(apply):
+    """`apply(params, x)` (e.g. the conv encoder's) for vmapping over runs, each with its own
+    params: under `jax.vmap` it runs once per run (a loop unrolled at trace time) instead of
+    being batched. JAX batches per-run convolution weights into one grouped convolution
+    (`feature_group_count` = runs), which is several times slower on GPU and CPU. The
+    gradient w.r.t. params recomputes each run's forward pass; `x` gets no gradient (the
+    encoder's input is data). Unvmapped, it is `apply` (plus that recompute under `grad`)."""
+
+    def split(tree, batched, n, i):
+        return jax.tree.map(lambda a, b: a[i] if b else a, tree, batched)
+
+    def stack(outs):
+        return jax.tree.map(lambda *a: jnp.stack(a), *outs)
+
+    @custom_vmap
+    def forward(params, x):
+        return apply(params, x)
+
+    @forward.def_vmap
+    def _forward_runs(n, in_batched, params, x):
+        return stack([forward(split(params, in_batched[0], n, i), split(x, in_batched[1], n, i))
+                      for i in range(n)]), True
+
+    @custom_vmap
+    def grad_params(params, x, g):
+        return jax.vjp(lambda q: apply(q, x), params)[1](g)[0]
+
+    @grad_params.def_vmap
+    def _grad_runs(n, in_batched, params, x, g):
+        out = stack([grad_params(*(split(a, b, n, i) for a, b in zip((params, x, g), in_batched)))
+                     for i in range(n)])
+        return out, jax.tree.map(lambda _: True, out)
+
+    @jax.custom_vjp
+    def f(params, x):
+        return forward(params, x)
+
+    f.defvjp(lambda params, x: (forward(params, x), (params, x)),
+             lambda res, g: (grad_params(*res, g), None))
+    return f
 
 
 def random_shift(key: jax.Array, images: jax.Array, pad: int = 4) -> jax.Array:

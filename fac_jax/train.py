@@ -90,7 +90,7 @@ def make_train(cfg: TrainConfig, num_runs: int = 1, vmapped: bool | None = None,
                 raise ValueError(f"envs have action_repeat {e.action_repeat}, obs "
                                  f"{e.obs_mode!r}; the config asks {cfg.action_repeat}, "
                                  f"{cfg.obs!r}")
-    nets = Networks(a, pixels)
+    nets = Networks(a, pixels, vmapped_runs=vmapped)
     tid = mjx_envs.task_id(cfg.task)
     n_env = cfg.num_envs
     horizon = -(-venv.horizon // cfg.action_repeat)  # agent steps per episode

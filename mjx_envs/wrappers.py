@@ -26,6 +26,8 @@ class Wrapper:
         self.env = env
 
     def __getattr__(self, name):
+        if name == "env":  # not set yet (e.g. while unpickling): no endless recursion
+            raise AttributeError(name)
         return getattr(self.env, name)
 
     def reset(self, key: jax.Array) -> State:

@@ -41,3 +41,20 @@ def test_bfloat16_encoder_keeps_float32_params_and_close_features():
         for leaf, old in zip(jax.tree.leaves(new.encoder), jax.tree.leaves(agent.encoder)):
             assert leaf.dtype == jnp.float32
             assert not np.array_equal(np.asarray(leaf), np.asarray(old))  # the encoder learns
+
+
+def test_per_run_encoder_matches_vmap_without_grouped_convolutions():
+    from fac_jax.networks import Encoder, per_run
+
+    enc, runs = Encoder(), 3
+    x = jax.random.randint(jax.random.key(1), (runs, 2, 84, 84, 9), 0, 256).astype(jnp.uint8)
+    params = jax.vmap(lambda k: enc.init(k, x[0]))(jax.random.split(jax.random.key(0), runs))
+    f = per_run(enc.apply)
+    loss = lambda apply: lambda p, x: (apply(p, x) ** 2).mean()  # noqa: E731
+    plain = jax.jit(jax.vmap(jax.value_and_grad(loss(enc.apply))))
+    mapped = jax.jit(jax.vmap(jax.value_and_grad(loss(f))))
+    for a, b in zip(jax.tree.leaves(plain(params, x)), jax.tree.leaves(mapped(params, x))):
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-5, atol=1e-7)
+    hlo = mapped.lower(params, x).as_text()
+    assert "convolution" in hlo and f"feature_group_count = {runs}" not in hlo
+    assert f"feature_group_count = {runs}" in plain.lower(params, x).as_text()  # what it avoids
