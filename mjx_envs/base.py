@@ -249,6 +249,17 @@ class FrankaTaskEnv:
                              done=diverged.astype(jnp.float32), metrics=metrics)
 
     # ----------------------------------------------------------------- helpers
+    def qpos_adr(self, joint: str) -> int:
+        """The qpos address of one of the model's joints (by name)."""
+        m = self.mj_model
+        return int(m.jnt_qposadr[m.joint(joint).id])
+
+    def uniform_object_draw(self, key: jax.Array) -> jax.Array:
+        """Meta-World's object placement: uniform in the task's box (spec.obj_low, obj_high),
+        float32 [3]."""
+        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
+        return jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+
     def hand_pos(self, data: mjx.Data) -> jax.Array:
         """Meta-World's `hand` point (obs[0:3])."""
         return data.xpos[self._ids["mw_hand"]]

@@ -38,7 +38,7 @@ if [[ ${1:-} == sweep ]]; then  # sweep GRID TASK [ARGS...]: stops itself before
 fi
 for s in "$@"; do case $s in
   check) python -c 'import mujoco, warp, jax; print("mujoco", mujoco.__version__, "warp", warp.__version__, "jax", jax.__version__, jax.devices())' 2>&1 | tail -1 | tee -a "$out/log.txt" ;;
-  old1) step 120 old1 $old $px --runs 1 --iterations 100 ;;   # before the update changes
+  old1) step 180 old1 $old $px --runs 1 --iterations 100 ;;   # first: pays Warp's kernel build
   pix1) step 120 pix1 $new $px --runs 1 --iterations 100 ;;
   pix1bf) step 120 pix1bf $new $px --runs 1 --iterations 100 $bf ;;
   pixR) step 200 pixR $new $px --runs 4 16 --iterations 30 ;;

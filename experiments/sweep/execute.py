@@ -135,19 +135,11 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     if prog.kind.startswith("brax-"):
         return _brax_program(prog, out, mesh, progress)
 
-    init, run, evaluate = make_train(cfg, num_runs=local, vmapped=True)
-    per_iter = run.frames_per_iteration
-    chunk, total = runner.eval_schedule(cfg, per_iter)
-    if prog.kind == "bc":
-        chunk, total = 0, 0  # behaviour cloning happens in init; evaluate it as it is
-    sharding = NamedSharding(mesh, P(AXIS))
-    put = lambda t: jax.device_put(t, sharding)  # noqa: E731
+    init_j, run_j, eval_j, per_iter, chunk, total = _programs(prog, cfg, mesh, local)
+    put = lambda t: jax.device_put(t, NamedSharding(mesh, P(AXIS)))  # noqa: E731
     keys = put(jnp.stack([jax.random.key(r.seed) for r in padded]))
     hps = put(_stack([HParams.from_config(r.cfg.agent) for r in padded]))
     pri = put(_stack([run_prior_params(r) for r in padded]))
-    init_j = _sharded(mesh, init, 3)
-    run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1) if chunk else None
-    eval_j = _sharded(mesh, evaluate, 2)
 
     prog_dir = os.path.join(out, "programs", prog.id)
     os.makedirs(prog_dir, exist_ok=True)
@@ -167,19 +159,13 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     show = Progress(total * per_iter, f"{prog.id} ({len(runs)} runs)", enabled=progress,
                     done_frames=it * per_iter)
     t_call, it_start = time.perf_counter(), it
-    chunks, saved_at, chunk_s, wall = 0, time.perf_counter(), 0.0, wall0
-    last_chunk_end = saved_at
-    # until one is timed, assume a checkpoint writes at 0.5 GB/s
-    save_s = sum(x.nbytes for x in jax.tree.leaves(ts) if hasattr(x, "nbytes")) / 0.5e9
+    saver = _Saver(ckpt, ts, deadline, checkpoint_every_s)
+    chunks, wall = 0, wall0
     while True:
         if it < total:
-            if stop_after_chunks is not None and chunks >= stop_after_chunks:
-                show.close()
-                return False
-            if (deadline is not None and chunks > 0
-                    and time.perf_counter() + chunk_s + save_s > deadline):
-                if saved_at < last_chunk_end:  # the newest chunk is not in the checkpoint
-                    runner.save_checkpoint(ckpt, ts, it, wall)
+            if (stop_after_chunks is not None and chunks >= stop_after_chunks) or (
+                    chunks > 0 and saver.out_of_time()):
+                saver.stop(ts, it, wall)
                 show.close()
                 return False
             chunks += 1
@@ -187,7 +173,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
             ts, m = run_j(ts)
             it += chunk
             m = jax.device_get(m)
-            chunk_s = time.perf_counter() - t_chunk  # the latest (the first one compiles)
+            saver.chunk_s = time.perf_counter() - t_chunk  # the latest (the first compiles)
         else:
             m = None
         ev_keys = put(jnp.stack([runner.eval_key(r.seed, it) for r in padded]))
@@ -202,16 +188,54 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
                   "wall_time_s": round(wall, 1)})
         if it >= total:
             break
-        last_chunk_end = time.perf_counter()
-        if last_chunk_end - saved_at >= checkpoint_every_s:
-            runner.save_checkpoint(ckpt, ts, it, wall)
-            saved_at = time.perf_counter()
-            save_s = saved_at - last_chunk_end
+        saver.after_chunk(ts, it, wall)
     show.close()
     _finish(prog, out, runs, rows, ok, time.perf_counter() - t0, mesh)
     if os.path.exists(ckpt):
         os.remove(ckpt)
     return True
+
+
+def _programs(prog, cfg, mesh, local):
+    """-> (init, run one chunk, evaluate), each sharded over the mesh, and frames per
+    iteration, iterations per chunk, total iterations (0, 0 for BC: evaluated as it is)."""
+    init, run, evaluate = make_train(cfg, num_runs=local, vmapped=True)
+    per_iter = run.frames_per_iteration
+    chunk, total = runner.eval_schedule(cfg, per_iter)
+    if prog.kind == "bc":
+        chunk, total = 0, 0  # behaviour cloning happens in init
+    run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1) if chunk else None
+    return (_sharded(mesh, init, 3), run_j, _sharded(mesh, evaluate, 2), per_iter, chunk,
+            total)
+
+
+class _Saver:
+    """When a program's checkpoint is written: after a chunk once `every_s` have passed since
+    the last one, and at a stop (`stop`: only if the newest chunk is not saved yet, and not
+    after `stop_after_chunks`, which acts as a kill). `out_of_time()`: the next chunk and its
+    checkpoint would end past `deadline`."""
+
+    def __init__(self, path, ts, deadline, every_s):
+        self.path, self.deadline, self.every_s = path, deadline, every_s
+        self.saved_at = self.chunk_end = time.perf_counter()
+        self.chunk_s = 0.0
+        # until one is timed, assume a checkpoint writes at 0.5 GB/s
+        self.save_s = sum(x.nbytes for x in jax.tree.leaves(ts) if hasattr(x, "nbytes")) / 0.5e9
+
+    def out_of_time(self) -> bool:
+        return (self.deadline is not None
+                and time.perf_counter() + self.chunk_s + self.save_s > self.deadline)
+
+    def after_chunk(self, ts, it, wall):
+        self.chunk_end = time.perf_counter()
+        if self.chunk_end - self.saved_at >= self.every_s:
+            runner.save_checkpoint(self.path, ts, it, wall)
+            self.saved_at = time.perf_counter()
+            self.save_s = self.saved_at - self.chunk_end
+
+    def stop(self, ts, it, wall):
+        if self.out_of_time() and self.saved_at < self.chunk_end:
+            runner.save_checkpoint(self.path, ts, it, wall)
 
 
 def _append_rows(out, runs, rows, m, ev, frames, wall):

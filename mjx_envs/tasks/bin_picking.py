@@ -30,13 +30,12 @@ class BinPicking(FrankaTaskEnv):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         m = self.mj_model
-        self._qadr_obj = int(m.jnt_qposadr[m.joint("obj_free").id])
+        self._qadr_obj = self.qpos_adr("obj_free")
         self._obj = m.body("obj").id
         self._goal = m.body("bin_goal").pos.astype(np.float32)
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
-        draw = jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+        draw = self.uniform_object_draw(key)
         obj = draw.at[2].set(REST_Z)
         target = jnp.asarray(self._goal)
         return {"rand_vec": draw, "obj_init_pos": obj, "target_pos": target,

@@ -24,9 +24,9 @@ class ButtonPressTopdown(FrankaTaskEnv):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         m = self.mj_model
-        self._qadr_x = int(m.jnt_qposadr[m.joint("box_x").id])
-        self._qadr_y = int(m.jnt_qposadr[m.joint("box_y").id])
-        self._qadr_btn = int(m.jnt_qposadr[m.joint("btnbox_joint").id])
+        self._qadr_x = self.qpos_adr("box_x")
+        self._qadr_y = self.qpos_adr("box_y")
+        self._qadr_btn = self.qpos_adr("btnbox_joint")
         self._button = m.body("button").id
         self._base0 = m.body("button_base").pos.astype(np.float32)
         d = mujoco.MjData(m)
@@ -37,8 +37,7 @@ class ButtonPressTopdown(FrankaTaskEnv):
         self._obj_to_target_init = float(abs(self._hole[2] - start[2]))
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
-        box = jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+        box = self.uniform_object_draw(key)
         return {"obj_init_pos": box, "target_pos": box + self._hole}
 
     def init_qpos(self, qpos, task):

@@ -36,17 +36,16 @@ class DoorOpen(FrankaTaskEnv):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         m = self.mj_model
-        self._qadr_x = int(m.jnt_qposadr[m.joint("door_x").id])
-        self._qadr_y = int(m.jnt_qposadr[m.joint("door_y").id])
-        self._qadr_door = int(m.jnt_qposadr[m.joint("doorjoint").id])
+        self._qadr_x = self.qpos_adr("door_x")
+        self._qadr_y = self.qpos_adr("door_y")
+        self._qadr_door = self.qpos_adr("doorjoint")
         self._link = m.body("door_link").id
         self._handle = m.geom("handle").id
         self._handle_quat = m.geom_quat[self._handle].astype(np.float32)
         self._door0 = m.body("door").pos.astype(np.float32)
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
-        door = jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+        door = self.uniform_object_draw(key)
         return {"obj_init_pos": door, "target_pos": door + TARGET_FROM_DOOR}
 
     def init_qpos(self, qpos, task):

@@ -25,9 +25,9 @@ class DoorUnlock(FrankaTaskEnv):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         m = self.mj_model
-        self._qadr_x = int(m.jnt_qposadr[m.joint("door_x").id])
-        self._qadr_y = int(m.jnt_qposadr[m.joint("door_y").id])
-        self._qadr_lock = int(m.jnt_qposadr[m.joint("lock_joint").id])
+        self._qadr_x = self.qpos_adr("door_x")
+        self._qadr_y = self.qpos_adr("door_y")
+        self._qadr_lock = self.qpos_adr("lock_joint")
         self._site = m.site("lockStartUnlock").id
         self._door_link = m.body("door_link").id
         self._door0 = m.body("door").pos.astype(np.float32)
@@ -36,8 +36,7 @@ class DoorUnlock(FrankaTaskEnv):
             np.float32)
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
-        door = jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+        door = self.uniform_object_draw(key)
         lock = door + self._lock_from_door  # Meta-World's obj_init_pos: lock_link's position
         return {"obj_init_pos": door, "lock_pos": lock, "target_pos": lock + TARGET_FROM_LOCK}
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import jax
-import jax.numpy as jnp
 import mujoco
 import numpy as np
 
@@ -20,8 +19,8 @@ class DrawerEnv(FrankaTaskEnv):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         m = self.mj_model
-        self._qadr_x = int(m.jnt_qposadr[m.joint("drawer_x").id])
-        self._qadr_slide = int(m.jnt_qposadr[m.joint("drawer_slide").id])
+        self._qadr_x = self.qpos_adr("drawer_x")
+        self._qadr_slide = self.qpos_adr("drawer_slide")
         self._link = m.body("drawer_link").id
         d = mujoco.MjData(m)
         mujoco.mj_forward(m, d)
@@ -29,8 +28,7 @@ class DrawerEnv(FrankaTaskEnv):
         self._link_closed = (d.xpos[self._link] - m.body("drawer").pos).astype(np.float32)
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
-        drawer = jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+        drawer = self.uniform_object_draw(key)
         return {"drawer_pos": drawer, "obj_init_pos": drawer,
                 "target_pos": drawer + self.target_offset}
 

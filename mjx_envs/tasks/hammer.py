@@ -38,8 +38,8 @@ class Hammer(FrankaTaskEnv):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         m = self.mj_model
-        self._qadr_hammer = int(m.jnt_qposadr[m.joint("hammer_free").id])
-        self._qadr_nail = int(m.jnt_qposadr[m.joint("NailSlideJoint").id])
+        self._qadr_hammer = self.qpos_adr("hammer_free")
+        self._qadr_nail = self.qpos_adr("NailSlideJoint")
         self._hammer = m.body("hammer").id
         self._nail = m.body("nail_link").id
         box = m.body("box").pos
@@ -56,8 +56,7 @@ class Hammer(FrankaTaskEnv):
         return ctrl.at[grip].set(jnp.asarray(close, jnp.float32))
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
-        hammer = jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+        hammer = self.uniform_object_draw(key)
         return {"obj_init_pos": hammer, "target_pos": jnp.asarray(self._goal)}
 
     def init_qpos(self, qpos, task):

@@ -22,8 +22,8 @@ class WindowClose(FrankaTaskEnv):
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
         m = self.mj_model
-        self._qadr_y = int(m.jnt_qposadr[m.joint("window_y").id])
-        self._qadr_slide = int(m.jnt_qposadr[m.joint("window_slide").id])
+        self._qadr_y = self.qpos_adr("window_y")
+        self._qadr_slide = self.qpos_adr("window_slide")
         self._handle = m.site("handleCloseStart").id
         self._window0 = m.body("window").pos.astype(np.float32)
         # handle site relative to the window origin with the sash closed
@@ -31,8 +31,7 @@ class WindowClose(FrankaTaskEnv):
             np.float32)
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        low, high = np.array(self.spec.obj_low), np.array(self.spec.obj_high)
-        window = jax.random.uniform(key, (3,), minval=low, maxval=high).astype(jnp.float32)
+        window = self.uniform_object_draw(key)
         # Meta-World: the target is the window's own position; the handle starts OPEN along x.
         handle_init = window + self._handle_closed + jnp.array([OPEN, 0.0, 0.0])
         return {"obj_init_pos": window, "target_pos": window, "handle_init": handle_init}
