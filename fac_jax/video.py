@@ -5,6 +5,7 @@ tiled side by side, each tile framed green from the step its episode first succe
 from __future__ import annotations
 
 import math
+import warnings
 
 import jax
 import jax.numpy as jnp
@@ -81,7 +82,9 @@ def write_eval_video(cfg: TrainConfig, agent, stem: str, size: int = 256,
     fps = 20
     if encoder_available():
         path = stem + ".mp4"
-        imageio.mimsave(path, list(grid), fps=fps, macro_block_size=1)
+        with warnings.catch_warnings():  # ffmpeg is a subprocess: its fork execs at once
+            warnings.filterwarnings("ignore", "os.fork", RuntimeWarning)
+            imageio.mimsave(path, list(grid), fps=fps, macro_block_size=1)
     else:
         path = stem + ".gif"
         imageio.mimsave(path, list(grid), duration=1000 / fps, loop=0)

@@ -32,6 +32,9 @@ def test_eval_video_renders_its_own_size(tmp_path, monkeypatch):
     assert frames.shape[1:] == (2, 48, 48, 3) and frames.dtype == np.uint8
     assert frames.shape[0] == 63 and won.shape == (63, 2)  # 125 env steps at action repeat 2
     assert frames.std() > 0
+    if video.encoder_available():  # imageio-ffmpeg (the [video] extra) installed
+        path = video.write_eval_video(TINY, agent, str(tmp_path / "eval"), size=32, episodes=1)
+        assert path.endswith(".mp4") and os.path.getsize(path) > 0
     monkeypatch.setattr(video, "encoder_available", lambda: False)
     path = video.write_eval_video(TINY, agent, str(tmp_path / "eval"), size=32, episodes=1)
     assert path.endswith(".gif") and os.path.getsize(path) > 0
