@@ -107,7 +107,7 @@ def from_train_config(cfg, algo: str, overrides: dict | None = None) -> BraxConf
 
 
 @contextlib.contextmanager
-def _jax_compat():
+def jax_compat():
     """Brax 0.14 calls `jax.device_put_replicated`, which JAX 0.10 removed; this puts back
     its documented drop-in (stack one copy per device) while a Brax trainer runs."""
     had = "device_put_replicated" in vars(jax)
@@ -198,6 +198,6 @@ def train_brax(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict
                                                        "eval_return", "wall_time_s")}),
                   flush=True)
 
-    with _jax_compat():
+    with jax_compat():
         _trainer(cfg, env, progress_fn)()
     return rows
