@@ -53,8 +53,8 @@ class Networks:
                  vmapped_runs: bool = False):
         self.cfg, self.pixels = cfg, pixels
         self.encoder = Encoder(cfg.encoder_dtype) if pixels else None
-        self._encode = per_run(self.encoder.apply) if pixels and vmapped_runs else (
-            self.encoder.apply if pixels else None)
+        apply = self.encoder.apply if pixels else None
+        self._encode = per_run(apply) if pixels and vmapped_runs else apply
         self.actor = Actor(action_dim, cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
         self.critic = Critic(cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
         self.optimizer = optax.inject_hyperparams(optax.adam)(learning_rate=1e-4)

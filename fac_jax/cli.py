@@ -240,8 +240,7 @@ def _train_brax(known, rest: list[str]) -> int:
         return 2
     out = known.out or os.path.join("runs", f"{cfg.task}-{known.algo}-s{cfg.seed}")
     try:
-        B.validate_brax(cfg)
-        rows = B.train_brax(cfg, out)
+        rows = B.train_brax(cfg, out)  # validates before anything compiles
     except (ValueError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2

@@ -100,7 +100,7 @@ def per_run(apply):
     gradient w.r.t. params recomputes each run's forward pass; `x` gets no gradient (the
     encoder's input is data). Unvmapped, it is `apply` (plus that recompute under `grad`)."""
 
-    def split(tree, batched, n, i):
+    def split(tree, batched, i):
         return jax.tree.map(lambda a, b: a[i] if b else a, tree, batched)
 
     def stack(outs):
@@ -112,7 +112,7 @@ def per_run(apply):
 
     @forward.def_vmap
     def _forward_runs(n, in_batched, params, x):
-        return stack([forward(split(params, in_batched[0], n, i), split(x, in_batched[1], n, i))
+        return stack([forward(split(params, in_batched[0], i), split(x, in_batched[1], i))
                       for i in range(n)]), True
 
     @custom_vmap
@@ -121,7 +121,7 @@ def per_run(apply):
 
     @grad_params.def_vmap
     def _grad_runs(n, in_batched, params, x, g):
-        out = stack([grad_params(*(split(a, b, n, i) for a, b in zip((params, x, g), in_batched)))
+        out = stack([grad_params(*(split(a, b, i) for a, b in zip((params, x, g), in_batched)))
                      for i in range(n)])
         return out, jax.tree.map(lambda _: True, out)
 

@@ -144,6 +144,10 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
     show = Progress(total * per_iter, cfg.task, enabled=progress, bar=bar,
                     done_frames=it * per_iter)
     t_run, it_run = time.perf_counter(), it
+
+    def rate(it):  # frames/s of this call
+        return (it - it_run) * per_iter / (time.perf_counter() - t_run)
+
     while it < total and (stop_after_chunks is None or chunks < stop_after_chunks):
         chunks += 1
         parts = []
@@ -151,7 +155,7 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
             ts, m = run_j(ts, sub)
             parts.append(jax.device_get(m))
             it += sub
-            show.update(it * per_iter, (it - it_run) * per_iter / (time.perf_counter() - t_run))
+            show.update(it * per_iter, rate(it))
         m = jax.tree.map(lambda *xs: np.concatenate(xs), *parts)
         ev = jax.device_get(eval_j(ts, eval_key(cfg.seed, it)))
         row = metrics_row(m, ev, it * per_iter, time.perf_counter() - t0)
@@ -163,8 +167,7 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
                     writer.add_scalar(k, v, row["frames"])
             writer.flush()
         save_checkpoint(ckpt, ts, it, row["wall_time_s"])
-        show.update(it * per_iter, (it - it_run) * per_iter / (time.perf_counter() - t_run),
-                    row["eval_success_rate"])
+        show.update(it * per_iter, rate(it), row["eval_success_rate"])
         show.row(row)
     show.close()
     if it < total:

@@ -145,15 +145,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     os.makedirs(prog_dir, exist_ok=True)
     ckpt = os.path.join(prog_dir, "checkpoint.npz")
     t_start = time.perf_counter()
-    ts = init_j(keys, hps, pri)
-    it, wall0 = 0, 0.0
-    rows = {r.name: [] for r in runs}
-    if os.path.exists(ckpt):
-        ts, it, wall0 = runner.load_checkpoint(ckpt, ts)
-        ts = put(ts)
-        for r in runs:
-            old = runner.read_rows(os.path.join(run_dir(out, r), "metrics.csv"))
-            rows[r.name] = [x for x in old if int(x["frames"]) <= it * per_iter]
+    ts, it, wall0, rows = _resume(ckpt, init_j(keys, hps, pri), put, out, runs, per_iter)
     t0 = t_start - wall0
     ok = np.ones(len(padded), bool)
     show = Progress(total * per_iter, f"{prog.id} ({len(runs)} runs)", enabled=progress,
@@ -163,9 +155,10 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     chunks, wall = 0, wall0
     while True:
         if it < total:
-            if (stop_after_chunks is not None and chunks >= stop_after_chunks) or (
-                    chunks > 0 and saver.out_of_time()):
-                saver.stop(ts, it, wall)
+            killed = stop_after_chunks is not None and chunks >= stop_after_chunks
+            if killed or (chunks > 0 and saver.out_of_time()):
+                if not killed:
+                    saver.save_if_behind(ts, it, wall)
                 show.close()
                 return False
             chunks += 1
@@ -209,11 +202,24 @@ def _programs(prog, cfg, mesh, local):
             total)
 
 
+def _resume(ckpt, ts, put, out, runs, per_iter):
+    """-> (train state, iterations done, wall time so far, metrics rows per run): from the
+    program's checkpoint if there is one (rows past it are dropped), else from `ts`."""
+    rows = {r.name: [] for r in runs}
+    if not os.path.exists(ckpt):
+        return ts, 0, 0.0, rows
+    ts, it, wall0 = runner.load_checkpoint(ckpt, ts)
+    for r in runs:
+        old = runner.read_rows(os.path.join(run_dir(out, r), "metrics.csv"))
+        rows[r.name] = [x for x in old if int(x["frames"]) <= it * per_iter]
+    return put(ts), it, wall0, rows
+
+
 class _Saver:
     """When a program's checkpoint is written: after a chunk once `every_s` have passed since
-    the last one, and at a stop (`stop`: only if the newest chunk is not saved yet, and not
-    after `stop_after_chunks`, which acts as a kill). `out_of_time()`: the next chunk and its
-    checkpoint would end past `deadline`."""
+    the last one, and at a deadline stop if the newest chunk is not saved yet
+    (`save_if_behind`). `out_of_time()`: the next chunk and its checkpoint would end past
+    `deadline`."""
 
     def __init__(self, path, ts, deadline, every_s):
         self.path, self.deadline, self.every_s = path, deadline, every_s
@@ -233,8 +239,8 @@ class _Saver:
             self.saved_at = time.perf_counter()
             self.save_s = self.saved_at - self.chunk_end
 
-    def stop(self, ts, it, wall):
-        if self.out_of_time() and self.saved_at < self.chunk_end:
+    def save_if_behind(self, ts, it, wall):
+        if self.saved_at < self.chunk_end:  # the newest chunk is not in the checkpoint
             runner.save_checkpoint(self.path, ts, it, wall)
 
 

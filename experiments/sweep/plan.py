@@ -139,9 +139,10 @@ def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
         by.setdefault(structure(r), []).append(r)
     programs = []
     for rs in by.values():
-        cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].cfg))
         if rs[0].kind.startswith("brax-"):
             cap = 1  # Brax's trainer is one run's program
+        else:
+            cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].cfg))
         for i in range(0, len(rs), cap):
             part = tuple(rs[i:i + cap])
             h = hashlib.sha1("\n".join(r.name for r in part).encode()).hexdigest()[:10]
