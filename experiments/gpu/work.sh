@@ -42,6 +42,7 @@ for s in "$@"; do case $s in
   pix1) step 120 pix1 $new $px --runs 1 --iterations 100 ;;
   pix1bf) step 120 pix1bf $new $px --runs 1 --iterations 100 $bf ;;
   pixR) step 200 pixR $new $px --runs 4 16 --iterations 30 ;;
+  oldR) step 150 oldR $old $px --runs 16 --iterations 30 ;;
   pixRbf) step 150 pixRbf $new $px --runs 16 --iterations 30 $bf ;;
   prof) step 200 prof $new $px --runs --iterations 20 --profile /tmp/fac-trace ;;
   profbf) step 200 profbf $new $px --runs --iterations 20 --profile /tmp/fac-trace-bf $bf ;;
