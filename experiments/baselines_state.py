@@ -14,8 +14,8 @@ import argparse
 import csv
 import os
 
-from experiments.sweep import Grid, Variant, sweep
-from experiments.sweep.grids import MAIN_PRIOR
+from fac_jax.sweep import Grid, Variant, sweep
+from fac_jax.sweep.grids import MAIN_PRIOR
 from fac_jax.runner import read_rows
 
 THRESHOLD = 0.9
@@ -80,7 +80,7 @@ def write_table(out: str, rows: list[dict]) -> None:
 
 
 def main(argv=None) -> None:
-    from experiments.sweep import expand
+    from fac_jax.sweep import expand
 
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", default="sweeps/baselines-state")

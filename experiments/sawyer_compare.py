@@ -34,7 +34,7 @@ import numpy as np
 
 import mjx_envs
 import priors
-from experiments.demo import POLICIES
+from fac_jax.demo import POLICIES
 from fac_jax import runner
 from fac_jax.config import AgentConfig, PriorConfig, TrainConfig, validate
 from mjx_envs.host import make_host_vec

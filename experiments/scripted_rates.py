@@ -11,7 +11,7 @@ import json
 import time
 
 import mjx_envs
-from experiments.demo import POLICIES, scripted_success_rate
+from fac_jax.demo import POLICIES, scripted_success_rate
 from experiments.prior_rates import prior_success_rate
 
 # Meta-World's own test thresholds for its Sawyer tasks (no noise), from METAWORLD.md.

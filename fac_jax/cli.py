@@ -25,7 +25,7 @@ def _env_info(args) -> int:
 
 
 def _bench_env(args) -> int:
-    from experiments.bench_env import bench_env
+    from fac_jax.bench import bench_env
 
     for n in args.num_envs:  # one JSON line per batch size
         prof = args.profile and os.path.join(args.profile, f"{args.obs}-{n}")
@@ -36,7 +36,7 @@ def _bench_env(args) -> int:
 
 
 def _bench_train(args) -> int:
-    from experiments.bench_train import bench_train
+    from fac_jax.bench import bench_train
     from fac_jax import config as C
 
     try:
@@ -51,13 +51,13 @@ def _bench_train(args) -> int:
     for r in args.runs:  # one JSON line per number of vmapped runs
         print(json.dumps(bench_train(cfg, runs=r, iterations=args.iterations)), flush=True)
     if args.profile:
-        from experiments.bench_train import profile_train
+        from fac_jax.bench import profile_train
         print(json.dumps(profile_train(cfg, args.iterations, args.profile)), flush=True)
     return 0
 
 
 def _demo(args) -> int:
-    from experiments.demo import demo
+    from fac_jax.demo import demo
 
     print(json.dumps(demo(args.task, args.num_envs, episodes=args.episodes)))
     return 0
@@ -78,7 +78,7 @@ def _parse_set(items: list[str]) -> dict:
 
 
 def _sweep(args) -> int:
-    from experiments.sweep import hosts, sweep
+    from fac_jax.sweep import hosts, sweep
 
     try:
         hosts.initialize(args.coordinator, args.num_processes, args.process_id,

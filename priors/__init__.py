@@ -13,6 +13,7 @@ Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `distil
 
 from __future__ import annotations
 
+import os
 import re
 
 import jax.numpy as jnp
@@ -30,6 +31,15 @@ from priors.value_priors import no_value, oracle
 POLICY_PRIORS = ("expert", "plan", "none")
 VALUE_PRIORS = ("oracle", "none")
 SUCCESS_PRIORS = ("ground_truth", "noisy", "none")
+WEIGHTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "weights")
+
+
+def weights_path(name: str) -> str:
+    """A shipped weights file (`priors/weights/`: the learned success classifier and the
+    distilled policy, with their training records as .json)."""
+    return os.path.join(WEIGHTS, name)
+
+
 _CALL = re.compile(r"^(\w+)(?:\(([^)]*)\))?$")
 _REGISTERED: dict[str, dict] = {"policy": {}, "value": {}, "success": {}}
 

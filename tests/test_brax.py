@@ -12,7 +12,7 @@ from brax.envs.wrappers import training as brax_training
 
 import mjx_envs
 import priors
-from experiments.sweep import Grid, Variant, sweep
+from fac_jax.sweep import Grid, Variant, sweep
 from fac_jax import cli
 from fac_jax.brax_train import BraxConfig, validate_brax
 from mjx_envs.base import METRIC_KEYS
@@ -97,5 +97,5 @@ def test_brax_ppo_and_sac_in_a_sweep_write_fac_metrics(tmp_path):
         variants = {r["variant"] for r in csv.DictReader(f)}
     assert variants == {"Brax PPO", "Brax SAC"}
     # pixel sweeps leave the Brax variants out
-    from experiments.sweep import expand
+    from fac_jax.sweep import expand
     assert expand(grid, extra={"obs": "pixels"}) == []

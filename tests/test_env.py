@@ -2,7 +2,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from experiments.demo import scripted_success_rate
+from fac_jax.demo import scripted_success_rate
 from tests.conftest import compiled
 
 

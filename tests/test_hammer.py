@@ -54,7 +54,7 @@ def test_success_is_the_nail_driven_past_9cm():
 def test_expert_matches_metaworld_policy_near_the_hammer(seed):
     """Random states mostly hit the policy's first branch; these sit the hand around the grasp
     point so every branch (approach, drop, level, strike) and both grab efforts are compared."""
-    from experiments.demo import scripted_policy
+    from fac_jax.demo import scripted_policy
     rng = np.random.default_rng(seed)
     n = 400
     state = rng.uniform(-0.5, 1.0, (n, mjx_envs.OBS_SIZE)).astype(np.float32)

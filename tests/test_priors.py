@@ -18,7 +18,7 @@ def _inp(task="drawer-open", n=N, seed=0):
 
 @pytest.mark.parametrize("task", sorted(EXPERTS))
 def test_expert_matches_metaworld_policy(task):
-    from experiments.demo import POLICIES, scripted_policy
+    from fac_jax.demo import POLICIES, scripted_policy
     if task not in POLICIES:
         pytest.skip(f"no Meta-World policy mapped for {task}")
     inp = _inp(task, n=200, seed=1)
@@ -175,7 +175,7 @@ def test_shipped_learned_priors_cover_every_task():
     import os
 
     from conftest import compiled
-    from experiments.sweep.grids import LEARNED_SUCCESS
+    from fac_jax.sweep.grids import LEARNED_SUCCESS
     shipped = os.path.dirname(LEARNED_SUCCESS)
     success_info = json.load(open(os.path.join(shipped, "success.json")))
     assert set(success_info["tasks"]) == set(mjx_envs.TASKS)

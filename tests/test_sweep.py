@@ -13,7 +13,7 @@ import sys
 import numpy as np
 import pytest
 
-from experiments.sweep import BUILTIN, expand, group, load_grid, sweep
+from fac_jax.sweep import BUILTIN, expand, group, load_grid, sweep
 from fac_jax import cli
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -28,7 +28,7 @@ def test_bad_grids_fail_before_compile(tmp_path):
     with pytest.raises(FileNotFoundError):
         load_grid(str(tmp_path / "missing.py"))
     bad = tmp_path / "bad.py"
-    bad.write_text("from experiments.sweep import Grid, Variant\n"
+    bad.write_text("from fac_jax.sweep import Grid, Variant\n"
                    "GRID = Grid('bad', (Variant('typo', overrides={'agent.lamda': 1.0}),))\n")
     with pytest.raises(ValueError, match="variant 'typo'.*unknown config field"):
         sweep(str(bad), str(tmp_path / "out"), progress=False)
@@ -184,8 +184,8 @@ def test_two_processes_of_two_fake_devices_give_the_one_device_results(tiny_swee
 
 
 def test_multi_process_input_is_checked_before_compiling(tmp_path):
-    from experiments.sweep import hosts
-    from experiments.sweep.plan import share
+    from fac_jax.sweep import hosts
+    from fac_jax.sweep.plan import share
 
     with pytest.raises(ValueError, match="all of --coordinator"):
         hosts.initialize("localhost:1234", None, 0)

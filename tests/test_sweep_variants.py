@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from test_sweep import GRID, _by_run, _summary  # the tests folder is on sys.path (no package)
 
-from experiments.sweep import BUILTIN, expand, group, load_grid, sweep
-from experiments.sweep.plan import _slug
+from fac_jax.sweep import BUILTIN, expand, group, load_grid, sweep
+from fac_jax.sweep.plan import _slug
 
 
 def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
-    from experiments.sweep import Grid, Variant
+    from fac_jax.sweep import Grid, Variant
 
     tiny = load_grid(GRID).base
     grid = Grid("kinds", (Variant("prior", kind="prior"),
@@ -34,7 +34,7 @@ def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
 def test_a_pixel_sweep_batches_runs_and_resumes(tmp_path):
     """2 seeds x 2 variants of pixel runs: one vmapped program, killed after its first chunk
     and resumed to the end."""
-    from experiments.sweep import Grid, Variant
+    from fac_jax.sweep import Grid, Variant
 
     grid = Grid("px", (Variant("fac"), Variant("lam 10", overrides={"agent.lam": 10.0})),
                 tasks=("drawer-close",), seeds=2, frames=48,
@@ -65,7 +65,7 @@ def _rows(path):
 
 
 def test_a_run_too_large_for_the_device_is_refused_before_compiling():
-    from experiments.sweep.execute import make_mesh, runs_that_fit
+    from fac_jax.sweep.execute import make_mesh, runs_that_fit
     from fac_jax import TrainConfig
 
     with pytest.raises(ValueError, match="lower replay_size"):
@@ -76,7 +76,7 @@ def test_a_run_too_large_for_the_device_is_refused_before_compiling():
 def test_batched_ablations_compute_what_the_presets_do(tmp_path):
     """The built-in prior-ablation grid writes each ablation as numbers (one program); each
     must train exactly as its structural preset does."""
-    from experiments.sweep import Grid, Variant
+    from fac_jax.sweep import Grid, Variant
 
     batched = BUILTIN["prior-ablation"].variants[1:]
     presets = ("no-policy-prior", "no-value-prior", "no-success-prior", "no-success-buffer")

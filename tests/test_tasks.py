@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import mjx_envs
-from experiments.demo import scripted_policy
+from fac_jax.demo import scripted_policy
 from tests.conftest import compiled
 
 NEW_TASKS = [t for t in ("button-press-topdown", "window-close", "door-open", "door-unlock",

@@ -12,7 +12,7 @@ train a VIP on them and point VIP at it.
 import dataclasses
 import os
 
-from experiments.sweep import BUILTIN
+from fac_jax.sweep import BUILTIN
 
 VIP = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "results",
                    "priors", "vip-state-door-open.msgpack")

@@ -2,7 +2,7 @@
 one with lr=NaN that must diverge alone) and one of a different prior, whose two variants differ
 only in the corruption rate (a prior param: one program; invert(0) must equal clean)."""
 
-from experiments.sweep import Grid, Variant
+from fac_jax.sweep import Grid, Variant
 
 TINY = {"num_envs": 2, "seed_frames": 8, "replay_size": 400, "eval_episodes": 2,
         "success_buffer_episodes": 4, "eval_every_frames": 24, "agent.batch_size": 8,

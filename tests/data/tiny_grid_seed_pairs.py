@@ -4,7 +4,7 @@ multi-process test's grid, half the compiles."""
 import dataclasses
 import os
 
-from experiments.sweep import load_grid
+from fac_jax.sweep import load_grid
 
 _tiny = load_grid(os.path.join(os.path.dirname(os.path.abspath(__file__)), "tiny_grid.py"))
 GRID = dataclasses.replace(_tiny, variants=_tiny.variants[:3])

@@ -1,11 +1,11 @@
 """`fac sweep`: the paper's experiments as one command.
 
-    from experiments.sweep import sweep
+    from fac_jax.sweep import sweep
     sweep("policy-noise", "sweeps/pn", tasks=["drawer-close"], seeds=3)
 
 Runs already finished in `out` are skipped, so a killed sweep restarted with the same
 arguments finishes only the missing runs (a program stopped mid-way resumes from its
-checkpoint). Several processes (`jax.distributed`, see `experiments.sweep.hosts`) split every
+checkpoint). Several processes (`jax.distributed`, see `fac_jax.sweep.hosts`) split every
 program between them.
 """
 
@@ -17,12 +17,12 @@ import time
 
 import jax
 
-from experiments.sweep import hosts
-from experiments.sweep.execute import (check_run_dirs, is_done, make_mesh, run_program,
+from fac_jax.sweep import hosts
+from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, run_program,
                                        runs_that_fit)
-from experiments.sweep.grids import BUILTIN, Grid, Variant, load_grid
-from experiments.sweep.plan import Program, Run, expand, group, share
-from experiments.sweep.report import collect, plot, write_report, write_summary
+from fac_jax.sweep.grids import BUILTIN, Grid, Variant, load_grid
+from fac_jax.sweep.plan import Program, Run, expand, group, share
+from fac_jax.sweep.report import collect, plot, write_report, write_summary
 
 __all__ = ["BUILTIN", "Grid", "Program", "Run", "Variant", "expand", "group", "load_grid",
            "sweep"]

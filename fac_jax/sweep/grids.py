@@ -15,6 +15,7 @@ import os
 from dataclasses import dataclass, field
 
 import mjx_envs
+import priors
 
 KINDS = ("train", "prior", "bc", "brax-ppo", "brax-sac")
 
@@ -60,9 +61,8 @@ POLICY_NOISE = (
     V("invert(0.5)", overrides={"prior.policy": "expert+invert(0.5)"}),
 )
 # our distilled success classifier (python -m priors.learned_success --episodes 16; 52.8k samples
-# over the 8 tasks, held-out false positives 0.20%, false negatives 1.2%: experiments/results/priors)
-LEARNED_SUCCESS = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
-                               "results", "priors", "success.msgpack")
+# over the 8 tasks, held-out false positives 0.20%, false negatives 1.2%: priors/weights/success.json)
+LEARNED_SUCCESS = priors.weights_path("success.msgpack")
 # the paper's prior is noisy (0-45% success): its main results use a corrupted expert here
 MAIN_PRIOR = {"prior.policy": "expert+discretize+uniform(0.5)"}
 
@@ -115,5 +115,5 @@ def load_grid(spec: str) -> Grid:
     mod_spec.loader.exec_module(mod)
     grid = getattr(mod, "GRID", None)
     if not isinstance(grid, Grid):
-        raise ValueError(f"{spec} must define GRID = experiments.sweep.Grid(...)")
+        raise ValueError(f"{spec} must define GRID = fac_jax.sweep.Grid(...)")
     return grid

@@ -11,8 +11,8 @@ import os
 
 import numpy as np
 
-from experiments.sweep.execute import run_dir
-from experiments.sweep.plan import Run
+from fac_jax.sweep.execute import run_dir
+from fac_jax.sweep.plan import Run
 from fac_jax import runner
 
 SUMMARY_FIELDS = ("task", "variant", "kind", "seed", "run", "status", "program") + \

@@ -18,7 +18,7 @@ from typing import Any
 
 import jax
 
-from experiments.sweep.grids import KINDS, Grid
+from fac_jax.sweep.grids import KINDS, Grid
 from fac_jax import brax_train as B
 from fac_jax import config as C
 from fac_jax.agent import HParams
