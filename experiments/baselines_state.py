@@ -16,7 +16,7 @@ import os
 
 from fac_jax.sweep import Grid, Variant, sweep
 from fac_jax.sweep.grids import MAIN_PRIOR
-from fac_jax.runner import read_rows
+from fac_jax.run_files import read_rows
 
 THRESHOLD = 0.9
 

@@ -35,7 +35,7 @@ import numpy as np
 import mjx_envs
 import priors
 from fac_jax.demo import POLICIES
-from fac_jax import runner
+from fac_jax import run_files, runner
 from fac_jax.config import AgentConfig, PriorConfig, TrainConfig, validate
 from mjx_envs.host import make_host_vec
 
@@ -159,7 +159,7 @@ def run_one(env: str, cfg: TrainConfig, out: str) -> list[dict]:
     """One training run into `out`; a finished one (done.json) is read back instead."""
     done_path = os.path.join(out, "done.json")
     if os.path.exists(done_path):
-        return runner.read_rows(os.path.join(out, "metrics.csv"))
+        return run_files.read_rows(os.path.join(out, "metrics.csv"))
     if os.path.exists(out):
         print(json.dumps({"restart": out}), flush=True)
         shutil.rmtree(out)

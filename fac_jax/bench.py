@@ -68,14 +68,23 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "
             "device": str(jax.devices()[0]), "backend": jax.default_backend()}
 
 
-def bench_train(cfg: C.TrainConfig, runs: int = 1, iterations: int = 50) -> dict:
+def _steady(cfg: C.TrainConfig | C.Resolved, **agent) -> C.Resolved:
+    """`cfg` resolved, without seed frames (every timed iteration does its updates) and with
+    `agent` fields replaced (the priors stay as built)."""
+    res = C.resolve(cfg)
+    c = dataclasses.replace(res.cfg, seed_frames=0,
+                            agent=dataclasses.replace(res.cfg.agent, **agent))
+    return dataclasses.replace(res, cfg=c)
+
+
+def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int = 50) -> dict:
     """Times `iterations` iterations of all envs (after the seed frames, so every iteration
     does its gradient updates) for `runs` vmapped runs."""
     if runs < 1 or iterations < 1:
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
-    cfg = dataclasses.replace(cfg, seed_frames=0)  # time the steady state: updates every step
-    C.validate(cfg)
-    init, run, _ = make_train(cfg, num_runs=runs)
+    res = _steady(cfg)
+    cfg = res.cfg
+    init, run, _ = make_train(res, num_runs=runs)
     keys = jax.random.split(jax.random.key(cfg.seed), runs)
     if runs > 1:
         init_j = jax.jit(jax.vmap(init))
@@ -158,13 +167,14 @@ def summarize_trace(trace_dir: str, wall_s: float, top: int = 30) -> dict:
                                    for n, t in by_kernel.items()), key=lambda x: -x[1])[:top]}
 
 
-def update_cost(cfg: C.TrainConfig) -> dict:
+def update_cost(cfg: C.TrainConfig | C.Resolved) -> dict:
     """One gradient update as XLA compiles it for this device: its floating-point operations
     and bytes accessed (XLA's cost analysis), and, on a card in PEAKS, the shortest time those
     allow (`bound_s_per_update`: the larger of FLOPs over the peak rate of the encoder's dtype
     and bytes over the memory bandwidth)."""
-    init, _, _ = make_train(cfg)
-    ts = jax.eval_shape(init, jax.random.key(0))
+    trainer = make_train(cfg)
+    cfg = trainer.setup.cfg
+    ts = jax.eval_shape(trainer.init, jax.random.key(0))
     nets = Networks(cfg.agent, cfg.obs == "pixels")
     b, f = cfg.agent.batch_size, jax.ShapeDtypeStruct
     obs = f((b,) + ts.env_state.obs.shape[1:], ts.env_state.obs.dtype)
@@ -187,17 +197,17 @@ def update_cost(cfg: C.TrainConfig) -> dict:
     return out
 
 
-def profile_train(cfg: C.TrainConfig, iterations: int, trace_dir: str) -> dict:
+def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: str) -> dict:
     """One traced `run` of `iterations` iterations (compiled and warmed first), summarised by
     `summarize_trace`; plus the same config with one gradient update per iteration, so the
     cost of one update and of everything else per iteration follow from the two timings."""
-    cfg = dataclasses.replace(cfg, seed_frames=0)
+    res = _steady(cfg)
+    cfg = res.cfg
     out = {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs,
            "device": str(jax.devices()[0].device_kind)}
     times = {}
     for utd in (cfg.agent.utd, 1.0 / cfg.num_envs):
-        c = dataclasses.replace(cfg, agent=dataclasses.replace(cfg.agent, utd=utd))
-        init, run, _ = make_train(c)
+        init, run, _ = make_train(_steady(res, utd=utd))
         ts = jax.jit(init)(jax.random.key(cfg.seed))
         compiled = jax.jit(lambda t: run(t, iterations)).lower(ts).compile()
         ts, _ = compiled(ts)
@@ -223,7 +233,7 @@ def profile_train(cfg: C.TrainConfig, iterations: int, trace_dir: str) -> dict:
             "s_per_update": per_update, "update_fraction": u_hi * per_update / per_iter,
             "s_per_iteration_without_updates": per_iter - u_hi * per_update,
             "s_for_100k_frames": per_iter * 100_000 / (cfg.num_envs * cfg.action_repeat)}
-    out |= update_cost(cfg)
+    out |= update_cost(res)
     if "bound_s_per_update" in out:
         out["update_fraction_of_bound"] = out["bound_s_per_update"] / per_update
     return out

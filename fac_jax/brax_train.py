@@ -170,7 +170,7 @@ def config_json(cfg: BraxConfig) -> str:
 def train_brax(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict]:
     """Runs Brax's trainer for `cfg` into `out` (config.json, metrics.csv); returns the rows."""
     import mjx_envs
-    from fac_jax.runner import write_rows
+    from fac_jax.run_files import write_rows
     from mjx_envs.brax_env import brax_env
 
     validate_brax(cfg)

@@ -44,8 +44,8 @@ def _bench_train(args) -> int:
         for path, value in {"task": args.task, "obs": args.obs, "num_envs": args.num_envs,
                             "impl": args.impl, **_parse_set(args.set)}.items():
             cfg = C.replace_path(cfg, path, value)
-        C.validate(cfg)
-    except ValueError as e:
+        cfg = C.resolve(cfg)
+    except (ValueError, FileNotFoundError) as e:
         print(f"fac bench train: error: {e}", file=sys.stderr)
         return 2
     for r in args.runs:  # one JSON line per number of vmapped runs

@@ -129,9 +129,9 @@ def preset(name: str, cfg: TrainConfig | None = None) -> TrainConfig:
 
 
 def validate(cfg: TrainConfig) -> None:
-    """Every check that can fail, before anything is built or compiled."""
+    """Every check of the config's own fields (prior specs are checked by building them:
+    `resolve`), before anything is built or compiled."""
     import mjx_envs
-    import priors
 
     mjx_envs.canonical_task(cfg.task)
     if cfg.obs not in ("state", "pixels"):
@@ -161,9 +161,47 @@ def validate(cfg: TrainConfig) -> None:
                          f"{a.encoder_dtype!r}")
     if a.batch_size < 1 or a.nstep < 1:
         raise ValueError("batch_size and nstep must be >= 1")
-    priors.make_policy(cfg.prior.policy, cfg.task)
-    priors.make_value(cfg.prior.value, cfg.task)
-    priors.make_success(cfg.prior.success)
+
+
+@dataclass(frozen=True)
+class Resolved:
+    """A config resolved once at an entry point (`resolve`): checked, with its canonical task
+    name, its physics backend and its three priors built."""
+    cfg: TrainConfig
+    task: str
+    impl: str
+    priors: dict  # {"policy", "value", "success"}
+
+
+def build_priors(cfg: TrainConfig) -> dict:
+    """The config's three priors by name: {"policy", "value", "success"}. Their `params` are
+    pytree leaves (corruption and noise rates, value scale, weights), so runs whose prior
+    specs differ only in numbers can share a program: pass each run's params to `init`.
+    Errors name the config field."""
+    import priors
+
+    makers = {"policy": lambda s: priors.make_policy(s, cfg.task),
+              "value": lambda s: priors.make_value(s, cfg.task), "success": priors.make_success}
+    out = {}
+    for kind, make in makers.items():
+        spec = getattr(cfg.prior, kind)
+        try:
+            out[kind] = make(spec)
+        except (ValueError, FileNotFoundError) as e:
+            raise type(e)(f"prior.{kind}={spec!r}: {e}") from None
+    return out
+
+
+def resolve(cfg: TrainConfig | Resolved) -> Resolved:
+    """`validate`, then the task name, backend (`mjx_envs.default_impl()` when impl is None)
+    and priors, once; a Resolved passes through unchanged."""
+    import mjx_envs
+
+    if isinstance(cfg, Resolved):
+        return cfg
+    validate(cfg)
+    return Resolved(cfg=cfg, task=mjx_envs.canonical_task(cfg.task),
+                    impl=cfg.impl or mjx_envs.default_impl(cfg.obs), priors=build_priors(cfg))
 
 
 def config_from_dict(d: dict) -> TrainConfig:

@@ -37,10 +37,9 @@ def task_id(task: str) -> int:
 
 
 def default_impl(obs: str = "state") -> str:
-    """MuJoCo's C engine ("cpu") where JAX runs on the CPU: on this 2-core CPU it stepped 16
-    envs ~50x faster than Warp and trained FAC faster (README); Warp on an accelerator (it
-    alone renders there, and beat MJX's JAX backend 12.6x on an H200); JAX where Warp is not
-    installed."""
+    """The physics backend for `obs` here: MuJoCo's C engine ("cpu") where JAX runs on the CPU
+    (the fastest there, README), Warp on an accelerator (it renders, and is faster than MJX's
+    JAX backend), JAX where Warp is not installed."""
     del obs
     if jax.default_backend() == "cpu":
         return "cpu"

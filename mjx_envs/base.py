@@ -17,6 +17,8 @@ Conventions kept from Meta-World (`metaworld/sawyer_xyz_env.py`):
 
 from __future__ import annotations
 
+import abc
+
 import dataclasses
 import os
 from typing import Any, ClassVar
@@ -120,8 +122,9 @@ def where_state(cond: jax.Array, new: State, old: State) -> State:
                  info=jax.tree.map(pick, new.info, old.info))
 
 
-class FrankaTaskEnv:
-    """Base class of the Franka Meta-World tasks; see the module docstring."""
+class FrankaTaskEnv(abc.ABC):
+    """Base class of the Franka Meta-World tasks; see the module docstring. A task subclass
+    implements the five abstract hooks."""
 
     spec: ClassVar[TaskSpec]
 
@@ -165,22 +168,28 @@ class FrankaTaskEnv:
                                       njmax=self.njmax)
         self._data0 = self.physics.make_data()
 
-    # ----------------------------------------------------------------- task hooks (override)
+    # ----------------------------------------------------------------- task hooks (abstract)
+    @abc.abstractmethod
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
         """Random reset draw (object position, target) as a dict of arrays."""
         raise NotImplementedError
 
+    @abc.abstractmethod
     def init_qpos(self, qpos: jax.Array, task: dict[str, jax.Array]) -> jax.Array:
         """Writes the task's object joints into the settled arm's qpos."""
         raise NotImplementedError
 
+    @abc.abstractmethod
     def object_obs(self, data: mjx.Data, task: dict[str, jax.Array]) -> jax.Array:
         """14 floats: object 1 pos+quat, object 2 pos+quat (zeros where Meta-World has none)."""
         raise NotImplementedError
 
+    @abc.abstractmethod
     def goal_pos(self, task: dict[str, jax.Array]) -> jax.Array:
+        """The goal position the observation ends with."""
         raise NotImplementedError
 
+    @abc.abstractmethod
     def evaluate(self, data: mjx.Data, obs: jax.Array, action: jax.Array,
                  task: dict[str, jax.Array]) -> tuple[jax.Array, dict[str, jax.Array]]:
         """(v2 dense reward, metrics with every key of METRIC_KEYS but "diverged")."""

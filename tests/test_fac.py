@@ -3,6 +3,11 @@ seeds, and resumes bitwise."""
 
 import csv
 import dataclasses
+import os
+import signal
+import subprocess
+import sys
+import time
 
 import jax
 import numpy as np
@@ -92,6 +97,38 @@ def test_resume_ends_where_the_uninterrupted_run_does(tmp_path):
         header = next(csv.reader(f))
     assert {"frames", "eval_success_rate", "eval_return", "wall_time_s", "critic_loss"} <= set(header)
     assert (full / "success.png").exists() and (full / "config.json").exists()
+
+
+def _metrics_without_wall(d):  # the metrics.csv text, wall times aside
+    with open(os.path.join(d, "metrics.csv")) as f:
+        return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in csv.DictReader(f)]
+
+
+@pytest.mark.slow
+def test_sigkilled_fac_train_resumes_to_the_uninterrupted_metrics(tmp_path):
+    """`fac train` killed with SIGKILL mid-run, then `fac train --resume`, writes the
+    uninterrupted run's metrics.csv (wall times aside)."""
+    tiny = ["--task", "drawer-open", "--num-envs", "2", "--seed-frames", "8", "--replay-size",
+            "400", "--eval-episodes", "2", "--success-buffer-episodes", "4", "--frames", "2400",
+            "--eval-every-frames", "24", "--agent.batch-size", "8", "--agent.hidden-dim", "32",
+            "--agent.feature-dim", "8", "--no-video"]
+    fac = [sys.executable, "-m", "fac_jax.cli", "train"]
+    quiet = dict(stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    full, cut = str(tmp_path / "full"), str(tmp_path / "cut")
+    subprocess.run(fac + tiny + ["--out", full], check=True, **quiet)
+    p = subprocess.Popen(fac + tiny + ["--out", cut], **quiet)
+    t0 = time.time()
+    while not os.path.exists(os.path.join(cut, "checkpoint.npz")) and time.time() - t0 < 300:
+        assert p.poll() is None, "the run ended before it was killed"
+        time.sleep(0.01)
+    time.sleep(0.5)  # a few chunks more: the kill lands anywhere in a chunk or a write
+    p.send_signal(signal.SIGKILL)
+    assert p.wait() == -signal.SIGKILL
+    written = len(_metrics_without_wall(cut))
+    assert 0 < written < 100, written  # killed mid-run
+    subprocess.run(fac + ["--resume", cut], check=True, **quiet)
+    assert _metrics_without_wall(cut) == _metrics_without_wall(full)
+    assert len(_metrics_without_wall(full)) == 100
 
 
 def test_warmup_pretrains_the_actor_on_successful_prior_demos():

@@ -22,10 +22,11 @@ from jax.sharding import Mesh, NamedSharding
 from jax.sharding import PartitionSpec as P
 
 from fac_jax.sweep.plan import Program, Run
-from fac_jax import runner
+from fac_jax import loop, run_files
 from fac_jax.agent import HParams
-from fac_jax.progress import Progress
-from fac_jax.train import build_priors, make_train, run_memory_bytes
+from fac_jax.progress import Progress, sub_chunk
+from fac_jax.config import resolve
+from fac_jax.train import make_train, run_memory_bytes
 
 AXIS = "runs"
 
@@ -40,7 +41,7 @@ def run_config_json(run: Run) -> str:
     if run.brax is not None:
         from fac_jax.brax_train import config_json
         return config_json(run.brax)
-    return runner.config_json(run.cfg)
+    return run_files.config_json(run.cfg)
 
 
 def is_done(out: str, run: Run) -> bool:
@@ -86,7 +87,8 @@ def device_memory_bytes(device) -> int:
 def runs_that_fit(cfg, mesh: Mesh, fraction: float = 0.8) -> int:
     """How many runs of `cfg` the mesh's devices hold together, from `run_memory_bytes` and
     `fraction` of each device's memory; a run that fits no device alone is a clear error."""
-    need = run_memory_bytes(cfg)
+    res = resolve(cfg)
+    cfg, need = res.cfg, run_memory_bytes(res)
     have = fraction * device_memory_bytes(mesh.devices.flat[0])
     per_device = int(have // need["total_bytes"])
     if per_device < 1:
@@ -102,7 +104,7 @@ def runs_that_fit(cfg, mesh: Mesh, fraction: float = 0.8) -> int:
 def run_prior_params(run: Run) -> dict:
     """This run's prior params (its rates, scale, weights), for a program built from another
     run's config with the same `prior_signature`."""
-    return {k: p.params for k, p in build_priors(run.cfg).items()}
+    return {k: p.params for k, p in run.resolved.priors.items()}
 
 
 def _finite(tree) -> np.ndarray:
@@ -115,17 +117,16 @@ def _finite(tree) -> np.ndarray:
 def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
                 stop_after_chunks: int | None = None, deadline: float | None = None,
                 checkpoint_every_s: float = 0.0) -> bool:
-    """Trains (or evaluates) every run of `prog` into out/runs/NAME. Returns True when the
-    program finished; False when stopped early: after `stop_after_chunks` chunks (as a kill
-    would), or, with `deadline` (a `time.perf_counter()` value), before a chunk and its
-    checkpoint would end past it (the checkpoint is written first, so the program resumes).
-    A checkpoint is written after a chunk when `checkpoint_every_s` have passed since the
-    last one (0: after every chunk)."""
+    """Trains (or evaluates) every run of `prog` into out/runs/NAME through the shared host
+    loop (`fac_jax.loop`). Returns True when the program finished; False when stopped early:
+    after `stop_after_chunks` chunks (as a kill would), or, with `deadline` (a
+    `time.perf_counter()` value), before a chunk and its checkpoint would end past it (the
+    checkpoint is written first, so the program resumes). A checkpoint is written after a
+    chunk when `checkpoint_every_s` have passed since the last one (0: after every chunk)."""
     runs = list(prog.runs)
     n_dev = mesh.devices.size
     padded = runs + [runs[-1]] * (-len(runs) % n_dev)
     local = len(padded) // n_dev
-    cfg = runs[0].cfg
     for r in runs:
         os.makedirs(run_dir(out, r), exist_ok=True)
         with open(os.path.join(run_dir(out, r), "config.json"), "w") as f:
@@ -135,134 +136,69 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     if prog.kind.startswith("brax-"):
         return _brax_program(prog, out, mesh, progress)
 
-    init_j, run_j, eval_j, per_iter, chunk, total = _programs(prog, cfg, mesh, local)
     put = lambda t: jax.device_put(t, NamedSharding(mesh, P(AXIS)))  # noqa: E731
+    init_j, chunks = _programs(prog, runs[0], mesh, local, padded, put)
     keys = put(jnp.stack([jax.random.key(r.seed) for r in padded]))
     hps = put(_stack([HParams.from_config(r.cfg.agent) for r in padded]))
     pri = put(_stack([run_prior_params(r) for r in padded]))
-
-    prog_dir = os.path.join(out, "programs", prog.id)
-    os.makedirs(prog_dir, exist_ok=True)
-    ckpt = os.path.join(prog_dir, "checkpoint.npz")
+    ckpt = os.path.join(out, "programs", prog.id, "checkpoint.npz")
+    os.makedirs(os.path.dirname(ckpt), exist_ok=True)
     t_start = time.perf_counter()
-    ts, it, wall0, rows = _resume(ckpt, init_j(keys, hps, pri), put, out, runs, per_iter)
-    t0 = t_start - wall0
+    ts, it, wall0, rows = init_j(keys, hps, pri), 0, 0.0, [[] for _ in runs]
+    csvs = [os.path.join(run_dir(out, r), "metrics.csv") for r in runs]
+    if os.path.exists(ckpt):
+        ts, it, wall0, rows = loop.resume(ckpt, ts, csvs, chunks.per_iter)
+        ts = put(ts)
     ok = np.ones(len(padded), bool)
-    show = Progress(total * per_iter, f"{prog.id} ({len(runs)} runs)", enabled=progress,
-                    done_frames=it * per_iter)
-    t_call, it_start = time.perf_counter(), it
-    saver = _Saver(ckpt, ts, deadline, checkpoint_every_s)
-    chunks, wall = 0, wall0
-    while True:
-        if it < total:
-            killed = stop_after_chunks is not None and chunks >= stop_after_chunks
-            if killed or (chunks > 0 and saver.out_of_time()):
-                if not killed:
-                    saver.save_if_behind(ts, it, wall)
-                show.close()
-                return False
-            chunks += 1
-            t_chunk = time.perf_counter()
-            ts, m = run_j(ts)
-            it += chunk
-            m = jax.device_get(m)
-            saver.chunk_s = time.perf_counter() - t_chunk  # the latest (the first compiles)
-        else:
-            m = None
-        ev_keys = put(jnp.stack([runner.eval_key(r.seed, it) for r in padded]))
-        ev = jax.device_get(eval_j(ts, ev_keys))
+
+    def after_eval(ts, new, frames):
+        nonlocal ok
         ok &= _finite(ts.agent)
-        wall = time.perf_counter() - t0
-        _append_rows(out, runs, rows, m, ev, it * per_iter, wall)
-        rates = [round(float(x), 2) for x in ev["eval_success_rate"][:len(runs)]]
-        show.update(it * per_iter, len(runs) * (it - it_start) * per_iter
-                    / max(time.perf_counter() - t_call, 1e-9), float(np.mean(rates)))
-        show.row({"program": prog.id, "frames": it * per_iter, "eval_success_rate": rates,
-                  "wall_time_s": round(wall, 1)})
-        if it >= total:
-            break
-        saver.after_chunk(ts, it, wall)
+        for path, r in zip(csvs, rows):
+            run_files.write_rows(path, r)
+        return {"program": prog.id, "frames": frames,
+                "eval_success_rate": [round(x["eval_success_rate"], 2) for x in new],
+                "wall_time_s": round(new[0]["wall_time_s"], 1)}
+
+    show = Progress(chunks.total * chunks.per_iter, f"{prog.id} ({len(runs)} runs)",
+                    enabled=progress, done_frames=it * chunks.per_iter)
+    saver = loop.Saver(ckpt, ts, deadline, checkpoint_every_s)
+    ts, it, finished = loop.train_loop(chunks, ts, it, t_start - wall0, rows, saver=saver,
+                                       show=show, after_eval=after_eval,
+                                       stop_after_chunks=stop_after_chunks)
     show.close()
-    _finish(prog, out, runs, rows, ok, time.perf_counter() - t0, mesh)
+    if not finished:
+        return False
+    _finish(prog, out, runs, dict(zip([r.name for r in runs], rows)), ok,
+            time.perf_counter() - (t_start - wall0), mesh)
     if os.path.exists(ckpt):
         os.remove(ckpt)
     return True
 
 
-def _programs(prog, cfg, mesh, local):
-    """-> (init, run one chunk, evaluate), each sharded over the mesh, and frames per
-    iteration, iterations per chunk, total iterations (0, 0 for BC: evaluated as it is)."""
-    init, run, evaluate = make_train(cfg, num_runs=local, vmapped=True)
-    per_iter = run.frames_per_iteration
-    chunk, total = runner.eval_schedule(cfg, per_iter)
+def _programs(prog, run0, mesh, local, padded, put):
+    """-> (init, `loop.Chunks`), each sharded over the mesh (BC: evaluated only)."""
+    trainer = make_train(run0.resolved, num_runs=local, vmapped=True)
+    per_iter = trainer.frames_per_iteration
+    chunk, total = run_files.eval_schedule(run0.cfg, per_iter)
     if prog.kind == "bc":
         chunk, total = 0, 0  # behaviour cloning happens in init
-    run_j = _sharded(mesh, lambda ts: run(ts, chunk), 1) if chunk else None
-    return (_sharded(mesh, init, 3), run_j, _sharded(mesh, evaluate, 2), per_iter, chunk,
-            total)
+    sub = sub_chunk(chunk) if chunk else 1
+    run_j = _sharded(mesh, lambda ts: trainer.run(ts, sub), 1) if chunk else None
+    eval_j = _sharded(mesh, trainer.evaluate, 2)
 
+    def evaluate(ts, it):
+        return eval_j(ts, put(jnp.stack([run_files.eval_key(r.seed, it) for r in padded])))
 
-def _resume(ckpt, ts, put, out, runs, per_iter):
-    """-> (train state, iterations done, wall time so far, metrics rows per run): from the
-    program's checkpoint if there is one (rows past it are dropped), else from `ts`."""
-    rows = {r.name: [] for r in runs}
-    if not os.path.exists(ckpt):
-        return ts, 0, 0.0, rows
-    ts, it, wall0 = runner.load_checkpoint(ckpt, ts)
-    for r in runs:
-        old = runner.read_rows(os.path.join(run_dir(out, r), "metrics.csv"))
-        rows[r.name] = [x for x in old if int(x["frames"]) <= it * per_iter]
-    return put(ts), it, wall0, rows
-
-
-class _Saver:
-    """When a program's checkpoint is written: after a chunk once `every_s` have passed since
-    the last one, and at a deadline stop if the newest chunk is not saved yet
-    (`save_if_behind`). `out_of_time()`: the next chunk and its checkpoint would end past
-    `deadline`."""
-
-    def __init__(self, path, ts, deadline, every_s):
-        self.path, self.deadline, self.every_s = path, deadline, every_s
-        self.saved_at = self.chunk_end = time.perf_counter()
-        self.chunk_s = 0.0
-        # until one is timed, assume a checkpoint writes at 0.5 GB/s
-        self.save_s = sum(x.nbytes for x in jax.tree.leaves(ts) if hasattr(x, "nbytes")) / 0.5e9
-
-    def out_of_time(self) -> bool:
-        return (self.deadline is not None
-                and time.perf_counter() + self.chunk_s + self.save_s > self.deadline)
-
-    def after_chunk(self, ts, it, wall):
-        self.chunk_end = time.perf_counter()
-        if self.chunk_end - self.saved_at >= self.every_s:
-            runner.save_checkpoint(self.path, ts, it, wall)
-            self.saved_at = time.perf_counter()
-            self.save_s = self.saved_at - self.chunk_end
-
-    def save_if_behind(self, ts, it, wall):
-        if self.saved_at < self.chunk_end:  # the newest chunk is not in the checkpoint
-            runner.save_checkpoint(self.path, ts, it, wall)
-
-
-def _append_rows(out, runs, rows, m, ev, frames, wall):
-    """One metrics row per run (m: the chunk's training metrics, None when only evaluated),
-    each run's metrics.csv rewritten."""
-    for i, r in enumerate(runs):
-        if m is None:
-            row = {"frames": frames, "wall_time_s": wall,
-                   "eval_success_rate": float(ev["eval_success_rate"][i]),
-                   "eval_return": float(ev["eval_return"][i])}
-        else:
-            row = runner.metrics_row(jax.tree.map(lambda x: x[i], m),
-                                     jax.tree.map(lambda x: x[i], ev), frames, wall)
-        rows[r.name].append(row)
-        runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
+    return _sharded(mesh, trainer.init, 3), loop.Chunks(run=run_j, evaluate=evaluate, sub=sub,
+                                                          chunk=chunk, total=total,
+                                                          per_iter=per_iter)
 
 
 def _finish(prog, out, runs, rows, ok, wall, mesh):
     for i, r in enumerate(runs):
         if rows[r.name]:
-            runner.plot_success(rows[r.name], os.path.join(run_dir(out, r), "success.png"), r.task)
+            run_files.plot_success(rows[r.name], os.path.join(run_dir(out, r), "success.png"), r.task)
         status = {"status": "done" if ok[i] else "failed", "program": prog.id,
                   "runs_in_program": len(runs), "program_wall_time_s": wall,
                   "wall_time_s_per_run": wall / len(runs), "devices": mesh.devices.size,
@@ -285,7 +221,7 @@ def _prior_program(prog, out, mesh, padded, local):
     roll = prior_rollout(cfg.task, cfg.prior.policy, cfg.eval_episodes, impl=cfg.impl,
                          num_runs=local, vmapped=True, action_repeat=cfg.action_repeat)
     put = lambda t: jax.device_put(t, NamedSharding(mesh, P(AXIS)))  # noqa: E731
-    keys = put(jnp.stack([runner.eval_key(r.seed, 0) for r in padded]))
+    keys = put(jnp.stack([run_files.eval_key(r.seed, 0) for r in padded]))
     params = put(_stack([run_prior_params(r)["policy"] for r in padded]))
     won, ret, _ = jax.device_get(_sharded(mesh, roll, 2)(keys, params))
     wall = time.perf_counter() - t0
@@ -294,7 +230,7 @@ def _prior_program(prog, out, mesh, padded, local):
     for i, r in enumerate(runs):
         rows[r.name] = [{"frames": 0, "eval_success_rate": float(won[i].mean()),
                          "eval_return": float(ret[i].mean()), "wall_time_s": wall}]
-        runner.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
+        run_files.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
     _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall, mesh)
     return True
 

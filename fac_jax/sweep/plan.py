@@ -9,7 +9,6 @@ sizes, prior kind, preset) makes a separate program.
 from __future__ import annotations
 
 import dataclasses
-import functools
 import hashlib
 import json
 import re
@@ -22,7 +21,6 @@ from fac_jax.sweep.grids import KINDS, Grid
 from fac_jax import brax_train as B
 from fac_jax import config as C
 from fac_jax.agent import HParams
-from fac_jax.train import build_priors
 
 HPARAM_FIELDS = tuple(f.name for f in dataclasses.fields(HParams))
 
@@ -36,6 +34,8 @@ class Run:
     seed: int
     cfg: C.TrainConfig
     brax: Any = None  # fac_jax.brax_train.BraxConfig of a brax-ppo / brax-sac run
+    # cfg resolved once (fac_jax.config.resolve: backend, built priors), for every later step
+    resolved: Any = dataclasses.field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -84,14 +84,14 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
                                     "task": task, "frames": frames}.items():
                     if path not in own:
                         cfg = C.replace_path(cfg, path, value)
-                C.validate(cfg)
+                res = C.resolve(cfg)
                 if brax and cfg.obs != "state":
                     continue  # Brax's trainers take state vectors
                 for s in range(seeds):
                     c = dataclasses.replace(cfg, seed=cfg.seed + s)
                     bc = B.from_train_config(c, v.kind.removeprefix("brax-"), own) if brax else None
                     runs.append(Run(f"{task}--{_slug(v.name)}--s{c.seed}", task, v.name,
-                                    v.kind, c.seed, c, bc))
+                                    v.kind, c.seed, c, bc, dataclasses.replace(res, cfg=c)))
             except (ValueError, KeyError) as e:
                 raise ValueError(f"variant {v.name!r} on {task}: {e}") from None
     return runs
@@ -100,14 +100,13 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
 _NUMBER = re.compile(r"[-+]?(\d+\.?\d*|\.\d+)([eE][-+]?\d+)?")
 
 
-@functools.lru_cache(maxsize=None)
-def prior_signature(prior_cfg: C.PriorConfig, task: str) -> str:
-    """What must match for two runs' priors to share a program: each prior's kind (its name,
-    numbers dropped), what it reads, and its params' tree structure, shapes and dtypes. The
-    numbers (corruption and noise rates, value scale, network weights) are params, vmapped."""
+def prior_signature(built: dict) -> str:
+    """What must match for two runs' priors (`built`: {"policy", "value", "success"}) to share
+    a program: each prior's kind (its name, numbers dropped), what it reads, and its params'
+    tree structure, shapes and dtypes. The numbers (corruption and noise rates, value scale,
+    network weights) are params, vmapped."""
     sig = {}
-    cfg = C.TrainConfig(task=task, prior=prior_cfg)
-    for kind, prior in build_priors(cfg).items():
+    for kind, prior in built.items():
         leaves, treedef = jax.tree.flatten(prior.params)
         sig[kind] = [_NUMBER.sub("#", prior.name), prior.reads, prior.active, str(treedef),
                      [(tuple(x.shape), str(x.dtype)) for x in leaves]]
@@ -119,7 +118,7 @@ def structure(run: Run) -> str:
     numbers inside prior specs (see `prior_signature`)."""
     d = dataclasses.asdict(run.cfg)
     d.pop("seed")
-    d["prior"] = prior_signature(run.cfg.prior, run.cfg.task)
+    d["prior"] = prior_signature(run.resolved.priors)
     static_lr = run.cfg.agent.pretrain_demos > 0  # BC pre-training reads lr statically
     for f in HPARAM_FIELDS:
         if not (f == "lr" and static_lr):
@@ -129,7 +128,7 @@ def structure(run: Run) -> str:
 
 def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
           ) -> list[Program]:
-    """Programs of at most max_runs runs each, in first-seen order. `runs_that_fit(cfg)`, if
+    """Programs of at most max_runs runs each, in first-seen order. `runs_that_fit(resolved)`, if
     given, caps a structure's programs at the runs its devices hold in memory (all
     `devices` together)."""
     if max_runs < 1:
@@ -142,7 +141,7 @@ def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
         if rs[0].kind.startswith("brax-"):
             cap = 1  # Brax's trainer is one run's program
         else:
-            cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].cfg))
+            cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].resolved))
         for i in range(0, len(rs), cap):
             part = tuple(rs[i:i + cap])
             h = hashlib.sha1("\n".join(r.name for r in part).encode()).hexdigest()[:10]

@@ -13,10 +13,10 @@ import numpy as np
 
 from fac_jax.sweep.execute import run_dir
 from fac_jax.sweep.plan import Run
-from fac_jax import runner
+from fac_jax import run_files
 
 SUMMARY_FIELDS = ("task", "variant", "kind", "seed", "run", "status", "program") + \
-    runner.CSV_FIELDS
+    run_files.CSV_FIELDS
 
 
 def collect(out: str, runs: list[Run]) -> list[dict]:
@@ -28,7 +28,7 @@ def collect(out: str, runs: list[Run]) -> list[dict]:
             continue
         with open(status_path) as f:
             status = json.load(f)
-        for m in runner.read_rows(os.path.join(d, "metrics.csv")):
+        for m in run_files.read_rows(os.path.join(d, "metrics.csv")):
             rows.append({"task": r.task, "variant": r.variant, "kind": r.kind, "seed": r.seed,
                          "run": r.name, "status": status["status"],
                          "program": status["program"], **m,

@@ -1,0 +1,133 @@
+"""A run's files and the pure helpers around them, shared by `fac train` and `fac sweep`:
+config.json (`config_json`), metrics.csv (`metrics_row`, `read_rows`, `write_rows`),
+checkpoint.npz (`save_checkpoint`, `load_checkpoint`: the whole TrainState, buffers included),
+success.png (`plot_success`), and the evaluation schedule and keys both loops use."""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import os
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from fac_jax.config import TrainConfig
+
+CSV_FIELDS = ("frames", "eval_success_rate", "eval_return", "wall_time_s", "train_episodes",
+              "train_success_rate", "critic_loss", "actor_loss", "l_reg", "l_succ", "q",
+              "reward", "prior_success", "success_buffer", "diverged")
+
+
+def save_checkpoint(path: str, ts, iteration: int, wall: float) -> None:
+    """Writes beside the previous checkpoint, then replaces it (a kill mid-save keeps the
+    previous one), unless the disk cannot hold both: then the previous one goes first."""
+    import shutil
+    import sys
+
+    leaves = jax.tree.leaves(ts)
+    arrays = {f"l{i}": np.asarray(jax.random.key_data(x) if _is_key(x) else x)
+              for i, x in enumerate(leaves)}
+    tmp = path + ".tmp.npz"
+    need = sum(a.nbytes for a in arrays.values()) + (1 << 20)
+    if os.path.exists(path) and shutil.disk_usage(os.path.dirname(path) or ".").free < need:
+        print(f"fac: {need / 1e9:.1f} GB checkpoint: too little disk space to keep the "
+              f"previous one while writing; replacing {path} in place", file=sys.stderr)
+        os.remove(path)
+    np.savez(tmp, iteration=iteration, wall=wall, **arrays)
+    os.replace(tmp, path)
+
+
+def load_checkpoint(path: str, template):
+    with np.load(path) as z:
+        leaves, treedef = jax.tree.flatten(template)
+        new = []
+        for i, x in enumerate(leaves):
+            v = z[f"l{i}"]
+            new.append(jax.random.wrap_key_data(jnp.asarray(v)) if _is_key(x) else
+                       jnp.asarray(v, dtype=x.dtype))
+        return jax.tree.unflatten(treedef, new), int(z["iteration"]), float(z["wall"])
+
+
+def _is_key(x) -> bool:
+    return hasattr(x, "dtype") and jax.dtypes.issubdtype(x.dtype, jax.dtypes.prng_key)
+
+
+def config_json(cfg: TrainConfig) -> str:
+    """The config.json text of a run (`fac train` and `fac sweep` write the same)."""
+    return json.dumps(dataclasses.asdict(cfg), indent=2, sort_keys=True)
+
+
+def eval_schedule(cfg: TrainConfig, frames_per_iteration: int) -> tuple[int, int]:
+    """-> (iterations per evaluation interval, total iterations). Intervals are of equal
+    length (one compiled program), so a run may end up to one iteration per interval past
+    cfg.frames."""
+    n_evals = max(1, math.ceil(cfg.frames / cfg.eval_every_frames))
+    chunk = max(1, math.ceil(math.ceil(cfg.frames / frames_per_iteration) / n_evals))
+    return chunk, chunk * n_evals
+
+
+def eval_key(seed: int, iteration: int) -> jax.Array:
+    """The evaluation key after `iteration` iterations: `fac train` and `fac sweep` agree."""
+    return jax.random.fold_in(jax.random.key(seed + 1), iteration)
+
+
+def metrics_row(m: dict, ev: dict, frames: int, wall: float) -> dict:
+    """One metrics.csv row from one run's per-iteration metrics `m` (host arrays) since the
+    last row and its evaluation `ev`."""
+    upd = m["updated"] > 0
+    done = m["episodes_done"].sum()
+    row = {"frames": int(frames), "eval_success_rate": float(ev["eval_success_rate"]),
+           "eval_return": float(ev["eval_return"]), "wall_time_s": float(wall),
+           "train_episodes": int(done),
+           "train_success_rate": float(m["episode_success"].sum() / max(done, 1)),
+           "reward": float(m["reward"].mean()), "prior_success": float(m["prior_success"].mean()),
+           "success_buffer": int(m["success_buffer"][-1]), "diverged": int(m["diverged"].sum())}
+    for k in ("critic_loss", "actor_loss", "l_reg", "l_succ", "q"):
+        row[k] = float(m[k][upd].mean()) if upd.any() else float("nan")
+    return row
+
+
+def read_rows(path):
+    """metrics.csv rows as numbers: whole numbers as int (so a rewritten row reads as it was
+    written), "" (a field a row lacks) as NaN, the rest float."""
+    if not os.path.exists(path):
+        return []
+    with open(path) as f:
+        return [{k: _number(v) for k, v in r.items()} for r in csv.DictReader(f)]
+
+
+def _number(v: str):
+    if v == "":
+        return float("nan")
+    try:
+        return int(v)
+    except ValueError:
+        return float(v)
+
+
+def write_rows(path, rows):
+    tmp = path + ".tmp"
+    with open(tmp, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
+        w.writeheader()
+        for r in rows:
+            w.writerow({k: r.get(k) for k in CSV_FIELDS})
+    os.replace(tmp, path)
+
+
+def plot_success(rows, path, task):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(4, 3), dpi=120)
+    ax.plot([r["frames"] for r in rows], [r["eval_success_rate"] for r in rows], marker="o")
+    ax.set(xlabel="frames", ylabel="success rate", title=task, ylim=(-0.05, 1.05))
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
