@@ -38,7 +38,7 @@ def rollout_frames(cfg: TrainConfig, agent, size: int = 256, episodes: int = 4,
                             frame_stack=cfg.frame_stack, impl=cfg.impl)
     camera = Renderer(env.task_env, episodes, size=size)
     nets = Networks(cfg.agent, cfg.obs == "pixels")
-    steps = -(-env.horizon // cfg.action_repeat)
+    steps = env.episode_steps
 
     def body(c, _):
         s, won = c

@@ -9,6 +9,7 @@ from __future__ import annotations
 import jax
 
 from mjx_envs.base import ACTION_SIZE, IMPLS, OBS_SIZE, FrankaTaskEnv, State, TaskSpec
+from mjx_envs.batched import BatchedEnv, episode_steps
 from mjx_envs.tasks import TASK_CLASSES
 from mjx_envs.vec import VecEnv
 
@@ -109,4 +110,4 @@ def _check_overrides(cls, overrides: dict) -> None:
 
 
 __all__ = ["TASKS", "PAPER_TASKS", "task_id", "OBS_SIZE", "ACTION_SIZE", "make", "make_vec", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
-           "canonical_task", "default_impl"]
+           "BatchedEnv", "episode_steps", "canonical_task", "default_impl"]

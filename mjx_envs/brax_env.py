@@ -34,6 +34,7 @@ from brax.envs import base as brax_base
 
 import mjx_envs
 from mjx_envs.base import METRIC_KEYS, State
+from mjx_envs.batched import episode_steps
 from mjx_envs.wrappers import ActionRepeat
 
 
@@ -92,7 +93,7 @@ class BraxTaskEnv(brax_base.Env):
     def episode_length(self) -> int:
         """Steps of this env (each `action_repeat` env steps) per episode: Brax's
         `episode_length`."""
-        return -(-self.horizon // self.action_repeat)
+        return episode_steps(self.horizon, self.action_repeat)
 
 
 def _to_brax(s: State) -> brax_base.State:

@@ -43,6 +43,7 @@ import numpy as np
 from jax.experimental import io_callback
 
 from mjx_envs.base import ACTION_SIZE, DIVERGENCE_QVEL, METRIC_KEYS, OBS_SIZE, State
+from mjx_envs.batched import episode_steps
 from mjx_envs.vec import check_step_inputs
 
 _INFO_METRICS = tuple(k for k in METRIC_KEYS if k not in ("success", "diverged"))
@@ -225,8 +226,8 @@ def _vmap_error(what: str) -> ValueError:
 
 
 class HostVecEnv:
-    """`num_envs` original Meta-World envs with `mjx_envs.VecEnv`'s interface (see module
-    docstring). Build it with `make_host_vec`."""
+    """`num_envs` original Meta-World envs with `mjx_envs.VecEnv`'s interface, a
+    `mjx_envs.BatchedEnv` (see module docstring). Build it with `make_host_vec`."""
 
     impl = "metaworld"
 
@@ -257,6 +258,28 @@ class HostVecEnv:
     @property
     def action_size(self) -> int:
         return ACTION_SIZE
+
+    @property
+    def episode_steps(self) -> int:
+        """Agent steps per episode: ceil(horizon / action_repeat)."""
+        return episode_steps(self.horizon, self.action_repeat)
+
+    @property
+    def task_id(self) -> int:
+        """`mjx_envs.task_id` of the task; AttributeError for a task outside PAPER_TASKS."""
+        import mjx_envs
+        if self.task not in mjx_envs.PAPER_TASKS:
+            raise AttributeError(f"host env of {self.task!r} has no task id: not one of the "
+                                 f"paper's tasks ({', '.join(mjx_envs.PAPER_TASKS)})")
+        return mjx_envs.task_id(self.task)
+
+    def state_obs(self, state: State) -> jax.Array:
+        """The 39-float state observation (`obs`)."""
+        return state.obs
+
+    def final_state_obs(self, state: State) -> jax.Array:
+        """A finished episode's last observation (`info["final_obs"]`)."""
+        return state.info["final_obs"]
 
     @property
     def envs(self) -> list:

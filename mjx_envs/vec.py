@@ -18,6 +18,7 @@ import jax
 import jax.numpy as jnp
 
 from mjx_envs.base import ACTION_SIZE, State
+from mjx_envs.batched import episode_steps
 from mjx_envs.pixels import Renderer
 from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeLimit, _strip
 
@@ -35,6 +36,8 @@ def check_step_inputs(num_envs: int, state: State, action, what: str) -> jax.Arr
 
 
 class VecEnv:
+    """The batched env of `make_vec` (module docstring); a `mjx_envs.BatchedEnv`."""
+
     def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
                  horizon: int, lazy_reset: bool = True, num_runs: int = 1):
         if num_envs < 1:
@@ -66,6 +69,26 @@ class VecEnv:
     @property
     def action_size(self) -> int:
         return ACTION_SIZE
+
+    @property
+    def episode_steps(self) -> int:
+        """Agent steps per episode: ceil(horizon / action_repeat)."""
+        return episode_steps(self.horizon, self.action_repeat)
+
+    @property
+    def task_id(self) -> int:
+        """`mjx_envs.task_id` of the task."""
+        from mjx_envs import task_id
+        return task_id(self.task_env.spec.name)
+
+    def state_obs(self, state: State) -> jax.Array:
+        """The 39-float state observation: `info["state_obs"]` with pixels, else `obs`."""
+        return state.info["state_obs"] if self.renderer is not None else state.obs
+
+    def final_state_obs(self, state: State) -> jax.Array:
+        """A finished episode's last state observation: `info["final_state_obs"]` with pixels,
+        else `info["final_obs"]`."""
+        return state.info["final_state_obs" if self.renderer is not None else "final_obs"]
 
     def reset(self, key: jax.Array) -> State:
         s = jax.vmap(self._auto.reset)(
