@@ -13,48 +13,10 @@ import json
 import time
 
 import jax
-import jax.numpy as jnp
 
 import mjx_envs
 import priors
-
-
-def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = None,
-                  num_runs: int = 1, vmapped: bool | None = None, action_repeat: int = 1,
-                  record=None, **overrides):
-    """-> rollout(key, params=None) -> (success at any step [episodes], return [episodes],
-    final obj_to_target [episodes]): the prior acting alone from `episodes` random resets for
-    the task's horizon; `params` replaces the prior's (same structure: another rate).
-    `num_runs`, `vmapped`: as for `fac_jax.make_train`. `record(state) -> pytree`, if given,
-    is applied after every step and its values come back stacked over steps, as a 4th item.
-    `overrides` go to `mjx_envs.make_vec` (e.g. solver_iterations)."""
-    prior = priors.make_policy(policy, task)
-    vmapped = num_runs > 1 if vmapped is None else vmapped
-    venv = mjx_envs.make_vec(task, episodes, action_repeat=action_repeat, impl=impl,
-                             max_worlds=episodes * num_runs, lazy_reset=not vmapped, **overrides)
-    tid = mjx_envs.task_id(task)
-    steps = -(-venv.horizon // action_repeat)
-
-    def rollout(key, params=None):
-        pol = prior if params is None else prior.replace(params=params)
-        k_reset, k_run = jax.random.split(key)
-        s = venv.reset(k_reset)
-        carry = priors.init_carry(pol, priors.prior_input(s.obs, tid))
-
-        def body(c, k):
-            s, carry, won, ret = c
-            a, carry = priors.act(pol, priors.prior_input(s.obs, tid), carry, k)
-            s = venv.step(s, a)
-            out = None if record is None else record(s)
-            return (s, carry, jnp.maximum(won, s.metrics["success"]), ret + s.reward), out
-
-        init = (s, carry, jnp.zeros(episodes), jnp.zeros(episodes))
-        (s, _, won, ret), recs = jax.lax.scan(body, init, jax.random.split(k_run, steps))
-        out = (won, ret, s.metrics["obj_to_target"])
-        return out if record is None else out + (recs,)
-
-    rollout.name, rollout.impl = prior.name, venv.task_env.impl
-    return rollout
+from priors.rollout import prior_rollout
 
 
 def prior_success_rate(task: str, policy: str = "expert", episodes: int = 50, seed: int = 0,

@@ -97,35 +97,26 @@ def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: in
 def prior_rates(env: str, task: str, policy: str, episodes: int, seed: int = 0) -> dict:
     """The policy prior alone from `episodes` random resets for the task's horizon (action
     repeat 1): success at any step, and the oracle value prior at reset / at the last step /
-    at the first success."""
+    at the first success. Policies: `priors.make_policy`'s, `metaworld` and `random`."""
     venv = make_env(env, task, episodes, action_repeat=1, seed=seed)
     prior = priors.make_policy(policy, task)
     oracle = priors.make_value("oracle")
     tid = mjx_envs.task_id(task)
-    steps = venv.horizon
 
-    def rollout(key):
-        k_reset, k_run = jax.random.split(key)
-        s = venv.reset(k_reset)
-        inp = priors.prior_input(s.obs, tid)
-        v0 = priors.value(oracle, inp)
+    def oracle_v(obs):
+        return priors.value(oracle, priors.prior_input(obs, tid))
 
-        def body(c, k):
-            s, carry, won, v_win = c
-            a, carry = priors.act(prior, priors.prior_input(s.obs, tid), carry, k)
-            s = venv.step(s, a)
-            v = priors.value(oracle, priors.prior_input(s.info["final_obs"], tid))
-            first = (s.metrics["success"] > 0) & (won == 0)
-            return (s, carry, jnp.maximum(won, s.metrics["success"]),
-                    jnp.where(first, v, v_win)), v
-
-        init = (s, priors.init_carry(prior, inp), jnp.zeros(episodes),
-                jnp.full(episodes, jnp.nan))
-        (s, _, won, v_win), vs = jax.lax.scan(body, init, jax.random.split(k_run, steps))
-        return won, v0, vs[-1], v_win
+    def run(key):
+        r = priors.rollout(venv, prior, key, record=lambda s, a, s2: (
+            oracle_v(venv.final_state_obs(s2)), s2.metrics["success"]))
+        vs, succ = r.records  # [steps, episodes]
+        hit = succ > 0
+        v_first = jnp.take_along_axis(vs, jnp.argmax(hit, axis=0)[None], axis=0)[0]
+        v_win = jnp.where(hit.any(axis=0), v_first, jnp.nan)
+        return r.won, oracle_v(venv.state_obs(r.first)), vs[-1], v_win
 
     t0 = time.perf_counter()
-    won, v0, v_end, v_win = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
+    won, v0, v_end, v_win = jax.device_get(jax.jit(run)(jax.random.key(seed)))
     if hasattr(venv, "close"):
         venv.close()
     return {"env": env, "task": task, "policy": policy, "episodes": episodes,

@@ -11,25 +11,19 @@ import priors
 
 
 def collect_prior_demos(venv, prior, state_obs, tid: int, key, rounds: int):
-    """`rounds` x num_envs prior episodes -> (obs [R*H*E, ...], actions, episode ids, each
-    step's episode success (0/1), number of episodes)."""
-    horizon = -(-venv.horizon // venv.action_repeat)
+    """`rounds` x num_envs prior episodes (`priors.rollout` in `venv`, a `mjx_envs.BatchedEnv`)
+    -> (obs [R*H*E, ...], actions, episode ids, each step's episode success (0/1), number of
+    episodes). The prior reads `venv.state_obs` and `venv.task_id`; `state_obs` and `tid` must
+    be those (checked for `tid`)."""
+    del state_obs
+    if tid != venv.task_id:
+        raise ValueError(f"tid {tid} is not the env's task id {venv.task_id}")
+    steps = venv.episode_steps
 
     def episode(key):
-        k_reset, k_run = jax.random.split(key)
-        s = venv.reset(k_reset)
-        carry = priors.init_carry(prior, priors.prior_input(state_obs(s), tid))
-
-        def body(c, k):
-            s, carry, won = c
-            a, carry = priors.act(prior, priors.prior_input(state_obs(s), tid), carry, k)
-            s2 = venv.step(s, a)
-            return (s2, carry, jnp.maximum(won, s2.metrics["success"])), (s.obs, a)
-
-        won0 = jnp.zeros(venv.num_envs)
-        (_, _, won), (obs, acts) = jax.lax.scan(body, (s, carry, won0),
-                                                jax.random.split(k_run, horizon))
-        return obs, acts, jnp.broadcast_to(won, (horizon, venv.num_envs))
+        r = priors.rollout(venv, prior, key, record=lambda s, a, s2: (s.obs, a))
+        obs, acts = r.records
+        return obs, acts, jnp.broadcast_to(r.won, (steps, venv.num_envs))
 
     obs, acts, won = jax.lax.map(episode, jax.random.split(key, rounds))  # [R, H, E, ...]
     e = venv.num_envs

@@ -9,6 +9,7 @@ Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `distil
 `+`-joined corruptions `discretize`, `uniform(p)`, `invert(p)`. Value priors: `oracle`,
 `oracle(scale)`, `vip:PATH` (`python -m priors.vip`), `none`. Success priors: `ground_truth`,
 `noisy(fp,fn)`, `learned:PATH` (classifier, `python -m priors.learned_success`), `none`.
+`rollout(venv, prior, key)`: a policy prior acting alone in a batched env (`priors.rollout`).
 """
 
 from __future__ import annotations
@@ -25,6 +26,7 @@ from priors.experts import EXPERTS, expert_action
 from priors.host import host
 from priors import plan
 from priors.plan import plan_policy
+from priors.rollout import Rollout, prior_rollout, rollout
 from priors.success_priors import ground_truth, no_success, noisy
 from priors.value_priors import no_value, oracle
 
@@ -129,4 +131,5 @@ def make_success(spec: str = "ground_truth") -> SuccessPrior:
 
 __all__ = ["host", "register", "PolicyPrior", "ValuePrior", "SuccessPrior", "PriorInput", "prior_input", "act",
            "init_carry", "reset_carry", "value", "success", "make_policy", "make_value",
-           "make_success", "POLICY_PRIORS", "VALUE_PRIORS", "SUCCESS_PRIORS"]
+           "make_success", "rollout", "Rollout", "prior_rollout", "POLICY_PRIORS",
+           "VALUE_PRIORS", "SUCCESS_PRIORS"]

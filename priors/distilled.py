@@ -21,7 +21,8 @@ import optax
 from flax import serialization
 
 import mjx_envs
-from priors.base import PolicyPrior, act, init_carry, prior_input
+from priors.base import PolicyPrior
+from priors.rollout import rollout
 
 HIDDEN = (256, 256)
 DEFAULT_SOURCE = "expert+uniform(0.5)"
@@ -77,21 +78,12 @@ def collect(task: str, source: str, episodes: int, seed: int):
 
     prior = make_policy(source, task)
     venv = mjx_envs.make_vec(task, episodes, action_repeat=1)
-    tid = mjx_envs.task_id(task)
 
-    def rollout(key):
-        s = venv.reset(key)
-        carry = init_carry(prior, prior_input(s.obs, tid))
+    def run(key):  # reset and actions from the one key
+        return rollout(venv, prior, (key, key), record=lambda s, a, s2: (
+            s.obs, a, s.metrics["success"])).records
 
-        def body(c, k):
-            s, carry = c
-            a, carry = act(prior, prior_input(s.obs, tid), carry, k)
-            return (venv.step(s, a), carry), (s.obs, a, s.metrics["success"])
-
-        _, out = jax.lax.scan(body, (s, carry), jax.random.split(key, venv.horizon))
-        return out
-
-    obs, acts, won = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
+    obs, acts, won = jax.device_get(jax.jit(run)(jax.random.key(seed)))
     return obs.reshape(-1, obs.shape[-1]), acts.reshape(-1, acts.shape[-1]), won.reshape(-1)
 
 

@@ -27,7 +27,8 @@ import optax
 from flax import serialization
 
 import mjx_envs
-from priors.base import ValuePrior, act, init_carry, prior_input
+from priors.base import ValuePrior
+from priors.rollout import rollout
 
 EMBED = 32
 
@@ -84,23 +85,12 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
     prior = make_policy(source, task)
     venv = mjx_envs.make_vec(task, episodes, action_repeat=1, frame_stack=1,
                              obs="pixels" if pixels else "state")
-    tid = mjx_envs.task_id(task)
 
-    def rollout(key):
-        s = venv.reset(key)
-        st = lambda s: s.info["state_obs"] if pixels else s.obs  # noqa: E731
-        carry = init_carry(prior, prior_input(st(s), tid))
+    def run(key):  # reset and actions from the one key; one step short of the horizon
+        return rollout(venv, prior, (key, key), steps=venv.episode_steps - 1,
+                       record=lambda s, a, s2: (s.obs, s2.metrics["success"])).records
 
-        def body(c, k):
-            s, carry = c
-            a, carry = act(prior, prior_input(st(s), tid), carry, k)
-            s2 = venv.step(s, a)
-            return (s2, carry), (s.obs, s2.metrics["success"])
-
-        _, (obs, succ) = jax.lax.scan(body, (s, carry), jax.random.split(key, venv.horizon - 1))
-        return obs, succ
-
-    obs, succ = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
+    obs, succ = jax.device_get(jax.jit(run)(jax.random.key(seed)))
     obs, succ = np.swapaxes(obs, 0, 1), np.swapaxes(succ, 0, 1)  # [E, T, ...]
     out = []
     for o, s in zip(obs, succ):
