@@ -42,9 +42,6 @@ from mjx_envs.host import make_host_vec
 ENVS = ("mjx", "sawyer")  # our MJX Franka port, Meta-World's Sawyer on the host
 CSV_FIELDS = ("env", "task", "seed", "frames", "eval_success_rate", "eval_return",
               "wall_time_s")
-# Meta-World's policies warn about their P-gains on every new call site
-warnings.filterwarnings("ignore", message="Constant\\(s\\) may be too high")
-
 _POLICY_CACHE: dict[str, object] = {}
 
 
@@ -80,8 +77,13 @@ def random_policy() -> priors.PolicyPrior:
         name="random")
 
 
-priors.register("policy", "metaworld", metaworld_policy)
-priors.register("policy", "random", random_policy)
+def register_priors() -> None:
+    """Registers the `metaworld` and `random` policy priors (again is harmless) and silences
+    Meta-World's P-gain warnings."""
+    # Meta-World's policies warn about their P-gains on every new call site
+    warnings.filterwarnings("ignore", message="Constant\\(s\\) may be too high")
+    priors.register("policy", "metaworld", metaworld_policy)
+    priors.register("policy", "random", random_policy)
 
 
 def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: int):
@@ -98,6 +100,7 @@ def prior_rates(env: str, task: str, policy: str, episodes: int, seed: int = 0) 
     """The policy prior alone from `episodes` random resets for the task's horizon (action
     repeat 1): success at any step, and the oracle value prior at reset / at the last step /
     at the first success. Policies: `priors.make_policy`'s, `metaworld` and `random`."""
+    register_priors()
     venv = make_env(env, task, episodes, action_repeat=1, seed=seed)
     prior = priors.make_policy(policy, task)
     oracle = priors.make_value("oracle")
@@ -254,6 +257,7 @@ def main(argv=None) -> dict:
     p.add_argument("--prior-policies", nargs="+", default=["expert", "metaworld", "random"])
     p.add_argument("--prior-rates-only", action="store_true")
     a = p.parse_args(argv)
+    register_priors()
     tasks = [mjx_envs.canonical_task(t) for t in a.tasks]
     seeds = list(range(1, a.seeds + 1))
     cfgs = {(t, s): fac_config(t, s, a) for t in tasks for s in seeds}  # fail fast
