@@ -42,9 +42,6 @@ from mjx_envs.host import make_host_vec
 ENVS = ("mjx", "sawyer")  # our MJX Franka port, Meta-World's Sawyer on the host
 CSV_FIELDS = ("env", "task", "seed", "frames", "eval_success_rate", "eval_return",
               "wall_time_s")
-# Meta-World's policies warn about their P-gains on every new call site
-warnings.filterwarnings("ignore", message="Constant\\(s\\) may be too high")
-
 _POLICY_CACHE: dict[str, object] = {}
 
 
@@ -80,8 +77,13 @@ def random_policy() -> priors.PolicyPrior:
         name="random")
 
 
-priors.register("policy", "metaworld", metaworld_policy)
-priors.register("policy", "random", random_policy)
+def register_priors() -> None:
+    """Registers the `metaworld` and `random` policy priors (again is harmless) and silences
+    Meta-World's P-gain warnings."""
+    # Meta-World's policies warn about their P-gains on every new call site
+    warnings.filterwarnings("ignore", message="Constant\\(s\\) may be too high")
+    priors.register("policy", "metaworld", metaworld_policy)
+    priors.register("policy", "random", random_policy)
 
 
 def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: int):
@@ -97,35 +99,27 @@ def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: in
 def prior_rates(env: str, task: str, policy: str, episodes: int, seed: int = 0) -> dict:
     """The policy prior alone from `episodes` random resets for the task's horizon (action
     repeat 1): success at any step, and the oracle value prior at reset / at the last step /
-    at the first success."""
+    at the first success. Policies: `priors.make_policy`'s, `metaworld` and `random`."""
+    register_priors()
     venv = make_env(env, task, episodes, action_repeat=1, seed=seed)
     prior = priors.make_policy(policy, task)
     oracle = priors.make_value("oracle")
     tid = mjx_envs.task_id(task)
-    steps = venv.horizon
 
-    def rollout(key):
-        k_reset, k_run = jax.random.split(key)
-        s = venv.reset(k_reset)
-        inp = priors.prior_input(s.obs, tid)
-        v0 = priors.value(oracle, inp)
+    def oracle_v(obs):
+        return priors.value(oracle, priors.prior_input(obs, tid))
 
-        def body(c, k):
-            s, carry, won, v_win = c
-            a, carry = priors.act(prior, priors.prior_input(s.obs, tid), carry, k)
-            s = venv.step(s, a)
-            v = priors.value(oracle, priors.prior_input(s.info["final_obs"], tid))
-            first = (s.metrics["success"] > 0) & (won == 0)
-            return (s, carry, jnp.maximum(won, s.metrics["success"]),
-                    jnp.where(first, v, v_win)), v
-
-        init = (s, priors.init_carry(prior, inp), jnp.zeros(episodes),
-                jnp.full(episodes, jnp.nan))
-        (s, _, won, v_win), vs = jax.lax.scan(body, init, jax.random.split(k_run, steps))
-        return won, v0, vs[-1], v_win
+    def run(key):
+        r = priors.rollout(venv, prior, key, record=lambda s, a, s2: (
+            oracle_v(venv.final_state_obs(s2)), s2.metrics["success"]))
+        vs, succ = r.records  # [steps, episodes]
+        hit = succ > 0
+        v_first = jnp.take_along_axis(vs, jnp.argmax(hit, axis=0)[None], axis=0)[0]
+        v_win = jnp.where(hit.any(axis=0), v_first, jnp.nan)
+        return r.won, oracle_v(venv.state_obs(r.first)), vs[-1], v_win
 
     t0 = time.perf_counter()
-    won, v0, v_end, v_win = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
+    won, v0, v_end, v_win = jax.device_get(jax.jit(run)(jax.random.key(seed)))
     if hasattr(venv, "close"):
         venv.close()
     return {"env": env, "task": task, "policy": policy, "episodes": episodes,
@@ -263,6 +257,7 @@ def main(argv=None) -> dict:
     p.add_argument("--prior-policies", nargs="+", default=["expert", "metaworld", "random"])
     p.add_argument("--prior-rates-only", action="store_true")
     a = p.parse_args(argv)
+    register_priors()
     tasks = [mjx_envs.canonical_task(t) for t in a.tasks]
     seeds = list(range(1, a.seeds + 1))
     cfgs = {(t, s): fac_config(t, s, a) for t in tasks for s in seeds}  # fail fast
