@@ -133,7 +133,7 @@ def make_train(cfg: TrainConfig | Resolved, num_runs: int = 1, vmapped: bool | N
     venv, eval_env = _envs(res, num_runs, vmapped) if envs is None else _check_envs(cfg, envs)
     su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs == "pixels", vmapped_runs=vmapped),
                venv=venv, eval_env=eval_env, priors=res.priors, sizes=Sizes.of(cfg, venv),
-               task_id=mjx_envs.task_id(res.task))
+               task_id=venv.task_id)
 
     def init(key, hparams: HParams | None = None, prior_params: dict | None = None):
         return init_state(su, key, hparams, prior_params)
@@ -184,8 +184,7 @@ def init_state(su: Setup, key, hparams: HParams | None = None,
     agent = su.nets.init(k_agent, env_state.obs[0], hp)
     if a.pretrain_demos > 0:
         k_demo, k_bc, key = jax.random.split(key, 3)
-        demos = collect_prior_demos(venv, pri["policy"], venv.state_obs, su.task_id, k_demo,
-                                    a.pretrain_rounds)
+        demos = collect_prior_demos(venv, pri["policy"], k_demo, a.pretrain_rounds)
         agent, _ = pretrain_actor(su.nets, agent, demos, a.pretrain_demos, a.pretrain_steps,
                                   a.lr, k_bc)
         env_state = venv.reset(k_env)  # a stateful (host) env moved on during the demos

@@ -10,14 +10,10 @@ import optax
 import priors
 
 
-def collect_prior_demos(venv, prior, state_obs, tid: int, key, rounds: int):
+def collect_prior_demos(venv, prior, key, rounds: int):
     """`rounds` x num_envs prior episodes (`priors.rollout` in `venv`, a `mjx_envs.BatchedEnv`)
     -> (obs [R*H*E, ...], actions, episode ids, each step's episode success (0/1), number of
-    episodes). The prior reads `venv.state_obs` and `venv.task_id`; `state_obs` and `tid` must
-    be those (checked for `tid`)."""
-    del state_obs
-    if tid != venv.task_id:
-        raise ValueError(f"tid {tid} is not the env's task id {venv.task_id}")
+    episodes)."""
     steps = venv.episode_steps
 
     def episode(key):

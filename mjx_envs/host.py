@@ -256,20 +256,6 @@ class HostVecEnv:
         return (OBS_SIZE,)
 
     @property
-    def episode_steps(self) -> int:
-        """Agent steps per episode: the horizon in env steps over the action repeat."""
-        return -(-self.horizon // self.action_repeat)
-
-    def state_obs(self, state: State) -> jax.Array:
-        """The 39-float state observation (priors and success detectors read it)."""
-        return state.info["state_obs"] if self.obs_mode == "pixels" else state.obs
-
-    def final_state_obs(self, state: State) -> jax.Array:
-        """A finished episode's last state observation (else the current one)."""
-        return (state.info["final_state_obs"] if self.obs_mode == "pixels"
-                else state.info["final_obs"])
-
-    @property
     def action_size(self) -> int:
         return ACTION_SIZE
 

@@ -60,10 +60,7 @@ def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
     programs = group(todo, max_runs_per_program * count, devices=mesh.devices.size * count,
                      runs_that_fit=lambda cfg: runs_that_fit(cfg, mesh) * count)
     if index == 0:
-        with open(os.path.join(out, "sweep.json"), "w") as f:
-            json.dump({"grid": g.name, "tasks": sorted({r.task for r in runs}),
-                       "runs": len(runs), "processes": count,
-                       "devices": [str(d) for d in mesh.devices.flat]}, f, indent=2)
+        _write_plan(out, g, runs, count, mesh)
     if progress:
         print(json.dumps({"sweep": g.name, "runs": len(runs), "missing": len(todo),
                           "programs": len(programs), "devices": mesh.devices.size}
@@ -86,13 +83,25 @@ def sweep(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
                "complete": finished == len(programs), "wall_time_s": time.perf_counter() - t0}
     if index != 0:  # process 0 writes the sweep's outputs
         return outputs
-    rows = collect(out, runs)
-    tasks_ = list(dict.fromkeys(r.task for r in runs))
-    variants = [v.name for v in g.variants]
-    fig = plot(out, rows, g.name, tasks_, variants)
-    outputs |= {"summary": write_summary(out, rows), "figure": fig,
-                "report": write_report(out, rows, g.name, g.description, tasks_, variants,
-                                       fig, len(runs))}
+    outputs |= _write_outputs(out, g, runs)
     if progress:
         print(json.dumps(outputs), flush=True)
     return outputs
+
+
+def _write_plan(out, g, runs, count, mesh) -> None:
+    with open(os.path.join(out, "sweep.json"), "w") as f:
+        json.dump({"grid": g.name, "tasks": sorted({r.task for r in runs}), "runs": len(runs),
+                   "processes": count, "devices": [str(d) for d in mesh.devices.flat]}, f,
+                  indent=2)
+
+
+def _write_outputs(out: str, g: Grid, runs: list[Run]) -> dict:
+    """summary.csv, the figure and report.md of every run of the grid finished in `out`."""
+    rows = collect(out, runs)
+    tasks = list(dict.fromkeys(r.task for r in runs))
+    variants = [v.name for v in g.variants]
+    fig = plot(out, rows, g.name, tasks, variants)
+    return {"summary": write_summary(out, rows), "figure": fig,
+            "report": write_report(out, rows, g.name, g.description, tasks, variants, fig,
+                                   len(runs))}
