@@ -19,7 +19,7 @@ import jax
 import numpy as np
 
 import mjx_envs
-from priors.rollout import prior_rollout
+from priors.rollouts import prior_rollout
 
 POLICIES = ("expert", "expert+uniform(0.5)", "expert+uniform(1)")
 # mujoco_warp's OverflowType bits that we report (types.py in mujoco_warp)

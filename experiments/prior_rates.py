@@ -16,7 +16,7 @@ import jax
 
 import mjx_envs
 import priors
-from priors.rollout import prior_rollout
+from priors.rollouts import prior_rollout
 
 
 def prior_success_rate(task: str, policy: str = "expert", episodes: int = 50, seed: int = 0,

@@ -26,7 +26,7 @@ from priors.experts import EXPERTS, expert_action
 from priors.host import host
 from priors import plan
 from priors.plan import plan_policy
-from priors.rollout import Rollout, prior_rollout, rollout
+from priors.rollouts import Rollout, prior_rollout, rollout
 from priors.success_priors import ground_truth, no_success, noisy
 from priors.value_priors import no_value, oracle
 

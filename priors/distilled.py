@@ -22,7 +22,7 @@ from flax import serialization
 
 import mjx_envs
 from priors.base import PolicyPrior
-from priors.rollout import rollout
+from priors.rollouts import rollout
 
 HIDDEN = (256, 256)
 DEFAULT_SOURCE = "expert+uniform(0.5)"

@@ -28,7 +28,7 @@ from flax import serialization
 
 import mjx_envs
 from priors.base import ValuePrior
-from priors.rollout import rollout
+from priors.rollouts import rollout
 
 EMBED = 32
 

@@ -214,7 +214,7 @@ def _finish(prog, out, runs, rows, ok, wall, mesh):
 
 def _prior_program(prog, out, mesh, padded, local):
     """The prior policy alone: cfg.eval_episodes episodes per run, its success rate."""
-    from priors.rollout import prior_rollout
+    from priors.rollouts import prior_rollout
 
     cfg = padded[0].cfg
     t0 = time.perf_counter()
