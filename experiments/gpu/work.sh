@@ -41,7 +41,7 @@ for s in "$@"; do case $s in
   old1) step 180 old1 $old $px --runs 1 --iterations 100 ;;   # first: pays Warp's kernel build
   pix1) step 120 pix1 $new $px --runs 1 --iterations 100 ;;
   pix1bf) step 120 pix1bf $new $px --runs 1 --iterations 100 $bf ;;
-  pixR) step 200 pixR $new $px --runs 4 16 --iterations 30 ;;
+  pixR) step 200 pixR $new $px --runs 16 --iterations 30 ;;
   oldR) step 150 oldR $old $px --runs 16 --iterations 30 ;;
   pixRbf) step 150 pixRbf $new $px --runs 16 --iterations 30 $bf ;;
   prof) step 200 prof $new $px --runs --iterations 20 --profile /tmp/fac-trace ;;
