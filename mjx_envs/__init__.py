@@ -2,6 +2,11 @@
 
     env = mjx_envs.make("drawer-open")                 # one env; batch with jax.vmap
     venv = mjx_envs.make_vec("drawer-open", 1024, obs="pixels")   # the paper's setting
+
+`base` (physics backends, `FrankaTaskEnv` with the abstract task hooks), `tasks/` (one task
+per file), `wrappers`, `vec` (`make_vec`'s `VecEnv`), `batched` (`BatchedEnv`: the batched-env
+contract that `VecEnv` and `host.HostVecEnv` keep), `pixels` (Warp's batch renderer), `cpu`
+(MuJoCo's C engine), `brax_env` and `gym` (other trainers' APIs), `host` (Meta-World itself).
 """
 
 from __future__ import annotations

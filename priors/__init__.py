@@ -9,7 +9,8 @@ Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `distil
 `+`-joined corruptions `discretize`, `uniform(p)`, `invert(p)`. Value priors: `oracle`,
 `oracle(scale)`, `vip:PATH` (`python -m priors.vip`), `none`. Success priors: `ground_truth`,
 `noisy(fp,fn)`, `learned:PATH` (classifier, `python -m priors.learned_success`), `none`.
-`rollout(venv, prior, key)`: a policy prior acting alone in a batched env (`priors.rollout`).
+`rollout(venv, prior, key)`: a policy prior acting alone in a batched env (`priors.rollouts`).
+Shipped weights: `priors/weights/` (`weights_path`).
 """
 
 from __future__ import annotations
