@@ -102,3 +102,29 @@ def test_pixels_obs(new_task):
     assert s.obs.shape == (84, 84, 3) and s.obs.dtype == jnp.uint8
     assert s.info["state_obs"].shape == (39,)
     assert np.asarray(s.obs).std() > 5
+
+
+def test_a_hard_press_holds_the_button_on_its_housing():
+    """As in Meta-World, a pressed button's cap rests on the housing (obj_to_target ~1 cm, so
+    success holds while the hand keeps pushing), and fingers pushed through the thin cap rest
+    on the rod: the button neither passes its housing nor springs back past the hand."""
+    import jax.numpy as jnp
+
+    import priors
+
+    env = mjx_envs.make("button-press-topdown", impl="cpu")
+    adr = env.qpos_adr("btnbox_joint")
+    prior = priors.make_policy("expert", "button-press-topdown")
+    tid = mjx_envs.task_id("button-press-topdown")
+    step = jax.jit(env.step)
+    s = jax.jit(env.reset)(jax.random.key(0))
+    for t in range(60):  # the expert brings the hand over the button
+        a, _ = priors.act(prior, priors.prior_input(s.obs[None], tid), (), jax.random.key(t))
+        s = step(s, a[0])
+    qs, succ = [], []
+    for _ in range(80):  # then straight down, full force
+        s = step(s, jnp.array([0.0, 0.0, -1.0, 1.0]))
+        qs.append(float(s.data.qpos[adr]))
+        succ.append(float(s.metrics["success"]))
+    assert min(qs) > -0.11 and -0.095 < qs[-1] < -0.07, (min(qs), qs[-1])
+    assert succ[-1] == 1.0 and sum(succ[-40:]) == 40

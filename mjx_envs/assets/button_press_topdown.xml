@@ -37,8 +37,17 @@
           <geom class="btn_vis" type="cylinder" euler="1.57 0 0" pos="0 -0.166 0" size="0.026 0.008" rgba="0.6 0 0 1"/>
           <geom class="btn_vis" type="cylinder" euler="1.57 0 0" pos="0 -0.183 0" size="0.043 0.011" rgba="0.6 0 0 1"/>
           <geom name="btnGeom" class="btn_col" pos="0 -0.183 0" size="0.043 0.011 0.043" group="3"/>
+          <!-- the rod collides too (Meta-World's does), so fingers pushed through the thin cap
+               under a hard press rest on it instead of passing the button -->
+          <geom name="btnRod" class="btn_col" pos="0 -0.128 0" size="0.021 0.039 0.021" group="3"/>
         </body>
       </body>
     </body>
   </worldbody>
+  <contact>
+    <!-- a pressed cap rests on the housing's top face (q ~ -0.082, obj_to_target ~1 cm), as in
+         Meta-World, whose box is welded to the world so parent-child contacts count; the fixture
+         joints here make MuJoCo filter them (and btn_col geoms never collide with each other) -->
+    <pair geom1="btnGeom" geom2="box_top" condim="3" solimp="0.99 0.99 0.01" solref="0.01 1"/>
+  </contact>
 </mujoco>
