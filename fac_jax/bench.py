@@ -84,7 +84,8 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
     res = _steady(cfg)
     cfg = res.cfg
-    init, run, _ = make_train(res, num_runs=runs)
+    trainer = make_train(res, num_runs=runs)
+    init, run, _ = trainer
     keys = jax.random.split(jax.random.key(cfg.seed), runs)
     if runs > 1:
         init_j = jax.jit(jax.vmap(init))
@@ -102,8 +103,8 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
     ts, m = compiled(ts)
     jax.block_until_ready(m)
     run_s = time.perf_counter() - t0
-    frames = runs * iterations * cfg.num_envs * cfg.action_repeat
-    updates = runs * iterations * int(round(cfg.agent.utd * cfg.num_envs))
+    frames = runs * iterations * trainer.frames_per_iteration
+    updates = runs * iterations * trainer.setup.sizes.updates_per_iteration
     per_run_fps = frames / runs / run_s
     return {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs, "runs": runs,
             "hidden_dim": cfg.agent.hidden_dim, "batch_size": cfg.agent.batch_size,

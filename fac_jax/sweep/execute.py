@@ -225,11 +225,11 @@ def _prior_program(prog, out, mesh, padded, local):
     params = put(_stack([run_prior_params(r)["policy"] for r in padded]))
     won, ret, _ = jax.device_get(_sharded(mesh, roll, 2)(keys, params))
     wall = time.perf_counter() - t0
+    ev = {"eval_success_rate": won.mean(axis=-1), "eval_return": ret.mean(axis=-1)}
     runs = list(prog.runs)
     rows = {}
     for i, r in enumerate(runs):
-        rows[r.name] = [{"frames": 0, "eval_success_rate": float(won[i].mean()),
-                         "eval_return": float(ret[i].mean()), "wall_time_s": wall}]
+        rows[r.name] = [loop.row_of(None, ev, i, 0, wall)]
         run_files.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
     _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall, mesh)
     return True
