@@ -102,11 +102,12 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
         succ_obs = random_shift(k_aug3, succ_obs)
 
     # next and success-buffer observations pass the (pre-update) encoder without gradient,
-    # in one batch: one conv pass instead of two
+    # in one batch: one conv pass instead of two; without a success buffer (DrQ-v2) only
+    # the next observations do, and L_succ is 0
     n = next_obs.shape[0]
-    h_rest = jax.lax.stop_gradient(nets.encode(
-        agent.encoder, jnp.concatenate([next_obs, succ_obs.astype(next_obs.dtype)])))
-    h_next, h_succ = h_rest[:n], h_rest[n:]
+    rest = [next_obs, succ_obs.astype(next_obs.dtype)] if cfg.use_success_buffer else [next_obs]
+    h_rest = jax.lax.stop_gradient(nets.encode(agent.encoder, jnp.concatenate(rest)))
+    h_next, h_succ = h_rest[:n], (h_rest[n:] if cfg.use_success_buffer else None)
 
     def critic_loss_fn(params):
         enc, critic = params
@@ -129,9 +130,12 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
         mu = nets.actor.apply(actor, h)
         a = losses.sample_clipped(k_pi, mu, std, cfg.std_clip)
         q1, q2 = nets.critic.apply(critic, h, a)
-        succ_mu = nets.actor.apply(actor, h_succ)
+        if h_succ is None:
+            succ_mu, succ_valid = mu, jnp.zeros(mu.shape[0])
+        else:
+            succ_mu, succ_valid = nets.actor.apply(actor, h_succ), succ["valid"]
         return losses.actor_loss(jnp.minimum(q1, q2), mu, std, batch["prior_action"], succ_mu,
-                                 succ["action"], succ["valid"], hp.alpha, hp.beta, use_prior)
+                                 succ["action"], succ_valid, hp.alpha, hp.beta, use_prior)
 
     (a_loss, a_metrics), g_actor = jax.value_and_grad(actor_loss_fn, has_aux=True)(agent.actor)
     actor, actor_opt = _apply(nets, agent.actor, agent.actor_opt, g_actor, hp.lr)
