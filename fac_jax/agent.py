@@ -118,7 +118,8 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
         y = jax.lax.stop_gradient(losses.nstep_target(batch["return"], batch["discount"], tq1, tq2))
         q1, q2 = nets.critic.apply(critic, h, batch["action"])
         loss = losses.critic_loss(q1, q2, y, batch["valid"])
-        return loss, (h, {"critic_loss": loss, "q": q1.mean(), "target_q": y.mean()})
+        return loss, (h, {"critic_loss": loss, "q": q1.mean(), "q_max": jnp.maximum(q1, q2).max(),
+                          "target_q": y.mean(), "target_q_max": y.max()})
 
     (_, (h, c_metrics)), (g_enc, g_critic) = jax.value_and_grad(critic_loss_fn, has_aux=True)(
         (agent.encoder, agent.critic))
@@ -142,7 +143,9 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
     target = optax.incremental_update(critic, agent.critic_target, hp.tau)
     agent = AgentState(encoder=enc, actor=actor, critic=critic, critic_target=target,
                        encoder_opt=enc_opt, actor_opt=actor_opt, critic_opt=critic_opt)
-    return agent, c_metrics | a_metrics | {"actor_loss": a_loss}
+    weighted = {"alpha_l_succ": hp.alpha * a_metrics["l_succ"],
+                "beta_l_reg": hp.beta * a_metrics["l_reg"]}
+    return agent, c_metrics | a_metrics | weighted | {"actor_loss": a_loss}
 
 
 def _with_lr(opt_state, lr):

@@ -141,6 +141,11 @@ class SuccessBuffer:
     stage_action: jax.Array  # [E, H, 4]
 
 
+def success_fill(sb: SuccessBuffer) -> jax.Array:
+    """Fraction of the success buffer's episode slots that hold an episode."""
+    return jnp.mean((sb.length > 0).astype(jnp.float32))
+
+
 def success_init(capacity: int, num_envs: int, horizon: int, obs_example: jax.Array,
                  frame_stack: int = 1):
     """`frame_stack` > 1: `obs_example` is a stack of that many frames on its last axis."""

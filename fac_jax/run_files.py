@@ -17,9 +17,13 @@ import numpy as np
 
 from fac_jax.config import TrainConfig
 
+# the gradient updates' means (NaN before the first update) and the stored reward's terms
+UPDATE_FIELDS = ("critic_loss", "actor_loss", "actor_q", "l_reg", "l_succ", "alpha_l_succ",
+                 "beta_l_reg", "q", "q_max", "target_q", "target_q_max")
+REWARD_FIELDS = ("reward", "r_success", "r_shaping", "env_reward")
 CSV_FIELDS = ("frames", "eval_success_rate", "eval_return", "wall_time_s", "train_episodes",
-              "train_success_rate", "critic_loss", "actor_loss", "l_reg", "l_succ", "q",
-              "reward", "prior_success", "success_buffer", "diverged")
+              "train_success_rate") + UPDATE_FIELDS + REWARD_FIELDS + (
+              "prior_success", "std", "success_buffer", "success_buffer_fill", "diverged")
 
 
 def save_checkpoint(path: str, ts, iteration: int, wall: float) -> None:
@@ -84,10 +88,15 @@ def metrics_row(m: dict, ev: dict, frames: int, wall: float) -> dict:
            "eval_return": float(ev["eval_return"]), "wall_time_s": float(wall),
            "train_episodes": int(done),
            "train_success_rate": float(m["episode_success"].sum() / max(done, 1)),
-           "reward": float(m["reward"].mean()), "prior_success": float(m["prior_success"].mean()),
-           "success_buffer": int(m["success_buffer"][-1]), "diverged": int(m["diverged"].sum())}
-    for k in ("critic_loss", "actor_loss", "l_reg", "l_succ", "q"):
-        row[k] = float(m[k][upd].mean()) if upd.any() else float("nan")
+           "prior_success": float(m["prior_success"].mean()), "std": float(m["std"][-1]),
+           "success_buffer": int(m["success_buffer"][-1]),
+           "success_buffer_fill": float(m["success_buffer_fill"][-1]),
+           "diverged": int(m["diverged"].sum())}
+    for k in REWARD_FIELDS:
+        row[k] = float(m[k].mean())
+    for k in UPDATE_FIELDS:  # max fields: the chunk's largest, the rest its mean
+        v = m[k][upd]
+        row[k] = float((v.max() if k.endswith("_max") else v.mean()) if upd.any() else "nan")
     return row
 
 
@@ -131,3 +140,40 @@ def plot_success(rows, path, task):
     fig.tight_layout()
     fig.savefig(path)
     plt.close(fig)
+
+
+TERM_PANELS = (("reward terms (per step)", ("r_success", "r_shaping", "env_reward"), False),
+               ("actor loss terms", ("actor_q", "alpha_l_succ", "beta_l_reg"), False),
+               ("Q and its targets", ("q", "q_max", "target_q", "target_q_max"), False),
+               ("critic loss", ("critic_loss",), True),
+               ("success buffer fill, std", ("success_buffer_fill", "std"), False))
+
+
+def plot_terms(rows, path, task) -> bool:
+    """terms.png: the reward's terms, the actor loss's terms, Q and its targets, the critic
+    loss, the success buffer's fill and the exploration std over frames (metrics.csv's
+    columns). False (nothing written) when the rows carry none of them (e.g. Brax runs)."""
+    def col(k):
+        return np.array([r.get(k, np.nan) for r in rows], dtype=float)
+
+    if not rows or not np.isfinite(col("critic_loss")).any():
+        return False
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    x = col("frames")
+    fig, axes = plt.subplots(1, len(TERM_PANELS), figsize=(3.2 * len(TERM_PANELS), 2.8), dpi=110)
+    for ax, (title, keys, log) in zip(axes, TERM_PANELS):
+        for k in keys:
+            ax.plot(x, col(k), marker=".", label=k)
+        if log:
+            ax.set_yscale("log")
+        ax.set(xlabel="frames", title=title)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=6)
+    fig.suptitle(task, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+    return True

@@ -18,7 +18,7 @@ import jax
 from fac_jax import loop
 from fac_jax.config import TrainConfig, resolve
 from fac_jax.progress import Progress, sub_chunk
-from fac_jax.run_files import (config_json, eval_key, eval_schedule, plot_success,
+from fac_jax.run_files import (config_json, eval_key, eval_schedule, plot_success, plot_terms,
                                save_checkpoint, write_rows)
 from fac_jax.train import make_train
 from fac_jax.video import write_eval_video
@@ -75,6 +75,7 @@ def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = Tru
         return rows
     save_checkpoint(ckpt, ts, it, rows[-1]["wall_time_s"])
     plot_success(rows, os.path.join(out, "success.png"), cfg.task)
+    plot_terms(rows, os.path.join(out, "terms.png"), cfg.task)
     if video and envs is None:  # the video renders our MJX port
         write_eval_video(cfg, ts.agent, os.path.join(out, "eval"), video_size, video_episodes)
     return rows

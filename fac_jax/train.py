@@ -232,18 +232,23 @@ def act(su: Setup, ts: TrainState, inp, std, keys):
 def reward(su: Setup, ts: TrainState, inp, ns, key):
     """The stored reward of a transition into `ns`: FAC's Eq. 4 (success prior M_R, value
     prior M_V shaping), the success reward alone, or the env's dense reward.
-    -> (reward, M_R)."""
+    -> (reward, M_R, terms): terms are the reward's parts, logged per iteration
+    (`r_success` lambda*M_R, `r_shaping` gamma*M_V(s') - M_V(s), `env_reward` the dense
+    reward, for reference whichever reward is stored)."""
     hp = ts.hparams
     next39 = su.venv.final_state_obs(ns)
     m_r = priors.success(ts.success_prior, su.prior_in(next39, ns.metrics["success"]), key)
+    zero = jnp.zeros_like(ns.reward)
+    terms = {"r_success": zero, "r_shaping": zero, "env_reward": ns.reward}
     if su.cfg.agent.reward == "fac":
         v_s = priors.value(ts.value_prior, inp)
         v_next = priors.value(ts.value_prior,
                               su.prior_in(next39, frames=ns.info["final_obs"]))
-        return losses.shaped_reward(m_r, v_s, v_next, hp.lam, hp.gamma), m_r
+        terms |= {"r_success": hp.lam * m_r, "r_shaping": hp.gamma * v_next - v_s}
+        return losses.shaped_reward(m_r, v_s, v_next, hp.lam, hp.gamma), m_r, terms
     if su.cfg.agent.reward == "success":
-        return hp.lam * m_r, m_r
-    return ns.reward, m_r
+        return hp.lam * m_r, m_r, terms | {"r_success": hp.lam * m_r}
+    return ns.reward, m_r, terms
 
 
 def store(su: Setup, ts: TrainState, ns, action, r, prior_a, m_r, carry, key) -> TrainState:
@@ -307,17 +312,18 @@ def iteration(su: Setup, ts: TrainState):
     inp = su.prior_in(su.venv.state_obs(s), frames=s.obs)
     action, prior_a, carry = act(su, ts, inp, std, (k_prior, k_act, k_rand))
     ns = su.venv.step(s, action)
-    r, m_r = reward(su, ts, inp, ns, k_succ)
+    r, m_r, terms = reward(su, ts, inp, ns, k_succ)
     ts = store(su, ts, ns, action, r, prior_a, m_r, carry, key)
     ready = ((frames + su.sizes.frames_per_iteration >= cfg.seed_frames)
              & (ts.replay.size > cfg.agent.nstep + cfg.frame_stack))
     ts, upd_metrics = learn(su, ts, ready, std, k_upd)
     last = ns.done > 0
-    return ts, upd_metrics | {
+    return ts, upd_metrics | jax.tree.map(jnp.mean, terms) | {
         "reward": r.mean(), "prior_success": m_r.mean(), "std": std,
         "episodes_done": last.sum(), "episode_success": jnp.sum(ns.info["episode_success"] * last),
         "episode_return": jnp.sum(ns.info["episode_return"] * last),
         "diverged": ns.metrics["diverged"].sum(), "success_buffer": ts.success_buffer.count,
+        "success_buffer_fill": buffers.success_fill(ts.success_buffer),
         "updated": ready.astype(jnp.float32)}
 
 

@@ -199,6 +199,7 @@ def _finish(prog, out, runs, rows, ok, wall, mesh):
     for i, r in enumerate(runs):
         if rows[r.name]:
             run_files.plot_success(rows[r.name], os.path.join(run_dir(out, r), "success.png"), r.task)
+            run_files.plot_terms(rows[r.name], os.path.join(run_dir(out, r), "terms.png"), r.task)
         status = {"status": "done" if ok[i] else "failed", "program": prog.id,
                   "runs_in_program": len(runs), "program_wall_time_s": wall,
                   "wall_time_s_per_run": wall / len(runs), "devices": mesh.devices.size,
