@@ -127,18 +127,25 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
     enc, enc_opt = _apply(nets, agent.encoder, agent.encoder_opt, g_enc, hp.lr)
     h = jax.lax.stop_gradient(h)
 
-    def actor_loss_fn(actor):
+    def actor_means(actor):  # the actor's mean on replay and on success-buffer samples
         mu = nets.actor.apply(actor, h)
+        return mu, (mu if h_succ is None else nets.actor.apply(actor, h_succ))
+
+    def actor_loss_fn(means):
+        mu, succ_mu = means
         a = losses.sample_clipped(k_pi, mu, std, cfg.std_clip)
         q1, q2 = nets.critic.apply(critic, h, a)
-        if h_succ is None:
-            succ_mu, succ_valid = mu, jnp.zeros(mu.shape[0])
-        else:
-            succ_mu, succ_valid = nets.actor.apply(actor, h_succ), succ["valid"]
+        succ_valid = jnp.zeros(mu.shape[0]) if h_succ is None else succ["valid"]
         return losses.actor_loss(jnp.minimum(q1, q2), mu, std, batch["prior_action"], succ_mu,
                                  succ["action"], succ_valid, hp.alpha, hp.beta, use_prior)
 
-    (a_loss, a_metrics), g_actor = jax.value_and_grad(actor_loss_fn, has_aux=True)(agent.actor)
+    # the loss is differentiated w.r.t. the means, then pulled back to the parameters: the
+    # same gradient, and the terms' pulls on the action are read off for the metrics
+    means, pull_back = jax.vjp(actor_means, agent.actor)
+    (a_loss, a_metrics), g_means = jax.value_and_grad(actor_loss_fn, has_aux=True)(means)
+    (g_actor,) = pull_back(g_means)
+    a_metrics |= _action_pulls(means, g_means, batch["prior_action"], succ, h_succ is None,
+                               std, hp.beta * use_prior)
     actor, actor_opt = _apply(nets, agent.actor, agent.actor_opt, g_actor, hp.lr)
     target = optax.incremental_update(critic, agent.critic_target, hp.tau)
     agent = AgentState(encoder=enc, actor=actor, critic=critic, critic_target=target,
@@ -146,6 +153,23 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
     weighted = {"alpha_l_succ": hp.alpha * a_metrics["l_succ"],
                 "beta_l_reg": hp.beta * a_metrics["l_reg"]}
     return agent, c_metrics | a_metrics | weighted | {"actor_loss": a_loss}
+
+
+def _action_pulls(means, g_means, prior_action, succ, no_succ, std, beta) -> dict:
+    """Per-sample gradient norms w.r.t. the actor's mean action of the actor loss's terms
+    (Eq. 1): `grad_q` of -min Q, `grad_reg` of beta*L_reg, `grad_succ` of alpha*L_succ (valid
+    rows); `actor_saturated`: the fraction of mean-action entries beyond 0.99 in magnitude."""
+    mu, _ = means
+    g_mu, g_succ = g_means
+    n = mu.shape[0]
+    reg = beta * (mu - prior_action) / jnp.square(std)  # d(beta*KL)/d(mu) per sample
+    norm = lambda g: jnp.sqrt(jnp.sum(jnp.square(g), axis=-1))  # noqa: E731
+    out = {"grad_q": jnp.mean(norm(n * g_mu - reg)), "grad_reg": jnp.mean(norm(reg)),
+           "actor_saturated": jnp.mean((jnp.abs(mu) > 0.99).astype(jnp.float32))}
+    valid = jnp.zeros(n) if no_succ else succ["valid"]
+    n_valid = jnp.maximum(jnp.sum(valid), 1.0)
+    out["grad_succ"] = jnp.sum(valid * norm(n_valid * g_succ)) / n_valid
+    return out
 
 
 def _with_lr(opt_state, lr):

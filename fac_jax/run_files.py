@@ -19,7 +19,8 @@ from fac_jax.config import TrainConfig
 
 # the gradient updates' means (NaN before the first update) and the stored reward's terms
 UPDATE_FIELDS = ("critic_loss", "actor_loss", "actor_q", "l_reg", "l_succ", "alpha_l_succ",
-                 "beta_l_reg", "q", "q_max", "target_q", "target_q_max")
+                 "beta_l_reg", "grad_q", "grad_reg", "grad_succ", "actor_saturated", "q",
+                 "q_max", "target_q", "target_q_max")
 REWARD_FIELDS = ("reward", "r_success", "r_shaping", "env_reward")
 CSV_FIELDS = ("frames", "eval_success_rate", "eval_return", "wall_time_s", "train_episodes",
               "train_success_rate") + UPDATE_FIELDS + REWARD_FIELDS + (
@@ -144,6 +145,7 @@ def plot_success(rows, path, task):
 
 TERM_PANELS = (("reward terms (per step)", ("r_success", "r_shaping", "env_reward"), False),
                ("actor loss terms", ("actor_q", "alpha_l_succ", "beta_l_reg"), False),
+               ("their pulls on the action", ("grad_q", "grad_reg", "grad_succ"), True),
                ("Q and its targets", ("q", "q_max", "target_q", "target_q_max"), False),
                ("critic loss", ("critic_loss",), True),
                ("success buffer fill, std", ("success_buffer_fill", "std"), False))
