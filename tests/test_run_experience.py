@@ -49,8 +49,19 @@ def test_sub_chunks_divide_evenly_and_bar_prints_rows(capsys):
     assert '"frames": 50' in capsys.readouterr().out
 
 
-def test_train_ends_with_a_summary(tmp_path):
+def test_train_ends_with_a_summary_of_its_rows(tmp_path):
     rows = runner.train(TINY, str(tmp_path), video=False, progress=False)
     s = runner.summary(rows, str(tmp_path))
-    assert s["frames"] == rows[-1]["frames"] >= 32 and "metrics.csv" in s["files"]
-    assert s["best_success"] >= s["final_success"] and "checkpoint.npz" in s["files"]
+    assert s["frames"] == rows[-1]["frames"] >= 32 and len(rows) >= 2
+    assert s["final_success"] == rows[-1]["eval_success_rate"]
+    assert s["best_success"] == max(r["eval_success_rate"] for r in rows)
+    assert {"metrics.csv", "checkpoint.npz", "config.json", "success.png"} <= set(s["files"])
+
+
+def test_summary_reports_the_last_row_and_the_first_best_row(tmp_path):
+    rows = [{"frames": f, "eval_success_rate": r, "wall_time_s": w}
+            for f, r, w in [(10, 0.1, 1.0), (20, 0.8, 2.0), (30, 0.8, 3.0), (40, 0.3, 4.04)]]
+    s = runner.summary(rows, str(tmp_path))
+    assert (s["final_success"], s["best_success"], s["best_at_frames"]) == (0.3, 0.8, 20)
+    assert (s["frames"], s["wall_time_s"]) == (40, 4.0)
+    assert runner.summary([], str(tmp_path)) == {"out": str(tmp_path), "frames": 0}

@@ -1,0 +1,345 @@
+"""FAC's equations (`fac_jax.losses`) one by one against hand numbers and closed forms, the
+n-step windows of the replay end to end, and which parameters each loss of `agent.update`
+moves. All synthetic, no env."""
+
+import functools
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+import pytest
+
+from fac_jax import buffers, losses
+from fac_jax.agent import HParams, Networks, update
+from fac_jax.config import AgentConfig
+from fac_jax.networks import random_shift
+
+# ---- n-step windows through replay_add / replay_sample (gamma 0.5, n 3, reward r_t = t) ----
+# Every episode end in this codebase is `last` and bootstraps (Meta-World episodes end at the
+# time limit; there are no terminal states), so an end is a truncation: discount gamma^m > 0.
+
+
+def _fill(pixels, steps, ends, cap=16):
+    """One env; step t has reward t and observation t (state: obs[0]; pixels: every value of
+    its 2x2x3 frame); the final observation of an episode ending after step t is 100 + t,
+    unlike the next episode's first observation (t + 1)."""
+    ex = jnp.zeros((2, 2, 9), jnp.uint8) if pixels else jnp.zeros(39)
+    buf = buffers.replay_init(1, cap, ex, pixels, horizon=5)
+    t_in_ep, add = 0, jax.jit(buffers.replay_add, static_argnames="pixels")
+    for t in range(steps):
+        ob = lambda v: (jnp.full((1, 2, 2, 9), v, jnp.uint8) if pixels  # noqa: E731
+                        else jnp.zeros((1, 39)).at[0, 0].set(v))
+        buf = add(buf, ob(t), jnp.zeros((1, 4)), jnp.full(1, float(t)),
+                  jnp.zeros((1, 4)), jnp.array([t in ends]), jnp.array([t_in_ep]),
+                  ob(100 + t if t in ends else t + 1), pixels=pixels)
+        t_in_ep = 0 if t in ends else t_in_ep + 1
+    return buf
+
+
+@functools.cache
+def _windows(pixels):
+    """{start step: (return, discount, next obs, obs)} over a large sample."""
+    if pixels:  # 14 steps, episodes end after steps 5 and 10
+        buf = _fill(True, 14, ends={5, 10})
+    else:  # 20 steps into 16 rows (steps 0-3 overwritten), episodes end after 7 and 12
+        buf = _fill(False, 20, ends={7, 12})
+    sample = jax.jit(buffers.replay_sample, static_argnums=(2, 3, 5, 6))
+    b = jax.device_get(sample(buf, jax.random.key(0), 1024, 3, 0.5, 3, pixels))
+    assert np.all(b["valid"] == 1)
+    if pixels:  # the stacks' frames as numbers: [B, 3]
+        obs, nxt = b["obs"][:, 0, 0, ::3], b["next_obs"][:, 0, 0, ::3]
+        start = obs[:, -1]
+    else:
+        obs, nxt = b["obs"][:, 0], b["next_obs"][:, 0]
+        start = obs
+    out = {}
+    for i, s in enumerate(start.astype(int)):
+        out.setdefault(s, (b["return"][i], b["discount"][i], nxt[i].tolist(), obs[i].tolist()))
+    return out
+
+
+# by hand: ret = r_s + .5 r_{s+1} + .25 r_{s+2}, cut after an episode's last step
+STATE = {  # start: (return, discount, next obs)
+    4: (4 + 2.5 + 1.5, 0.125, 7),      # inside episode 0..7
+    5: (5 + 3 + 1.75, 0.125, 107),     # ends exactly at the end (m = n): final obs
+    6: (6 + 3.5, 0.25, 107),           # m = 2
+    7: (7, 0.5, 107),                  # m = 1
+    8: (8 + 4.5 + 2.5, 0.125, 11),
+    9: (9 + 5 + 2.75, 0.125, 12),
+    10: (10 + 5.5 + 3, 0.125, 112),
+    11: (11 + 6, 0.25, 112),
+    12: (12, 0.5, 112),
+    13: (13 + 7 + 3.75, 0.125, 16),
+    14: (14 + 7.5 + 4, 0.125, 17),
+    15: (15 + 8 + 4.25, 0.125, 18),
+    16: (16 + 8.5 + 4.5, 0.125, 19),   # wraps the 16 rows
+}
+
+
+def _check(pixels, table, starts):
+    got = _windows(pixels)
+    for s in starts:
+        ret, disc, nxt = table[s][:3]
+        np.testing.assert_allclose(got[s][0], ret, rtol=1e-6, err_msg=f"return from {s}")
+        np.testing.assert_allclose(got[s][1], disc, rtol=1e-6, err_msg=f"discount from {s}")
+        assert got[s][2] == nxt, (s, got[s][2], nxt)
+
+
+def test_replay_samples_no_overwritten_row_and_no_window_past_the_newest_row():
+    # state: steps 0-3 are overwritten, 19 is the newest (a start of 18 would read row 4 =
+    # step 4 as its third step); pixels: 13 is the newest, and a window's next stack needs
+    # the row after the window
+    assert set(STATE) <= set(_windows(False)) <= set(range(4, 18))
+    assert set(PIXELS) <= set(_windows(True)) <= set(range(0, 11))
+
+
+def test_nstep_window_inside_an_episode_sums_n_rewards_and_bootstraps_gamma_n():
+    _check(False, STATE, [4, 8, 9, 13, 14, 15, 16])
+
+
+def test_nstep_window_stops_at_an_episode_end_and_bootstraps_its_final_obs():
+    _check(False, STATE, [6, 7, 11, 12])  # m < n: gamma^m, final obs (not the next reset)
+
+
+def test_nstep_time_limit_end_is_a_truncation_discount_gamma_m_not_zero():
+    _check(False, STATE, [5, 10])  # windows ending on the last step: gamma^3, final obs
+    assert all(_windows(False)[s][1] > 0 for s in STATE)
+
+
+PIXELS = {  # start: (return, discount, next stack, obs stack); episodes 0-5, 6-10, 11-
+    2: (2 + 1.5 + 1, 0.125, [3, 4, 5], [0, 1, 2]),
+    3: (3 + 2 + 1.25, 0.125, [4, 5, 105], [1, 2, 3]),
+    4: (4 + 2.5, 0.25, [4, 5, 105], [2, 3, 4]),
+    5: (5, 0.5, [4, 5, 105], [3, 4, 5]),
+    6: (6 + 3.5 + 2, 0.125, [7, 8, 9], [6, 6, 6]),  # stack clipped at the episode start
+    7: (7 + 4 + 2.25, 0.125, [8, 9, 10], [6, 6, 7]),
+    8: (8 + 4.5 + 2.5, 0.125, [9, 10, 110], [6, 7, 8]),
+    9: (9 + 5, 0.25, [9, 10, 110], [7, 8, 9]),
+    10: (10, 0.5, [9, 10, 110], [8, 9, 10]),
+}
+
+
+def test_pixel_nstep_windows_stacks_and_final_frames_match_hand_numbers():
+    _check(True, PIXELS, PIXELS)
+    for s, row in PIXELS.items():
+        assert _windows(True)[s][3] == row[3], s
+
+
+# ---- the equations ----
+
+def test_nstep_target_adds_the_discounted_min_of_the_two_target_critics():
+    y = losses.nstep_target(jnp.array([1.0, 2.0, 0.5]), jnp.array([0.5, 0.25, 0.125]),
+                            jnp.array([10.0, -4.0, 8.0]), jnp.array([6.0, -2.0, 8.0]))
+    np.testing.assert_allclose(np.asarray(y), [1 + 0.5 * 6, 2 - 0.25 * 4, 0.5 + 0.125 * 8])
+
+
+def test_critic_loss_sums_both_critics_and_averages_over_valid_rows_only():
+    q1, q2 = jnp.array([1.0, 2.0, 3.0]), jnp.array([2.0, 2.0, 5.0])
+    y, w = jnp.array([0.0, 1.0, 300.0]), jnp.array([1.0, 1.0, 0.0])
+    np.testing.assert_allclose(float(losses.critic_loss(q1, q2, y, w)), ((1 + 4) + (1 + 1)) / 2)
+    g = jax.grad(lambda q: losses.critic_loss(q, q2, y, w))(q1)
+    np.testing.assert_allclose(np.asarray(g), [2 * 1 / 2, 2 * 1 / 2, 0.0])
+    assert float(losses.critic_loss(q1, q2, y, jnp.zeros(3))) == 0.0
+
+
+def _kl_closed_form(m0, s0, m1, s1):
+    """KL(N(m0, S0) || N(m1, S1)), the general formula (trace, Mahalanobis, log-det)."""
+    k, inv = len(m0), np.linalg.inv(s1)
+    d = m1 - m0
+    return 0.5 * (np.trace(inv @ s0) + d @ inv @ d - k
+                  + np.log(np.linalg.det(s1) / np.linalg.det(s0)))
+
+
+def test_gaussian_kl_matches_the_closed_form_kl_with_shared_sigma():
+    rng = np.random.default_rng(0)
+    mu_p, mu_q = rng.uniform(-1, 1, (5, 4)), rng.uniform(-1, 1, (5, 4))
+    for sigma in (0.1, 0.45, 1.0):
+        cov = sigma ** 2 * np.eye(4)
+        want = [_kl_closed_form(a, cov, b, cov) for a, b in zip(mu_p, mu_q)]
+        got = losses.gaussian_kl(jnp.float32(mu_p), jnp.float32(mu_q), sigma)
+        np.testing.assert_allclose(np.asarray(got), want, rtol=1e-5)
+
+
+def _actor_terms(use_prior=1.0, succ_valid=(1.0, 1.0, 0.0)):
+    """-mean Q = -2; L_reg = mean(.04, .16) / (2 * .25) = .2; L_succ over the 2 valid rows =
+    mean(.01, .09) / .5 = .1 (the invalid row's KL is 8); alpha 2, beta 3."""
+    return losses.actor_loss(
+        jnp.array([1.0, 3.0]), jnp.array([[0.0, 0, 0, 0], [0.5, 0, 0, 0]]), 0.5,
+        jnp.array([[0.2, 0, 0, 0], [0.5, 0.4, 0, 0]]),
+        jnp.array([[0.0] * 4, [0.0] * 4, [1.0] * 4]),
+        jnp.array([[0.1, 0, 0, 0], [0.3, 0, 0, 0], [0.0] * 4]), jnp.array(succ_valid),
+        2.0, 3.0, use_prior)
+
+
+def test_actor_loss_is_minus_q_plus_alpha_l_succ_plus_beta_l_reg():
+    total, m = _actor_terms()
+    got = [float(total), float(m["actor_q"]), float(m["l_reg"]), float(m["l_succ"])]
+    np.testing.assert_allclose(got, [-2 + 2 * 0.1 + 3 * 0.2, 2, 0.2, 0.1], rtol=1e-6)
+
+
+def test_actor_loss_l_reg_is_zero_without_a_prior():
+    total, m = _actor_terms(use_prior=0.0)
+    assert float(m["l_reg"]) == 0.0
+    np.testing.assert_allclose(float(total), -2 + 2 * 0.1, rtol=1e-6)
+
+
+def test_actor_loss_l_succ_is_zero_and_gradient_free_when_no_success_row_is_valid():
+    total, m = _actor_terms(succ_valid=(0.0, 0.0, 0.0))
+    assert float(m["l_succ"]) == 0.0
+    np.testing.assert_allclose(float(total), -2 + 3 * 0.2, rtol=1e-6)
+    g = jax.grad(lambda s: losses.actor_loss(jnp.zeros(2), jnp.zeros((2, 4)), 0.5,
+                                             jnp.zeros((2, 4)), s, jnp.ones((3, 4)),
+                                             jnp.zeros(3), 1.0, 1.0, 1.0)[0])
+    assert np.all(np.asarray(g(jnp.zeros((3, 4)))) == 0)
+
+
+def test_shaped_reward_is_lambda_success_plus_gamma_next_value_minus_value():
+    r = losses.shaped_reward(jnp.array([0.0, 1.0, 1.0]), jnp.array([-2.0, -0.5, 3.0]),
+                             jnp.array([-1.0, 0.0, 2.0]), 100.0, 0.9)
+    np.testing.assert_allclose(np.asarray(r), [0 - 0.9 + 2, 100 + 0 + 0.5, 100 + 1.8 - 3],
+                               rtol=1e-6)
+
+
+def test_sample_clipped_noise_is_clipped_at_c_and_actions_stay_in_bounds():
+    key = jax.random.key(3)
+    wide = np.asarray(losses.sample_clipped(key, jnp.zeros((2000, 4)), 1.0, 0.3))
+    assert np.abs(wide).max() == pytest.approx(0.3) and np.mean(np.abs(wide) >= 0.2999) > 0.5
+    narrow = np.asarray(losses.sample_clipped(key, jnp.zeros((2000, 4)), 0.05, 0.3))
+    assert narrow.std() == pytest.approx(0.05, rel=0.05)  # sigma scales the noise
+    edge = np.asarray(losses.sample_clipped(key, jnp.full((2000, 4), 0.9), 1.0, 0.3))
+    assert edge.max() == 1.0 and edge.min() == pytest.approx(0.6)
+
+
+@pytest.mark.xfail(strict=True, reason="sample_clipped's jnp.clip to [-1, 1] stops the gradient "
+                   "where mu + eps leaves the box; DrQ-v2's TruncatedNormal._clamp passes it "
+                   "through (x - x.detach() + clamp(x).detach())")
+def test_sample_clipped_passes_the_gradient_through_the_action_bound_like_drqv2():
+    mu = jnp.full((64, 4), 0.95)
+    a = losses.sample_clipped(jax.random.key(0), mu, 1.0, 0.3)
+    assert np.any(np.asarray(a) == 1.0)  # some samples are clamped
+    g = jax.grad(lambda m: losses.sample_clipped(jax.random.key(0), m, 1.0, 0.3).sum())(mu)
+    np.testing.assert_array_equal(np.asarray(g), 1.0)
+
+
+def test_linear_std_goes_from_init_to_final_over_duration_then_stays():
+    got = [float(losses.linear_std(s, 1.0, 0.1, 100)) for s in (0, 25, 100, 1000)]
+    np.testing.assert_allclose(got, [1.0, 1 - 0.25 * 0.9, 0.1, 0.1], rtol=1e-6)
+
+
+# ---- which parameters each loss of agent.update moves ----
+
+CFG = AgentConfig(hidden_dim=32, feature_dim=8, batch_size=8)
+STD = 0.4
+
+
+@functools.cache
+def _setup(pixels):
+    """Tiny agent (pixels: 16x16x9, a 32-feature encoder) with plain SGD, so a step is
+    -lr * gradient; its target critic differs from its critic."""
+    nets = Networks(CFG, pixels)
+    nets.optimizer = optax.inject_hyperparams(optax.sgd)(learning_rate=1e-2)
+    hp = HParams.from_config(CFG).replace(lr=jnp.float32(1e-2))
+    ex = jnp.zeros((16, 16, 9), jnp.uint8) if pixels else jnp.zeros(39)
+    agent = nets.init(jax.random.key(0), ex, hp)
+    agent = agent.replace(critic_target=nets.init(jax.random.key(1), ex, hp).critic)
+    step = jax.jit(lambda ag, hp, b, s, k, use_prior: update(nets, ag, hp, b, s, k, STD, use_prior))
+    return nets, hp, agent, step
+
+
+def _data(pixels, seed=0, b=8):
+    ks = jax.random.split(jax.random.key(seed), 8)
+    if pixels:
+        ob = lambda k: jax.random.randint(k, (b, 16, 16, 9), 0, 256).astype(jnp.uint8)  # noqa: E731
+    else:
+        ob = lambda k: jax.random.normal(k, (b, 39))  # noqa: E731
+    act = lambda k: jax.random.uniform(k, (b, 4), minval=-1, maxval=1)  # noqa: E731
+    valid = jnp.ones(b).at[-2:].set(0.0)
+    batch = {"obs": ob(ks[0]), "next_obs": ob(ks[1]), "action": act(ks[2]),
+             "prior_action": act(ks[3]), "discount": jnp.full(b, 0.99 ** 3), "valid": valid,
+             "return": jax.random.normal(ks[4], (b,)).at[-1].set(1e6)}  # an invalid row's huge y
+    succ = {"obs": ob(ks[5]), "action": act(ks[6]), "valid": jnp.ones(b).at[0].set(0.0)}
+    return batch, succ
+
+
+def _same(a, b):
+    return all(np.array_equal(x, y) for x, y in zip(jax.tree.leaves(a), jax.tree.leaves(b)))
+
+
+@pytest.mark.parametrize("pixels", [False, True], ids=["state", "pixels"])
+def test_prior_and_success_terms_move_only_the_actor_not_the_critic_or_encoder(pixels):
+    nets, hp, agent, step = _setup(pixels)
+    batch, succ = _data(pixels)
+    key = jax.random.key(5)
+    base, _ = step(agent, hp, batch, succ, key, 1.0)
+    # everything only the actor loss reads: prior actions, success actions, alpha, beta
+    batch2 = batch | {"prior_action": -batch["prior_action"]}
+    succ2 = succ | {"action": -succ["action"]}
+    other, _ = step(agent, hp.replace(alpha=jnp.float32(3.0), beta=jnp.float32(0.5)), batch2,
+                    succ2, key, 1.0)
+    for tree in ("encoder", "critic", "critic_target"):
+        assert _same(getattr(base, tree), getattr(other, tree)), tree
+    assert not _same(base.actor, other.actor)
+    assert not _same(base.critic, agent.critic)
+    if pixels:
+        assert not _same(base.encoder, agent.encoder)  # the critic loss trains the encoder
+
+
+def _reference_step(nets, hp, agent, batch, succ, key, use_prior):
+    """`update` rebuilt from `losses`: the encoder and critic step on the critic loss alone,
+    then the actor on the actor loss alone, on detached features, at the new critic."""
+    k1, k2, k3, k_next, k_pi = jax.random.split(key, 5)
+    obs, nxt, s_obs, clip = batch["obs"], batch["next_obs"], succ["obs"], nets.cfg.std_clip
+    if nets.pixels:
+        obs, nxt, s_obs = random_shift(k1, obs), random_shift(k2, nxt), random_shift(k3, s_obs)
+    h_next, h_succ = nets.encode(agent.encoder, nxt), nets.encode(agent.encoder, s_obs)
+    a_next = losses.sample_clipped(k_next, nets.actor.apply(agent.actor, h_next), STD, clip)
+    y = losses.nstep_target(batch["return"], batch["discount"],
+                            *nets.critic.apply(agent.critic_target, h_next, a_next))
+
+    def lc(enc, c):
+        q1, q2 = nets.critic.apply(c, nets.encode(enc, obs), batch["action"])
+        return losses.critic_loss(q1, q2, y, batch["valid"])
+
+    sgd = lambda p, g: jax.tree.map(lambda x, d: x - hp.lr * d, p, g)  # noqa: E731
+    g_enc, g_critic = jax.grad(lc, argnums=(0, 1))(agent.encoder, agent.critic)
+    critic, h = sgd(agent.critic, g_critic), nets.encode(agent.encoder, obs)
+
+    def la(actor):
+        mu = nets.actor.apply(actor, h)
+        q = jnp.minimum(*nets.critic.apply(critic, h, losses.sample_clipped(k_pi, mu, STD, clip)))
+        return losses.actor_loss(q, mu, STD, batch["prior_action"], nets.actor.apply(actor, h_succ),
+                                 succ["action"], succ["valid"], hp.alpha, hp.beta, use_prior)[0]
+
+    actor = sgd(agent.actor, jax.grad(la)(agent.actor))
+    return sgd(agent.encoder, g_enc), critic, actor, y.mean()
+
+
+@pytest.mark.parametrize("pixels", [False, True], ids=["state", "pixels"])
+def test_encoder_critic_and_actor_each_step_on_their_own_loss_only(pixels):
+    nets, hp, agent, step = _setup(pixels)
+    hp = hp.replace(alpha=jnp.float32(0.5), beta=jnp.float32(2.0))
+    batch, succ = _data(pixels, seed=1)
+    key = jax.random.key(7)
+    new, m = step(agent, hp, batch, succ, key, 1.0)
+    enc, critic, actor, target_mean = jax.jit(functools.partial(_reference_step, nets))(
+        hp, agent, batch, succ, key, 1.0)
+    close = lambda a, b: jax.tree.map(  # noqa: E731
+        lambda x, y: np.testing.assert_allclose(x, y, rtol=1e-4, atol=1e-6), a, b)
+    close(new.encoder, enc)  # the critic loss alone: no actor-loss gradient in the encoder
+    close(new.critic, critic)  # nor in the critic
+    close(new.actor, actor)  # no critic-loss gradient in the actor
+    np.testing.assert_allclose(float(m["target_q"]), float(target_mean), rtol=1e-5)
+
+
+def test_target_critic_moves_only_by_the_ema_with_tau():
+    nets, hp, agent, step = _setup(False)
+    batch, succ = _data(False)
+    key = jax.random.key(5)
+    new, _ = step(agent, hp.replace(tau=jnp.float32(0.25)), batch, succ, key, 1.0)
+    jax.tree.map(lambda t, c, old: np.testing.assert_allclose(t, 0.25 * c + 0.75 * old, rtol=1e-5,
+                                                              atol=1e-7),
+                 new.critic_target, new.critic, agent.critic_target)
+    frozen, _ = step(agent, hp.replace(tau=jnp.float32(0.0)), batch, succ, key, 1.0)
+    assert _same(frozen.critic_target, agent.critic_target)  # no gradient reaches it
+    assert not _same(frozen.critic, agent.critic)
