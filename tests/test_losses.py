@@ -211,9 +211,6 @@ def test_sample_clipped_noise_is_clipped_at_c_and_actions_stay_in_bounds():
     assert edge.max() == 1.0 and edge.min() == pytest.approx(0.6)
 
 
-@pytest.mark.xfail(strict=True, reason="sample_clipped's jnp.clip to [-1, 1] stops the gradient "
-                   "where mu + eps leaves the box; DrQ-v2's TruncatedNormal._clamp passes it "
-                   "through (x - x.detach() + clamp(x).detach())")
 def test_sample_clipped_passes_the_gradient_through_the_action_bound_like_drqv2():
     mu = jnp.full((64, 4), 0.95)
     a = losses.sample_clipped(jax.random.key(0), mu, 1.0, 0.3)
