@@ -25,12 +25,13 @@ class HParams:
     beta: jax.Array
     gamma: jax.Array
     tau: jax.Array
+    kl_std: jax.Array
 
     @classmethod
     def from_config(cls, a: AgentConfig) -> "HParams":
         f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
         return cls(lr=f(a.lr), lam=f(a.lam), alpha=f(a.alpha), beta=f(a.beta),
-                   gamma=f(a.gamma), tau=f(a.tau))
+                   gamma=f(a.gamma), tau=f(a.tau), kl_std=f(a.kl_std))
 
 
 @struct.dataclass
@@ -127,6 +128,8 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
     enc, enc_opt = _apply(nets, agent.encoder, agent.encoder_opt, g_enc, hp.lr)
     h = jax.lax.stop_gradient(h)
 
+    kl_std = jnp.where(hp.kl_std > 0, hp.kl_std, std)
+
     def actor_means(actor):  # the actor's mean on replay and on success-buffer samples
         mu = nets.actor.apply(actor, h)
         return mu, (mu if h_succ is None else nets.actor.apply(actor, h_succ))
@@ -136,7 +139,7 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
         a = losses.sample_clipped(k_pi, mu, std, cfg.std_clip)
         q1, q2 = nets.critic.apply(critic, h, a)
         succ_valid = jnp.zeros(mu.shape[0]) if h_succ is None else succ["valid"]
-        return losses.actor_loss(jnp.minimum(q1, q2), mu, std, batch["prior_action"], succ_mu,
+        return losses.actor_loss(jnp.minimum(q1, q2), mu, kl_std, batch["prior_action"], succ_mu,
                                  succ["action"], succ_valid, hp.alpha, hp.beta, use_prior)
 
     # the loss is differentiated w.r.t. the means, then pulled back to the parameters: the
@@ -145,7 +148,7 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
     (a_loss, a_metrics), g_means = jax.value_and_grad(actor_loss_fn, has_aux=True)(means)
     (g_actor,) = pull_back(g_means)
     a_metrics |= _action_pulls(means, g_means, batch["prior_action"], succ, h_succ is None,
-                               std, hp.beta * use_prior)
+                               kl_std, hp.beta * use_prior)
     actor, actor_opt = _apply(nets, agent.actor, agent.actor_opt, g_actor, hp.lr)
     target = optax.incremental_update(critic, agent.critic_target, hp.tau)
     agent = AgentState(encoder=enc, actor=actor, critic=critic, critic_target=target,

@@ -35,6 +35,9 @@ class AgentConfig:
     lam: float = 100.0  # lambda on the success reward
     alpha: float = 1.0  # weight of L_succ (success-buffer imitation)
     beta: float = 1.0  # weight of L_reg (KL to the policy prior)
+    # sigma-hat of the Gaussians N(M_pi(s), sigma-hat^2) and N(a, sigma-hat^2) that L_reg and
+    # L_succ pull the actor towards; 0: the actor's own scheduled std
+    kl_std: float = 0.0
     reward: str = "fac"  # "fac": lam*M_R + gamma*M_V(s') - M_V(s); "env": dense reward; "success": M_R
     use_success_buffer: bool = True
     q_filter: bool = False  # real-robot option: act with the prior when its min-Q is larger
@@ -161,6 +164,8 @@ def validate(cfg: TrainConfig) -> None:
                          f"{a.encoder_dtype!r}")
     if a.batch_size < 1 or a.nstep < 1:
         raise ValueError("batch_size and nstep must be >= 1")
+    if a.kl_std < 0:
+        raise ValueError(f"agent.kl_std must be >= 0 (0: the actor's std), got {a.kl_std}")
 
 
 @dataclass(frozen=True)

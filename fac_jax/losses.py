@@ -34,9 +34,8 @@ def actor_loss(q_min, mu, sigma, prior_action, succ_mu, succ_action, succ_valid,
     """L_actor = -E[min_k Q_k(s, pi(s))] + alpha * L_succ + beta * L_reg   (Eq. 1), with
     L_reg  = KL(pi(s), N(M_pi(s), sigma^2)) on replay samples and
     L_succ = KL(pi(s), N(a, sigma^2)) on success-buffer samples (only when it holds any).
-    sigma is the actor's own current std (the schedule, 1 -> 0.1): the paper leaves sigma-hat
-    open; using the actor's makes each KL a squared mean distance that tightens as exploration
-    noise decays, so the prior guides most when the actor is most certain."""
+    sigma is the paper's sigma-hat (`AgentConfig.kl_std`, or the actor's own scheduled std):
+    with both Gaussians of that std, each KL is a squared mean distance over 2 sigma^2."""
     l_q = -jnp.mean(q_min)
     l_reg = jnp.mean(gaussian_kl(mu, prior_action, sigma)) * use_prior
     n_succ = jnp.sum(succ_valid)
