@@ -49,7 +49,7 @@ for s in $steps; do case $s in
   warmup) run 240 warmup $(fac bench env --task drawer-close --impl warp --obs pixels \
             --num-envs 16 --steps 2)
           [[ -d ~/.cache/warp ]] && tar -C ~/.cache/warp -czf "$out/warp-cache.tgz" . ;;
-  pix1)   run 150 pix1 $(fac $px --runs 1 --iterations 100) ;;
+  pix1)   run 300 pix1 $(fac $px --runs 1 --iterations 100) ;;  # pays Warp's build if first
   pixR)   run 240 pixR $(fac $px --runs 16 --iterations 30) ;;
   pix1bf) run 150 pix1bf $(fac $px --runs 1 --iterations 100 $bf) ;;
   pixRbf) run 240 pixRbf $(fac $px --runs 16 --iterations 30 $bf) ;;
