@@ -14,7 +14,7 @@ import argparse
 import csv
 import os
 
-from fac_jax.sweep import Grid, Variant, sweep
+from fac_jax.sweep import Grid, Variant, run_grid
 from fac_jax.sweep.grids import MAIN_PRIOR
 from fac_jax.run_files import read_rows
 
@@ -95,7 +95,7 @@ def main(argv=None) -> None:
     jobs = [(t, g, os.path.join(a.out, f"{g.name}-{t}")) for t in a.tasks for g in gs]
     runs = [(out, r) for t, g, out in jobs for r in expand(g, [t])]
     for t, g, out in jobs:
-        sweep(g, out, tasks=[t])
+        run_grid(g, out, tasks=[t])
         write_table(a.out, table(a.tasks, [(o, r) for o, r in runs
                                            if os.path.exists(os.path.join(o, "runs", r.name))]))
     rows = table(a.tasks, runs)

@@ -1,5 +1,5 @@
 """Cross-check against the original benchmark: the SAME FAC config (state obs) trained on our
-MJX Franka port and on Meta-World's own Sawyer tasks (CPU MuJoCo, `mjx_envs.host`).
+MJX Franka port and on Meta-World's own Sawyer tasks (CPU MuJoCo, `mjx_envs.sawyer`).
 
     python -m experiments.sawyer_compare --tasks drawer-close button-press-topdown \
         --frames 30000 --seeds 1 --hidden-dim 256 --out experiments/results/sawyer
@@ -7,7 +7,7 @@ MJX Franka port and on Meta-World's own Sawyer tasks (CPU MuJoCo, `mjx_envs.host
 First measures the priors on both envs (`--prior-episodes` random resets, action repeat 1):
 policy priors' success rate (our JAX `expert`, and Meta-World's numpy scripted policy as the
 `metaworld` host prior) and the `oracle` value prior's potential at reset / at the end.
-Then trains each (env, task, seed) with `fac train`'s host loop (`fac_jax.runner.train`:
+Then trains each (env, task, seed) with `fac train`'s host loop (`fac_jax.runner.train_to_dir`:
 same eval schedule, metrics rows, checkpoints; no video) into OUT/runs/ENV-TASK-sSEED/.
 Writes OUT/sawyer_compare.csv (env, task, seed, frames, eval_success_rate, eval_return,
 wall_time_s), OUT/sawyer_compare.png (a panel per task: eval success vs frames, both envs;
@@ -37,7 +37,7 @@ import priors
 from fac_jax.demo import POLICIES
 from fac_jax import run_files, runner
 from fac_jax.config import AgentConfig, PriorConfig, TrainConfig, validate
-from mjx_envs.host import make_host_vec
+from mjx_envs.sawyer import make_sawyer_vec
 
 ENVS = ("mjx", "sawyer")  # our MJX Franka port, Meta-World's Sawyer on the host
 CSV_FIELDS = ("env", "task", "seed", "frames", "eval_success_rate", "eval_return",
@@ -66,7 +66,7 @@ def _mw_actions(state: np.ndarray, task_id: np.ndarray) -> np.ndarray:
 
 def metaworld_policy() -> priors.PolicyPrior:
     """`metaworld`: Meta-World's numpy scripted policy as a host policy prior."""
-    return priors.host(_mw_actions, "policy", name="metaworld")
+    return priors.from_callable(_mw_actions, "policy", name="metaworld")
 
 
 def random_policy() -> priors.PolicyPrior:
@@ -91,7 +91,7 @@ def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: in
     if env == "mjx":
         return mjx_envs.make_vec(task, num_envs, obs="state", action_repeat=action_repeat)
     if env == "sawyer":
-        return make_host_vec(task, num_envs, action_repeat=action_repeat, seed=seed)
+        return make_sawyer_vec(task, num_envs, action_repeat=action_repeat, seed=seed)
     raise ValueError(f"env must be one of {ENVS}, got {env!r}")
 
 
@@ -145,8 +145,8 @@ def _train(cfg: TrainConfig, out: str, envs) -> list[dict]:
     """`fac train`'s host loop on `envs` (None: our MJX port)."""
     kw = dict(video=False, progress=True)
     if envs is None:
-        return runner.train(cfg, out, **kw)
-    return runner.train(cfg, out, envs=envs, **kw)
+        return runner.train_to_dir(cfg, out, **kw)
+    return runner.train_to_dir(cfg, out, envs=envs, **kw)
 
 
 def run_one(env: str, cfg: TrainConfig, out: str) -> list[dict]:
@@ -159,9 +159,9 @@ def run_one(env: str, cfg: TrainConfig, out: str) -> list[dict]:
         shutil.rmtree(out)
     envs = None
     if env == "sawyer":
-        envs = (make_host_vec(cfg.task, cfg.num_envs, action_repeat=cfg.action_repeat,
+        envs = (make_sawyer_vec(cfg.task, cfg.num_envs, action_repeat=cfg.action_repeat,
                               seed=cfg.seed),
-                make_host_vec(cfg.task, cfg.eval_episodes, action_repeat=cfg.action_repeat,
+                make_sawyer_vec(cfg.task, cfg.eval_episodes, action_repeat=cfg.action_repeat,
                               seed=cfg.seed + 10_000))
     try:
         rows = _train(cfg, out, envs)

@@ -11,8 +11,20 @@
   `brax_train` (Brax's PPO/SAC), `progress`, `video`, `cli`.
 """
 
+import importlib
+
 from fac_jax.config import AgentConfig, PriorConfig, TrainConfig, preset, resolve
-from fac_jax.train import Trainer, TrainState, make_train
+
+# Loaded on first use, so that `fac --help` and input errors do not wait for JAX and MuJoCo.
+_LAZY = {"make_train": "fac_jax.train", "Trainer": "fac_jax.train",
+         "TrainState": "fac_jax.train"}
+
+
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'fac_jax' has no attribute {name!r}")
+
 
 __all__ = ["AgentConfig", "PriorConfig", "TrainConfig", "preset", "resolve", "make_train",
            "Trainer", "TrainState"]

@@ -10,6 +10,8 @@ import jax.numpy as jnp
 import optax
 from flax import struct
 
+from mjx_envs.names import ACTION_SIZE
+
 from fac_jax import losses
 from fac_jax.config import AgentConfig
 from fac_jax.networks import Actor, Critic, Encoder, per_run, random_shift
@@ -68,7 +70,7 @@ class Networks:
         enc = self.encoder.init(k1, obs) if self.pixels else {}
         h = self.encode(enc, obs)
         actor = self.actor.init(k2, h)
-        critic = self.critic.init(k3, h, jnp.zeros((1, 4)))
+        critic = self.critic.init(k3, h, jnp.zeros((1, ACTION_SIZE)))
         opt = lambda p: self._opt_init(p, hp.lr)  # noqa: E731
         return AgentState(encoder=enc, actor=actor, critic=critic, critic_target=critic,
                           encoder_opt=opt(enc), actor_opt=opt(actor), critic_opt=opt(critic))

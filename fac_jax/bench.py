@@ -40,7 +40,7 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "
 
     def rollout(state, key):
         def body(s, k):
-            a = jax.random.uniform(k, batch + (4,), minval=-1.0, maxval=1.0)
+            a = jax.random.uniform(k, batch + (mjx_envs.ACTION_SIZE,), minval=-1.0, maxval=1.0)
             return step(s, a), s.metrics["success"].mean()
         return jax.lax.scan(body, state, jax.random.split(key, steps))
 

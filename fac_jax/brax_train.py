@@ -7,7 +7,7 @@ Writes what `fac train` writes for FAC (config.json, metrics.csv with frames,
 eval_success_rate, eval_return, wall_time_s; the FAC-only columns empty), so these runs sit in
 sweep summaries and figures beside FAC and DrQ-v2. Evaluation is Brax's own evaluator:
 `eval_episodes` episodes with the deterministic policy every `eval_every_frames` frames;
-success is success at any step of an episode (`mjx_envs.brax_env`'s `first_success`). Wall
+success is success at any step of an episode (`mjx_envs.brax`'s `first_success`). Wall
 time includes compilation, as FAC's does.
 
 The defaults are sized for a laptop CPU and the tasks' dense reward (Meta-World v2, <= 10 per
@@ -75,13 +75,11 @@ class BraxConfig:
 
 def validate_brax(cfg: BraxConfig) -> None:
     """Every check that can fail, before anything compiles."""
-    import mjx_envs
+    from mjx_envs.names import check_choice
 
-    mjx_envs.canonical_task(cfg.task)
+    check_choice(cfg.task, "state", cfg.impl)
     if cfg.algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {cfg.algo!r}")
-    if cfg.impl is not None and cfg.impl not in mjx_envs.IMPLS:
-        raise ValueError(f"impl must be one of {mjx_envs.IMPLS} or None, got {cfg.impl!r}")
     for name in ("action_repeat", "frames", "eval_every_frames", "eval_episodes"):
         if getattr(cfg, name) < 1:
             raise ValueError(f"{name} must be >= 1, got {getattr(cfg, name)}")
@@ -171,7 +169,7 @@ def train_brax(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict
     """Runs Brax's trainer for `cfg` into `out` (config.json, metrics.csv); returns the rows."""
     import mjx_envs
     from fac_jax.run_files import write_rows
-    from mjx_envs.brax_env import brax_env
+    from mjx_envs.brax import brax_env
 
     validate_brax(cfg)
     os.makedirs(out, exist_ok=True)

@@ -16,6 +16,8 @@ import jax
 import jax.numpy as jnp
 from flax import struct
 
+from mjx_envs.names import ACTION_SIZE
+
 
 @struct.dataclass
 class Replay:
@@ -41,8 +43,8 @@ def replay_init(num_envs: int, capacity: int, obs_example: jax.Array, pixels: bo
     z = lambda shape, dt: jnp.zeros(shape, dt)  # noqa: E731
     return Replay(obs=z((e, c) + frame.shape, frame.dtype),
                   next_obs=z((e, n_final) + frame.shape, frame.dtype),
-                  action=z((e, c, 4), jnp.float32), reward=z((e, c), jnp.float32),
-                  prior_action=z((e, c, 4), jnp.float32), last=z((e, c), bool),
+                  action=z((e, c, ACTION_SIZE), jnp.float32), reward=z((e, c), jnp.float32),
+                  prior_action=z((e, c, ACTION_SIZE), jnp.float32), last=z((e, c), bool),
                   t_in_ep=z((e, c), jnp.int32), final_slot=z((e, c), jnp.int32),
                   episodes=z((e,), jnp.int32), slot_owner=jnp.full((e, n_final), -1, jnp.int32),
                   ptr=jnp.int32(0), size=jnp.int32(0))
@@ -146,11 +148,11 @@ def success_init(capacity: int, num_envs: int, horizon: int, obs_example: jax.Ar
     """`frame_stack` > 1: `obs_example` is a stack of that many frames on its last axis."""
     o = obs_example[..., -(obs_example.shape[-1] // frame_stack):] if frame_stack > 1 else obs_example
     return SuccessBuffer(obs=jnp.zeros((capacity, horizon) + o.shape, o.dtype),
-                         action=jnp.zeros((capacity, horizon, 4), jnp.float32),
+                         action=jnp.zeros((capacity, horizon, ACTION_SIZE), jnp.float32),
                          length=jnp.zeros((capacity,), jnp.int32), ptr=jnp.int32(0),
                          count=jnp.int32(0),
                          stage_obs=jnp.zeros((num_envs, horizon) + o.shape, o.dtype),
-                         stage_action=jnp.zeros((num_envs, horizon, 4), jnp.float32))
+                         stage_action=jnp.zeros((num_envs, horizon, ACTION_SIZE), jnp.float32))
 
 
 def success_stage(sb: SuccessBuffer, obs, action, t_in_ep, last, judged_success) -> SuccessBuffer:

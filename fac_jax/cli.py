@@ -1,8 +1,10 @@
 """`fac` command line: `fac train`, `fac sweep`, `fac env-info`, `fac bench env`, `fac demo`.
 
-`fac train [--preset P] [--out DIR] [--resume DIR] [config flags]`: the config flags are
-generated from `fac_jax.config.TrainConfig` (e.g. --task, --obs, --frames, --num-envs, --seed,
---agent.lam, --prior.policy "expert+invert(0.2)"); `fac train --help` lists them all."""
+A config field is set the same way in `fac train`, `fac sweep` and `fac bench train`: as a
+flag generated from `fac_jax.config.TrainConfig` (`--agent.hidden-dim 256`, `--prior.policy
+"expert+invert(0.2)"`; `fac train --help` lists them all) or as `--set agent.hidden_dim=256`
+(the spelling of grid files). Two settings of one field that disagree are an error.
+Arguments are parsed and checked before JAX, MuJoCo or Warp are loaded."""
 
 from __future__ import annotations
 
@@ -25,6 +27,10 @@ def _env_info(args) -> int:
 
 
 def _bench_env(args) -> int:
+    from mjx_envs.names import check_choice
+
+    check_choice(args.task, args.obs, args.impl)
+    _quiet_warp(args)
     from fac_jax.bench import bench_env
 
     for n in args.num_envs:  # one JSON line per batch size
@@ -36,18 +42,29 @@ def _bench_env(args) -> int:
 
 
 def _bench_train(args) -> int:
-    from fac_jax.bench import bench_train
     from fac_jax import config as C
 
     try:
+        given = {"task": args.task, "obs": args.obs, "num_envs": args.num_envs,
+                 "impl": args.impl}
+        over = _overrides(args, C.preset(args.preset), "fac bench train")
+        for path, value in given.items():
+            if value is not None and path in over and over[path] != value:
+                raise ValueError(f"--{path.replace('_', '-')} {value} and {path}={over[path]!r} "
+                                 "(--set or a config flag) disagree; give one")
+        defaults = {"task": "drawer-close", "num_envs": 16}  # the benchmarks' usual setting
         cfg = C.preset(args.preset)
-        for path, value in {"task": args.task, "obs": args.obs, "num_envs": args.num_envs,
-                            "impl": args.impl, **_parse_set(args.set)}.items():
+        for path, value in {**defaults, **{k: v for k, v in given.items() if v is not None},
+                            **over}.items():
             cfg = C.replace_path(cfg, path, value)
+        C.validate(cfg)
+        _quiet_warp(args)
         cfg = C.resolve(cfg)
     except (ValueError, FileNotFoundError) as e:
         print(f"fac bench train: error: {e}", file=sys.stderr)
         return 2
+    from fac_jax.bench import bench_train
+
     for r in args.runs:  # one JSON line per number of vmapped runs
         print(json.dumps(bench_train(cfg, runs=r, iterations=args.iterations)), flush=True)
     if args.profile:
@@ -57,9 +74,13 @@ def _bench_train(args) -> int:
 
 
 def _demo(args) -> int:
-    from fac_jax.demo import demo
+    from mjx_envs.names import canonical_task
 
-    print(json.dumps(demo(args.task, args.num_envs, episodes=args.episodes)))
+    canonical_task(args.task)
+    _quiet_warp(args)
+    from fac_jax.demo import scripted_demo
+
+    print(json.dumps(scripted_demo(args.task, args.num_envs, episodes=args.episodes)))
     return 0
 
 
@@ -78,24 +99,82 @@ def _parse_set(items: list[str]) -> dict:
 
 
 def _sweep(args) -> int:
-    from fac_jax.sweep import hosts, sweep
+    from fac_jax.config import TrainConfig
+    from fac_jax.sweep import load_grid
+    from fac_jax.sweep.grids import check_fixed
+    from mjx_envs.names import canonical_task
 
     try:
-        hosts.initialize(args.coordinator, args.num_processes, args.process_id,
-                         auto=args.distributed)
-        out = sweep(args.grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
-                    tasks=args.tasks, seeds=args.seeds, frames=args.frames,
-                    overrides=_parse_set(args.set),
-                    max_runs_per_program=args.max_runs_per_program,
-                    time_limit_s=args.time_limit, checkpoint_every_s=args.checkpoint_every)
+        grid = load_grid(args.grid)
+        for task in args.tasks or ():
+            canonical_task(task)
+        overrides = _overrides(args, TrainConfig(), "fac sweep")
+        check_fixed(grid, args.frames, overrides)
+        _quiet_warp(args)
+        from fac_jax.sweep import processes, run_grid
+
+        processes.initialize(args.coordinator, args.num_processes, args.process_id,
+                             auto=args.distributed)
+        out = run_grid(grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
+                       tasks=args.tasks, seeds=args.seeds, frames=args.frames,
+                       overrides=overrides, max_runs_per_program=args.max_runs_per_program,
+                       time_limit_s=args.time_limit, checkpoint_every_s=args.checkpoint_every)
     except (ValueError, FileNotFoundError) as e:
         print(f"fac sweep: error: {e}", file=sys.stderr)
         return 2
     return 0 if out.get("complete", True) else 3
 
 
+def _flat(cfg, prefix: str = "") -> dict:
+    """A config as {dotted path: value}."""
+    import dataclasses
+
+    out = {}
+    for f in dataclasses.fields(cfg):
+        v = getattr(cfg, f.name)
+        if dataclasses.is_dataclass(v):
+            out |= _flat(v, f"{prefix}{f.name}.")
+        else:
+            out[f"{prefix}{f.name}"] = v
+    return out
+
+
+def _field_flags(rest: list[str], base, prog: str) -> dict:
+    """The config flags in `rest` (`--agent.hidden-dim 256`, parsed by tyro as `fac train`
+    parses them) as {dotted path: value}: the fields they change from `base`."""
+    if not rest:
+        return {}
+    import tyro
+
+    from fac_jax.config import TrainConfig
+
+    cfg = tyro.cli(TrainConfig, default=base, args=rest, prog=prog)
+    before = _flat(base)
+    return {k: v for k, v in _flat(cfg).items() if v != before[k]}
+
+
+def _merge(flags: dict, sets: dict) -> dict:
+    """Config flags and --set items as one override dict; a field given both ways with
+    different values is an error naming both."""
+    for k in flags.keys() & sets.keys():
+        if flags[k] != sets[k]:
+            raise ValueError(f"--{k.replace('_', '-')} {flags[k]!r} and --set {k}={sets[k]!r} "
+                             "disagree; give one")
+    return flags | sets
+
+
+def _overrides(args, base, prog: str) -> dict:
+    """`--set` items and config flags (args.rest) of a command, merged."""
+    return _merge(_field_flags(args.rest, base, prog), _parse_set(args.set))
+
+
+FIELDS_HELP = ("config fields: `--set PATH=VALUE ...` (e.g. agent.hidden_dim=256) or the flags "
+               "of `fac train --help` (e.g. --agent.hidden-dim 256); both name TrainConfig's "
+               "fields, and two settings of one field must agree")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    from mjx_envs.base import IMPLS
+    from mjx_envs.names import IMPLS
 
     p = argparse.ArgumentParser(prog="fac", description=__doc__,
                                 epilog="--verbose (anywhere): keep Warp's module-load lines")
@@ -108,10 +187,13 @@ def build_parser() -> argparse.ArgumentParser:
                     "success-noise, success-only) or a Python file defining GRID")
     sw.add_argument("--tasks", nargs="+", default=None, help="default: the grid's tasks")
     sw.add_argument("--seeds", type=int, default=None, help="seeds per variant (default 3)")
-    sw.add_argument("--frames", type=int, default=None, help="frames per run (default 100k)")
+    sw.add_argument("--frames", type=int, default=None,
+                    help="frames per run (default: the grid's, 100k); as --set frames=N")
     sw.add_argument("--out", default=None, help="default: sweeps/GRID")
     sw.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE",
-                    help="config overrides for every run, e.g. num_envs=32 agent.hidden_dim=256")
+                    help="config overrides for every run, e.g. num_envs=32 "
+                         "agent.hidden_dim=256; " + FIELDS_HELP + "; a grid's own setting "
+                         "of a field cannot be overridden (an error)")
     sw.add_argument("--max-runs-per-program", type=int, default=64,
                     help="per process (each process takes its share of every program)")
     sw.add_argument("--time-limit", type=float, default=None, metavar="S",
@@ -130,7 +212,9 @@ def build_parser() -> argparse.ArgumentParser:
     sw.set_defaults(fn=_sweep)
     bench = sub.add_parser("bench", help="benchmarks (print JSON lines)")
     bsub = bench.add_subparsers(dest="what", required=True)
-    be = bsub.add_parser("env", help="vectorized env steps/s")
+    be = bsub.add_parser("env", help="vectorized env steps/s", description="Env steps/s of "
+                         "random actions. Defaults: TrainConfig's task; action repeat 1 (not "
+                         "training's 2), so every env step is timed as it is counted")
     be.add_argument("--task", default="drawer-open")
     be.add_argument("--num-envs", type=int, nargs="+", default=[32])
     be.add_argument("--impl", choices=IMPLS, default=None,
@@ -143,15 +227,16 @@ def build_parser() -> argparse.ArgumentParser:
     be.set_defaults(fn=_bench_env)
     bt = bsub.add_parser("train", help="end-to-end training frames/s, vmapped runs")
     bt.add_argument("--preset", default="fac")
-    bt.add_argument("--task", default="drawer-close")
-    bt.add_argument("--obs", choices=("state", "pixels"), default="state")
-    bt.add_argument("--num-envs", type=int, default=16)
+    bt.add_argument("--task", default=None, help="default drawer-close")
+    bt.add_argument("--obs", choices=("state", "pixels"), default=None,
+                    help="default: the preset's (state)")
+    bt.add_argument("--num-envs", type=int, default=None, help="default 16")
     bt.add_argument("--impl", choices=IMPLS, default=None,
                     help="physics backend (default: mjx_envs.default_impl())")
     bt.add_argument("--runs", type=int, nargs="*", default=[1],
                     help="vmapped runs (seeds); none: only --profile")
     bt.add_argument("--iterations", type=int, default=50, help="timed iterations of all envs")
-    bt.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
+    bt.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE", help=FIELDS_HELP)
     bt.add_argument("--profile", default=None, metavar="DIR",
                     help="also trace one run (jax.profiler, into DIR) and print GPU time per "
                          "kernel category, and the cost per gradient update")
@@ -164,11 +249,10 @@ def build_parser() -> argparse.ArgumentParser:
     return p
 
 
-def _train(argv: list[str]) -> int:
+def _train(argv: list[str], verbose: bool) -> int:
     import tyro
 
     from fac_jax import config as C
-    from fac_jax import runner
 
     pre = argparse.ArgumentParser(add_help=False)
     pre.add_argument("--algo", default="fac", choices=("fac", "brax-ppo", "brax-sac"))
@@ -179,30 +263,45 @@ def _train(argv: list[str]) -> int:
     pre.add_argument("--video-size", type=int, default=256,
                      help="pixels of each episode's tile in eval.mp4")
     pre.add_argument("--video-episodes", type=int, default=4)
+    pre.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
     known, rest = pre.parse_known_args(argv)
+    known.verbose = verbose
     if known.algo != "fac":
         return _train_brax(known, rest)
     if known.resume and not os.path.isfile(os.path.join(known.resume, "config.json")):
         print(f"fac train: error: --resume {known.resume}: no run there (config.json missing)",
               file=sys.stderr)
         return 2
-    if known.resume:
-        if rest:
-            raise SystemExit(f"fac train --resume DIR takes the run's own config; got {rest}")
-        with open(os.path.join(known.resume, "config.json")) as f:
-            cfg = C.config_from_dict(json.load(f))
-        out = known.resume
-    else:
-        cfg = tyro.cli(C.TrainConfig, default=C.preset(known.preset), args=rest,
-                       prog="fac train", description="Train FAC (or a baseline preset: "
-                       f"{', '.join(C.PRESETS)}; pass --preset NAME before other flags)")
-        out = known.out or os.path.join("runs", f"{cfg.task}-{known.preset}-s{cfg.seed}")
     try:
+        if known.resume:
+            if rest or known.set:
+                raise ValueError(f"--resume DIR takes the run's own config; got "
+                                 f"{rest + known.set}")
+            with open(os.path.join(known.resume, "config.json")) as f:
+                cfg = C.config_from_dict(json.load(f))
+            out = known.resume
+        else:
+            base = C.preset(known.preset)
+            cfg = tyro.cli(C.TrainConfig, default=base, args=rest, prog="fac train",
+                           description="Train FAC (or a baseline preset: "
+                           f"{', '.join(C.PRESETS)}; pass --preset NAME before other flags). "
+                           + FIELDS_HELP + ".")
+            before = _flat(base)
+            over = _merge({k: v for k, v in _flat(cfg).items() if v != before[k]},
+                          _parse_set(known.set))
+            for path, value in over.items():
+                cfg = C.replace_path(cfg, path, value)
+            out = known.out or os.path.join("runs", f"{cfg.task}-{known.preset}-s{cfg.seed}")
+        C.validate(cfg)
         if not known.no_video and (known.video_size < 16 or known.video_episodes < 1):
             raise ValueError(f"--video-size must be >= 16 and --video-episodes >= 1, got "
                              f"{known.video_size}, {known.video_episodes}")
-        rows = runner.train(cfg, out, resume=bool(known.resume), video=not known.no_video,
-                            video_size=known.video_size, video_episodes=known.video_episodes)
+        _quiet_warp(known)
+        from fac_jax import runner
+
+        rows = runner.train_to_dir(cfg, out, resume=bool(known.resume),
+                                   video=not known.no_video, video_size=known.video_size,
+                                   video_episodes=known.video_episodes)
     except (ValueError, FileExistsError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2
@@ -225,7 +324,6 @@ def _train_brax(known, rest: list[str]) -> int:
     import tyro
 
     from fac_jax import brax_train as B
-    from fac_jax.runner import summary as runner_summary
 
     if known.resume:
         print("fac train: error: --resume: Brax's trainers keep no checkpoint here; start "
@@ -240,6 +338,10 @@ def _train_brax(known, rest: list[str]) -> int:
         return 2
     out = known.out or os.path.join("runs", f"{cfg.task}-{known.algo}-s{cfg.seed}")
     try:
+        B.validate_brax(cfg)
+        _quiet_warp(known)
+        from fac_jax.runner import summary as runner_summary
+
         rows = B.train_brax(cfg, out)  # validates before anything compiles
     except (ValueError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
@@ -248,8 +350,11 @@ def _train_brax(known, rest: list[str]) -> int:
     return 0
 
 
-def _quiet_warp() -> None:
-    """Warp prints a line per kernel module it loads (hundreds per run); `--verbose` keeps them."""
+def _quiet_warp(args) -> None:
+    """Warp prints a line per kernel module it loads (hundreds per run); `--verbose` keeps
+    them. Called once a command's input is checked, as it loads Warp."""
+    if getattr(args, "verbose", False):
+        return
     try:
         import warp
     except ImportError:
@@ -259,13 +364,17 @@ def _quiet_warp() -> None:
 
 def main(argv: list[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    if "--verbose" in argv:
+    verbose = "--verbose" in argv
+    if verbose:
         argv.remove("--verbose")
-    else:
-        _quiet_warp()
     if argv and argv[0] == "train":
-        return _train(argv[1:])
-    args = build_parser().parse_args(argv)
+        return _train(argv[1:], verbose)
+    parser = build_parser()
+    args, rest = parser.parse_known_args(argv)
+    takes_fields = args.command == "sweep" or getattr(args, "what", None) == "train"
+    if rest and not takes_fields:
+        parser.error(f"unrecognized arguments: {' '.join(rest)}")
+    args.rest, args.verbose = rest, verbose
     try:
         return args.fn(args)
     except (ValueError, FileNotFoundError) as e:  # bad input: one line, no traceback

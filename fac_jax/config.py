@@ -131,17 +131,9 @@ def preset(name: str, cfg: TrainConfig | None = None) -> TrainConfig:
 def validate(cfg: TrainConfig) -> None:
     """Every check of the config's own fields (prior specs are checked by building them:
     `resolve`), before anything is built or compiled."""
-    import mjx_envs
+    from mjx_envs.names import check_choice
 
-    mjx_envs.canonical_task(cfg.task)
-    if cfg.obs not in ("state", "pixels"):
-        raise ValueError(f"obs must be 'state' or 'pixels', got {cfg.obs!r}")
-    if cfg.impl is not None and cfg.impl not in mjx_envs.IMPLS:
-        raise ValueError(f"impl must be one of {mjx_envs.IMPLS} (or None: "
-                         f"mjx_envs.default_impl()), got {cfg.impl!r}")
-    if cfg.impl == "jax" and cfg.obs == "pixels":
-        raise ValueError("obs='pixels' needs impl='cpu' or 'warp': MJX's JAX backend cannot "
-                         "render")
+    check_choice(cfg.task, cfg.obs, cfg.impl)
     a = cfg.agent
     if a.reward not in ("fac", "env", "success"):
         raise ValueError(f"agent.reward must be fac, env or success, got {a.reward!r}")

@@ -1,5 +1,5 @@
-"""The README's main job for now: vectorized envs driven by Meta-World's own scripted policy
-(numpy, on the host), printing success rate and env steps/s."""
+"""`fac demo`: vectorized envs driven by Meta-World's own scripted policy (numpy, on the
+host), reporting success rate and env steps/s."""
 
 from __future__ import annotations
 
@@ -47,13 +47,15 @@ def scripted_success_rate(task: str, episodes: int, seed: int = 0,
     return float(ok.mean())
 
 
-def demo(task: str = "drawer-close", num_envs: int = 4, episodes: int = 1) -> dict:
+def scripted_demo(task: str = "drawer-close", num_envs: int = 4, episodes: int = 1) -> dict:
+    """Meta-World's scripted policy of `task` on `num_envs` of our envs for `episodes`
+    episodes: success rate, env steps/s, compile time."""
     venv = mjx_envs.make_vec(task, num_envs, obs="state", action_repeat=1)
     policy = scripted_policy(task)
     reset, step = jax.jit(venv.reset), jax.jit(venv.step)
     s = reset(jax.random.key(0))
     t0 = time.perf_counter()
-    s = step(s, jnp.zeros((num_envs, 4)))
+    s = step(s, jnp.zeros((num_envs, mjx_envs.ACTION_SIZE)))
     jax.block_until_ready(s)
     compile_s = time.perf_counter() - t0
     success = np.zeros(num_envs)

@@ -24,13 +24,13 @@ from fac_jax.train import make_train
 from fac_jax.video import write_eval_video
 
 
-def train(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = True,
-          progress: bool = True, stop_after_chunks: int | None = None,
-          envs=None, video_size: int = 256, video_episodes: int = 4,
-          bar: bool | None = None) -> list[dict]:
+def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = True,
+                 progress: bool = True, stop_after_chunks: int | None = None,
+                 envs=None, video_size: int = 256, video_episodes: int = 4,
+                 bar: bool | None = None) -> list[dict]:
     """Runs (or resumes) `cfg` into `out`; returns the metrics rows. `stop_after_chunks`
     stops early as a kill would (tests use it). `envs`: (train_env, eval_env) for
-    `make_train`, e.g. a host env (`mjx_envs.host`); no resume, no video then. The video
+    `make_train`, e.g. Meta-World's Sawyer envs (`mjx_envs.sawyer`); no resume, no video then. The video
     (`fac_jax.video`): `video_episodes` episodes at `video_size` pixels. `bar`: a progress
     bar (default: when stdout is a terminal); JSON rows are printed with `progress`."""
     res = resolve(cfg)

@@ -5,74 +5,41 @@
 
 `base` (physics backends, `FrankaTaskEnv` with the abstract task hooks), `tasks/` (one task
 per file), `wrappers`, `vec` (`make_vec`'s `VecEnv`), `batched` (`BatchedEnv`: the batched-env
-contract that `VecEnv` and `host.HostVecEnv` keep), `pixels` (Warp's batch renderer), `cpu`
-(MuJoCo's C engine), `brax_env` and `gym` (other trainers' APIs), `host` (Meta-World itself).
+contract that `VecEnv` and `sawyer.SawyerVecEnv` keep), `pixels` (Warp's batch renderer), `cpu`
+(MuJoCo's C engine), `brax` and `gym` (other trainers' APIs), `sawyer` (Meta-World's own Sawyer envs).
 """
 
 from __future__ import annotations
 
-import jax
+import importlib
 
-from mjx_envs.base import ACTION_SIZE, IMPLS, OBS_SIZE, FrankaTaskEnv, State, TaskSpec
-from mjx_envs.batched import BatchedEnv, episode_steps
-from mjx_envs.tasks import TASK_CLASSES
-from mjx_envs.vec import VecEnv
+from mjx_envs.names import (ACTION_SIZE, IMPLS, OBS_MODES, OBS_SIZE, PAPER_TASKS, TASKS,
+                            canonical_task, check_choice, default_impl, task_id)
 
-TASKS: tuple[str, ...] = tuple(TASK_CLASSES)
-# The paper's eight simulated tasks; a task's index here is its id in 8-way task embeddings.
-PAPER_TASKS: tuple[str, ...] = ("bin-picking", "button-press-topdown", "door-open",
-                                "door-unlock", "drawer-close", "drawer-open", "hammer",
-                                "window-close")
-OBS_MODES = ("state", "pixels")
+# Loaded on first use, so that `import mjx_envs` (and a command line checking its input)
+# does not load MuJoCo, MJX and Warp.
+_LAZY = {"FrankaTaskEnv": "mjx_envs.base", "State": "mjx_envs.base",
+         "TaskSpec": "mjx_envs.base", "BatchedEnv": "mjx_envs.batched",
+         "episode_steps": "mjx_envs.batched", "VecEnv": "mjx_envs.vec"}
 
 
-def canonical_task(task: str) -> str:
-    """'drawer-open-v3' and 'drawer-open' name the same task."""
-    name = task[:-3] if task.endswith("-v3") else task
-    if name not in TASK_CLASSES:
-        raise ValueError(f"unknown task {task!r}; known tasks: {', '.join(TASKS)}")
-    return name
-
-
-def task_id(task: str) -> int:
-    """Index of `task` in PAPER_TASKS (accepts the -v3 suffix)."""
-    name = task[:-3] if task.endswith("-v3") else task
-    if name not in PAPER_TASKS:
-        raise ValueError(f"unknown task {task!r}; the paper's tasks: {', '.join(PAPER_TASKS)}")
-    return PAPER_TASKS.index(name)
-
-
-def default_impl(obs: str = "state") -> str:
-    """The physics backend for `obs` here: MuJoCo's C engine ("cpu") where JAX runs on the CPU
-    (the fastest there, README), Warp on an accelerator (it renders, and is faster than MJX's
-    JAX backend), JAX where Warp is not installed."""
-    del obs
-    if jax.default_backend() == "cpu":
-        return "cpu"
-    try:
-        import warp  # noqa: F401
-    except ImportError:
-        return "jax"
-    return "warp"
+def __getattr__(name: str):
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'mjx_envs' has no attribute {name!r}")
 
 
 def _check(task: str, obs: str, impl: str | None) -> tuple[str, str]:
-    name = canonical_task(task)
-    if obs not in OBS_MODES:
-        raise ValueError(f"obs must be one of {OBS_MODES}, got {obs!r}")
-    impl = default_impl(obs) if impl is None else impl
-    if impl not in IMPLS:
-        raise ValueError(f"impl must be one of {IMPLS}, got {impl!r}")
-    if obs == "pixels" and impl == "jax":
-        raise ValueError("obs='pixels' needs impl='cpu' or 'warp': MJX's JAX backend cannot "
-                         "render (Warp renders for both)")
-    return name, impl
+    name = check_choice(task, obs, impl)
+    return name, default_impl(obs) if impl is None else impl
 
 
 def make(task: str, *, obs: str = "state", impl: str | None = None, **overrides):
     """One env of `task`. `overrides` go to the task class (solver_iterations, ls_iterations,
     max_worlds). With obs="pixels" the env renders exactly one world: vmapping it raises; use
     `make_vec` for batches."""
+    from mjx_envs.tasks import TASK_CLASSES
+
     name, impl = _check(task, obs, impl)
     cls = TASK_CLASSES[name]
     _check_overrides(cls, overrides)
@@ -85,13 +52,16 @@ def make(task: str, *, obs: str = "state", impl: str | None = None, **overrides)
 
 def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int = 2,
              frame_stack: int = 3, horizon: int | None = None, impl: str | None = None,
-             lazy_reset: bool = True, num_runs: int = 1, **overrides) -> VecEnv:
+             lazy_reset: bool = True, num_runs: int = 1, **overrides):
     """`num_envs` envs of `task` in the paper's training setting (action repeat 2, 3 stacked
     84x84 frames for pixels, the task's horizon in env steps: 125, or 175 for bin-picking and
     button-press-topdown), auto-reset. frame_stack only applies to pixels. Pass
     lazy_reset=False to vmap the VecEnv itself (e.g. over seeds): see VecEnv. With pixels,
     `num_runs=R` sizes the renderer for R vmapped copies (runs) of the batch; the VecEnv must
     then be vmapped over exactly R."""
+    from mjx_envs.tasks import TASK_CLASSES
+    from mjx_envs.vec import VecEnv
+
     name, impl = _check(task, obs, impl)
     if not isinstance(num_envs, int) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
@@ -113,5 +83,12 @@ def _check_overrides(cls, overrides: dict) -> None:
         raise ValueError(f"unsupported option(s) {bad} for {cls.spec.name}; allowed: {allowed}")
 
 
-__all__ = ["TASKS", "PAPER_TASKS", "task_id", "OBS_SIZE", "ACTION_SIZE", "make", "make_vec", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
-           "BatchedEnv", "episode_steps", "canonical_task", "default_impl"]
+def brax_env(task: str, action_repeat: int = 1, **make_kwargs):
+    """`mjx_envs.brax.brax_env`: a `brax.envs.Env` of `task` (loads Brax on first use)."""
+    from mjx_envs.brax import brax_env as make_brax_env
+    return make_brax_env(task, action_repeat, **make_kwargs)
+
+
+__all__ = ["TASKS", "PAPER_TASKS", "OBS_MODES", "IMPLS", "task_id", "OBS_SIZE", "ACTION_SIZE",
+           "make", "make_vec", "brax_env", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
+           "BatchedEnv", "episode_steps", "canonical_task", "check_choice", "default_impl"]

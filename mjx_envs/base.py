@@ -30,10 +30,10 @@ import numpy as np
 from flax import struct
 from mujoco import mjx
 
+from mjx_envs.names import ACTION_SIZE, IMPLS, OBS_SIZE  # noqa: F401  (re-exported)
+
 ASSETS = os.path.join(os.path.dirname(__file__), "assets")
 
-ACTION_SIZE = 4
-OBS_SIZE = 39
 ACTION_SCALE = 0.01  # metres of hand-target motion per unit action
 N_SUBSTEPS = 5
 FINGER_TRAVEL = 0.04  # each Panda finger slides 0..4 cm
@@ -43,8 +43,6 @@ HAND_QUAT = (0.0, 1.0, 0.0, 0.0)  # fingers down, closing along world y as Meta-
 ARM_HOME = (0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785)
 # Above this |qvel| (m/s or rad/s) the physics has blown up.
 DIVERGENCE_QVEL = 1e3
-# "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends
-IMPLS = ("cpu", "jax", "warp")
 METRIC_KEYS = ("success", "near_object", "grasp_success", "grasp_reward", "in_place_reward",
                "obj_to_target", "unscaled_reward", "diverged")
 

@@ -1,5 +1,5 @@
 """`BatchedEnv`: what fac_jax and priors need of a batch of envs. `mjx_envs.VecEnv` and
-`mjx_envs.host.HostVecEnv` satisfy it (`isinstance(venv, BatchedEnv)`)."""
+`mjx_envs.sawyer.SawyerVecEnv` satisfy it (`isinstance(venv, BatchedEnv)`)."""
 
 from __future__ import annotations
 

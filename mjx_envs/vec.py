@@ -18,6 +18,7 @@ import jax
 import jax.numpy as jnp
 
 from mjx_envs.base import ACTION_SIZE, State
+from mjx_envs.names import task_id
 from mjx_envs.batched import episode_steps
 from mjx_envs.pixels import Renderer
 from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeLimit, _strip
@@ -78,7 +79,6 @@ class VecEnv:
     @property
     def task_id(self) -> int:
         """`mjx_envs.task_id` of the task."""
-        from mjx_envs import task_id
         return task_id(self.task_env.spec.name)
 
     def state_obs(self, state: State) -> jax.Array:

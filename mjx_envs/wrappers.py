@@ -90,7 +90,9 @@ class ActionRepeat(Wrapper):
 
 
 class AutoReset(Wrapper):
-    """Resets finished episodes in place (see module docstring)."""
+    """Resets finished episodes in place (see module docstring): `reset` adds the bookkeeping
+    keys, `merge` is the per-env step of an auto-reset, which `VecEnv.step` vmaps (computing
+    the fresh resets only on steps where some env finished)."""
 
     def reset(self, key):
         key, sub = jax.random.split(key)
@@ -100,31 +102,33 @@ class AutoReset(Wrapper):
                                         "episode_success": zero, "running_return": zero,
                                         "running_success": s.metrics["success"]})
 
-    def step(self, state, action):
-        stepped = self.env.step(_strip(state), action)
-        key, sub = jax.random.split(state.info["rng"])
-        return self.merge(state, stepped, self.env.reset(sub), key)
-
     @staticmethod
     def merge(state: State, stepped: State, fresh: State, key: jax.Array) -> State:
         """Where `stepped` is done, swap in `fresh`; keep episode bookkeeping. Pure, per env;
         `make_vec` vmaps it and only computes `fresh` on steps where some env finished."""
         done = stepped.done > 0
         pick = lambda new, old: jnp.where(done, new, old)  # noqa: E731
-        running_return = state.info["running_return"] + stepped.reward
-        running_success = jnp.maximum(state.info["running_success"], stepped.metrics["success"])
         info = {k: jax.tree.map(pick, fresh.info[k], v) for k, v in stepped.info.items()}
-        info |= {
-            "truncation": stepped.info.get("truncation", stepped.done),
-            "rng": key,
-            "final_obs": stepped.obs,
-            "episode_return": jnp.where(done, running_return, state.info["episode_return"]),
-            "episode_success": jnp.where(done, running_success, state.info["episode_success"]),
-            "running_return": jnp.where(done, 0.0, running_return),
-            "running_success": jnp.where(done, fresh.metrics["success"], running_success),
-        }
+        info |= {"truncation": stepped.info.get("truncation", stepped.done), "rng": key,
+                 "final_obs": stepped.obs}
+        info |= episode_stats(state.info, stepped.reward, stepped.metrics["success"],
+                              stepped.done, fresh.metrics["success"])
         return stepped.replace(data=stepped.data.where(done, fresh.data),
                                obs=pick(fresh.obs, stepped.obs), info=info)
+
+
+def episode_stats(info: dict, reward, success, done, fresh_success) -> dict:
+    """The episode keys of an auto-reset after one step (`info`: the keys before it): the
+    running return and success, and the last finished episode's. `fresh_success`: the success
+    flag of the state a finished env was reset to. Shared by `AutoReset.merge` and
+    `mjx_envs.sawyer`'s envs."""
+    done = done > 0
+    running_return = info["running_return"] + reward
+    running_success = jnp.maximum(info["running_success"], success)
+    return {"episode_return": jnp.where(done, running_return, info["episode_return"]),
+            "episode_success": jnp.where(done, running_success, info["episode_success"]),
+            "running_return": jnp.where(done, 0.0, running_return),
+            "running_success": jnp.where(done, fresh_success, running_success)}
 
 
 AUTO_RESET_KEYS = ("rng", "final_obs", "episode_return", "episode_success", "running_return",

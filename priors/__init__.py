@@ -15,25 +15,9 @@ Shipped weights: `priors/weights/` (`weights_path`).
 
 from __future__ import annotations
 
+import importlib
 import os
-import re
 
-import jax.numpy as jnp
-
-from priors.base import (PolicyPrior, PriorInput, SuccessPrior, ValuePrior, act, init_carry,
-                         prior_input, reset_carry, success, value)
-from priors.corruptions import apply_corruptions
-from priors.experts import EXPERTS, expert_action
-from priors.host import host
-from priors import plan
-from priors.plan import plan_policy
-from priors.rollouts import Rollout, prior_rollout, rollout
-from priors.success_priors import ground_truth, no_success, noisy
-from priors.value_priors import no_value, oracle
-
-POLICY_PRIORS = ("expert", "plan", "none")
-VALUE_PRIORS = ("oracle", "none")
-SUCCESS_PRIORS = ("ground_truth", "noisy", "none")
 WEIGHTS = os.path.join(os.path.dirname(os.path.abspath(__file__)), "weights")
 
 
@@ -43,94 +27,31 @@ def weights_path(name: str) -> str:
     return os.path.join(WEIGHTS, name)
 
 
-_CALL = re.compile(r"^(\w+)(?:\(([^)]*)\))?$")
-_REGISTERED: dict[str, dict] = {"policy": {}, "value": {}, "success": {}}
+# Loaded on first use, so that `import priors` (e.g. for `weights_path` in a grid file) does
+# not load JAX.
+_LAZY = {
+    "priors.base": ("PolicyPrior", "PriorInput", "SuccessPrior", "ValuePrior", "act",
+                    "init_carry", "prior_input", "reset_carry", "success", "value"),
+    "priors.corruptions": ("apply_corruptions",),
+    "priors.experts": ("EXPERTS", "expert_action"),
+    "priors.callback": ("from_callable",),
+    "priors.plan": ("plan_policy",),
+    "priors.rollouts": ("Rollout", "prior_rollout", "rollout"),
+    "priors.success_priors": ("ground_truth", "no_success", "noisy"),
+    "priors.value_priors": ("no_value", "oracle"),
+    "priors.specs": ("POLICY_PRIORS", "VALUE_PRIORS", "SUCCESS_PRIORS", "register",
+                     "expert_policy", "no_policy", "make_policy", "make_value",
+                     "make_success"),
+}
+_WHERE = {name: mod for mod, names in _LAZY.items() for name in names}
 
 
-def register(kind: str, name: str, factory) -> None:
-    """Makes `make_policy/make_value/make_success(name)` (and so `fac train --prior.KIND name`)
-    build `factory()`; e.g. register("value", "reach", reach_value)."""
-    if kind not in _REGISTERED:
-        raise ValueError(f"kind must be one of {tuple(_REGISTERED)}, got {kind!r}")
-    _REGISTERED[kind][name] = factory
+def __getattr__(name: str):
+    if name in _WHERE:
+        return getattr(importlib.import_module(_WHERE[name]), name)
+    if name == "plan":
+        return importlib.import_module("priors.plan")
+    raise AttributeError(f"module 'priors' has no attribute {name!r}")
 
 
-def expert_policy() -> PolicyPrior:
-    """Meta-World's scripted experts ported to JAX, picked per row by task id."""
-    return PolicyPrior(params=(), act_fn=lambda p, inp, c, k: (expert_action(inp.state,
-                                                                           inp.task_id), c),
-                       name="expert")
-
-
-def no_policy() -> PolicyPrior:
-    """`none`: zero action, and FAC drops the prior KL term (the paper's 'w/o policy prior')."""
-    return PolicyPrior(params=(), act_fn=lambda p, inp, c, k: (jnp.zeros(
-        inp.batch_shape + (4,)), c), name="none", active=False)
-
-
-def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list[float]]:
-    m = _CALL.match(spec.strip())
-    if not m or m.group(1) not in known:
-        raise ValueError(f"unknown {what} prior {spec!r}; known: {', '.join(known)}")
-    args = [a for a in (m.group(2) or "").split(",") if a.strip()]
-    try:
-        return m.group(1), [float(a) for a in args]
-    except ValueError:
-        raise ValueError(f"{what} prior {spec!r}: arguments must be numbers") from None
-
-
-def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
-    """`task` (optional) checks that the prior covers it. `distilled:PATH` loads weights
-    trained by `python -m priors.distilled`."""
-    base, *corruptions = spec.split("+")
-    if base in _REGISTERED["policy"]:
-        return apply_corruptions(_REGISTERED["policy"][base](), corruptions)
-    if base.startswith("distilled:"):
-        from priors.distilled import load
-        return apply_corruptions(load(base.split(":", 1)[1]), corruptions)
-    name, args = _split_call(base, POLICY_PRIORS, "policy")
-    if args:
-        raise ValueError(f"policy prior {name!r} takes no arguments")
-    if task is not None and name == "expert":
-        from mjx_envs import canonical_task
-        if canonical_task(task) not in EXPERTS:
-            raise ValueError(f"no expert for {task!r} yet; experts: {sorted(EXPERTS)}")
-    prior = {"expert": expert_policy, "plan": plan_policy, "none": no_policy}[name]()
-    return apply_corruptions(prior, corruptions)
-
-
-def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
-    """`vip:PATH` loads a phi trained by `python -m priors.vip` (refused for a `task` it has
-    no goal for)."""
-    if spec in _REGISTERED["value"]:
-        return _REGISTERED["value"][spec]()
-    if spec.startswith("vip:"):
-        from priors.vip import load
-        return load(spec.split(":", 1)[1], task)
-    name, args = _split_call(spec, VALUE_PRIORS, "value")
-    if name == "none":
-        return no_value()
-    return oracle(*args)
-
-
-def make_success(spec: str = "ground_truth") -> SuccessPrior:
-    """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`."""
-    if spec in _REGISTERED["success"]:
-        return _REGISTERED["success"][spec]()
-    if spec.startswith("learned:"):
-        from priors.learned_success import load
-        return load(spec[len("learned:"):])
-    name, args = _split_call(spec, SUCCESS_PRIORS, "success")
-    if name == "noisy":
-        if len(args) != 2:
-            raise ValueError("noisy success prior needs two rates: noisy(fp,fn)")
-        return noisy(*args)
-    if args:
-        raise ValueError(f"success prior {name!r} takes no arguments")
-    return ground_truth() if name == "ground_truth" else no_success()
-
-
-__all__ = ["host", "register", "PolicyPrior", "ValuePrior", "SuccessPrior", "PriorInput", "prior_input", "act",
-           "init_carry", "reset_carry", "value", "success", "make_policy", "make_value",
-           "make_success", "rollout", "Rollout", "prior_rollout", "POLICY_PRIORS",
-           "VALUE_PRIORS", "SUCCESS_PRIORS"]
+__all__ = ["weights_path", *_WHERE]

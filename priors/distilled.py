@@ -21,8 +21,10 @@ import optax
 from flax import serialization
 
 import mjx_envs
+
 from priors.base import PolicyPrior
 from priors.rollouts import rollout
+from priors.specs import make_policy
 
 HIDDEN = (256, 256)
 DEFAULT_SOURCE = "expert+uniform(0.5)"
@@ -74,8 +76,6 @@ def load(path: str) -> PolicyPrior:
 def collect(task: str, source: str, episodes: int, seed: int):
     """(states [N, 39], actions [N, 4], env success [N]) from `episodes` rollouts of the
     `source` prior; the action labels are the noisy actions it took."""
-    from priors import make_policy
-
     prior = make_policy(source, task)
     venv = mjx_envs.make_vec(task, episodes, action_repeat=1)
 
@@ -122,8 +122,8 @@ def fit(net: nn.Module, loss_fn, data: tuple, *, epochs: int, batch: int = 256,
     return carry[0], float(losses[-1])
 
 
-def train(states, actions, task_ids, *, epochs: int = 300, batch: int = 256, lr: float = 5e-4,
-          seed: int = 0):
+def fit_policy(states, actions, task_ids, *, epochs: int = 300, batch: int = 256,
+               lr: float = 5e-4, seed: int = 0):
     """Behaviour cloning (MSE on the mean action)."""
     return fit(DistilledNet(), lambda out, y: jnp.mean(jnp.square(out - y)),
                (states, task_ids, actions), epochs=epochs, batch=batch, lr=lr, seed=seed)
@@ -142,7 +142,7 @@ def main(argv=None) -> None:
     for t in a.tasks:
         x, y, _ = collect(t, a.source, a.episodes, a.seed)
         xs.append(x), ys.append(y), ts.append(np.full(len(x), mjx_envs.task_id(t), np.int32))
-    params, loss = train(np.concatenate(xs), np.concatenate(ys), np.concatenate(ts),
+    params, loss = fit_policy(np.concatenate(xs), np.concatenate(ys), np.concatenate(ts),
                          epochs=a.epochs, seed=a.seed)
     save_params(a.out, params, {"out": a.out, "tasks": a.tasks, "source": a.source,
                                 "episodes": a.episodes, "epochs": a.epochs, "seed": a.seed,

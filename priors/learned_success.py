@@ -59,7 +59,7 @@ def dataset(tasks, sources, episodes: int, seed: int):
             np.concatenate(ys).astype(np.float32))
 
 
-def train(states, task_ids, labels, *, epochs: int = 30, seed: int = 0):
+def fit_classifier(states, task_ids, labels, *, epochs: int = 30, seed: int = 0):
     """Binary cross-entropy on the logit."""
     return fit(SuccessNet(), lambda logit, y: optax.sigmoid_binary_cross_entropy(logit, y).mean(),
                (states, task_ids, labels), epochs=epochs, seed=seed)
@@ -87,7 +87,7 @@ def main(argv=None) -> None:
         mjx_envs.canonical_task(t)
     train_data = dataset(a.tasks, a.sources, a.episodes, a.seed)
     held_out = dataset(a.tasks, a.sources, max(1, a.episodes // 4), a.seed + 1000)
-    params, loss = train(*train_data, epochs=a.epochs, seed=a.seed)
+    params, loss = fit_classifier(*train_data, epochs=a.epochs, seed=a.seed)
     report = {"out": a.out, "tasks": a.tasks, "sources": a.sources, "final_bce": loss,
               "train": error_rates(params, *train_data),
               "held_out": error_rates(params, *held_out),

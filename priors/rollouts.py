@@ -14,8 +14,10 @@ import jax
 import jax.numpy as jnp
 
 import mjx_envs
+
 from mjx_envs.base import State
 from priors.base import PolicyPrior, act, init_carry, prior_input
+from priors.specs import make_policy
 
 
 class Rollout(NamedTuple):
@@ -66,8 +68,6 @@ def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = N
     its values come back stacked over steps, as a 4th item. `overrides` go to
     `mjx_envs.make_vec` (e.g. solver_iterations, horizon). `run.name`, `run.impl`: the prior's
     name, the physics backend."""
-    from priors import make_policy
-
     prior = make_policy(policy, task)
     vmapped = num_runs > 1 if vmapped is None else vmapped
     venv = mjx_envs.make_vec(task, episodes, action_repeat=action_repeat, impl=impl,

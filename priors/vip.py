@@ -27,8 +27,10 @@ import optax
 from flax import serialization
 
 import mjx_envs
+
 from priors.base import ValuePrior
 from priors.rollouts import rollout
+from priors.specs import make_policy
 
 EMBED = 32
 
@@ -80,8 +82,6 @@ def vip_loss(phi_apply, params, o0, o, o_next, g, is_goal, gamma: float = 0.98):
 def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: int):
     """Observations [n_success, T, ...] of the successful episodes of `source`'s rollouts,
     cut at the first success (so the last frame shows the task done)."""
-    from priors import make_policy
-
     prior = make_policy(source, task)
     venv = mjx_envs.make_vec(task, episodes, action_repeat=1, frame_stack=1,
                              obs="pixels" if pixels else "state")
@@ -99,8 +99,8 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
     return out
 
 
-def train(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
-          batch: int = 256, lr: float = 1e-4, seed: int = 0):
+def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
+            batch: int = 256, lr: float = 1e-4, seed: int = 0):
     """-> (phi params, goal embeddings [8, EMBED], final loss)."""
     eps = [(tid, e) for tid, es in episodes_by_task.items() for e in es]
     if not eps:
@@ -167,7 +167,7 @@ def main(argv=None) -> None:
     pixels = a.obs == "pixels"
     data = {mjx_envs.task_id(t): collect_episodes(t, a.source, a.episodes, pixels, a.seed)
             for t in a.tasks}
-    params, goals, loss = train(data, pixels, steps=a.steps, seed=a.seed)
+    params, goals, loss = fit_phi(data, pixels, steps=a.steps, seed=a.seed)
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "wb") as f:
         f.write(serialization.msgpack_serialize({"phi": serialization.to_state_dict(params),

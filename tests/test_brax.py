@@ -12,11 +12,11 @@ from brax.envs.wrappers import training as brax_training
 
 import mjx_envs
 import priors
-from fac_jax.sweep import Grid, Variant, sweep
+from fac_jax.sweep import Grid, Variant, run_grid
 from fac_jax import cli
 from fac_jax.brax_train import BraxConfig, validate_brax
 from mjx_envs.base import METRIC_KEYS
-from mjx_envs.brax_env import brax_env, register
+from mjx_envs.brax import brax_env, register
 
 
 def test_brax_env_api_and_registry():
@@ -82,9 +82,9 @@ def test_brax_ppo_and_sac_in_a_sweep_write_fac_metrics(tmp_path):
                          Variant("Brax SAC", overrides=TINY_SAC, kind="brax-sac")),
                 tasks=("drawer-close",), seeds=1, frames=512,
                 base={"impl": "cpu", "eval_every_frames": 256, "eval_episodes": 2})
-    out = sweep(grid, str(tmp_path), progress=False)
+    out = run_grid(grid, str(tmp_path), progress=False)
     assert out["complete"] and out["programs_run"] == 2
-    again = sweep(grid, str(tmp_path), progress=False)  # done runs are found, not rerun
+    again = run_grid(grid, str(tmp_path), progress=False)  # done runs are found, not rerun
     assert again["programs_run"] == 0
     for name in ("drawer-close--Brax_PPO--s1", "drawer-close--Brax_SAC--s1"):
         with open(os.path.join(tmp_path, "runs", name, "metrics.csv")) as f:

@@ -75,11 +75,11 @@ def test_vmapped_seeds_differ_and_repeat(tiny_vmapped):
 
 def test_resume_ends_where_the_uninterrupted_run_does(tmp_path):
     full, cut = tmp_path / "full", tmp_path / "cut"
-    rows = runner.train(TINY, str(full), video=False, progress=False)
-    runner.train(TINY, str(cut), video=False, progress=False, stop_after_chunks=1)  # "killed"
+    rows = runner.train_to_dir(TINY, str(full), video=False, progress=False)
+    runner.train_to_dir(TINY, str(cut), video=False, progress=False, stop_after_chunks=1)  # "killed"
     with pytest.raises(FileExistsError):
-        runner.train(TINY, str(cut), video=False, progress=False)
-    resumed = runner.train(TINY, str(cut), resume=True, video=False, progress=False)
+        runner.train_to_dir(TINY, str(cut), video=False, progress=False)
+    resumed = runner.train_to_dir(TINY, str(cut), resume=True, video=False, progress=False)
     assert [r["frames"] for r in rows] == [r["frames"] for r in resumed] == [24, 48]
     for a, b in zip(rows, resumed):
         for k in ("eval_success_rate", "eval_return", "critic_loss", "actor_loss", "reward"):

@@ -124,11 +124,11 @@ def test_distilled_prior_trains_saves_and_loads(tmp_path):
     states = rng.uniform(-1, 1, (512, 39)).astype(np.float32)
     task_ids = rng.integers(0, 8, 512).astype(np.int32)
     actions = np.clip(states[:, :4] * 0.8, -1, 1) * (1 - 2 * (task_ids[:, None] % 2))
-    params, loss = distilled.train(states, actions, task_ids, epochs=100, batch=128)
+    params, loss = distilled.fit_policy(states, actions, task_ids, epochs=100, batch=128)
     assert loss < 0.04 < 0.2 < np.mean(np.square(actions))  # fits a task-dependent map
-    distilled.train(states[:50], actions[:50], task_ids[:50], epochs=2)  # fewer than a batch
+    distilled.fit_policy(states[:50], actions[:50], task_ids[:50], epochs=2)  # fewer than a batch
     with pytest.raises(ValueError, match="no training samples"):
-        distilled.train(states[:0], actions[:0], task_ids[:0], epochs=1)
+        distilled.fit_policy(states[:0], actions[:0], task_ids[:0], epochs=1)
     path = tmp_path / "d.msgpack"
     distilled.save_params(str(path), params, {"tasks": ["drawer-open"], "final_bc_loss": loss})
     assert json.load(open(tmp_path / "d.json"))["tasks"] == ["drawer-open"]
@@ -204,7 +204,7 @@ def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
         w = np.linspace(0, 1, 20)[:, None]
         episodes.append(((1 - w) * start + w * goal + 0.01 * rng.normal(size=(20, 39))
                          ).astype(np.float32))
-    params, goals, loss = vip.train({mjx_envs.task_id("drawer-open"): episodes}, False,
+    params, goals, loss = vip.fit_phi({mjx_envs.task_id("drawer-open"): episodes}, False,
                                     steps=300, batch=64, lr=1e-3)
     assert np.isfinite(loss)
     path = tmp_path / "vip.msgpack"
@@ -228,7 +228,7 @@ def test_host_callable_priors_jit_and_vmap():
         calls.append(state.shape)
         return np.tanh(state[..., :4]) * (task_id[..., None] + 1)
 
-    pol = priors.host(numpy_policy, "policy")
+    pol = priors.from_callable(numpy_policy, "policy")
     inp = _inp("drawer-open", n=6)
     a, _ = jax.jit(priors.act)(pol, inp, (), jax.random.key(0))
     tid = mjx_envs.task_id("drawer-open")
@@ -238,13 +238,13 @@ def test_host_callable_priors_jit_and_vmap():
     stacked = jax.tree.map(lambda x: jnp.stack([x, x]), inp)
     av, _ = jax.vmap(lambda i: priors.act(pol, i, (), jax.random.key(0)))(stacked)
     assert av.shape == (2, 6, 4) and calls[-1][:2] == (2, 6)
-    val = priors.host(lambda s, t: -np.linalg.norm(s[..., :3], axis=-1), "value")
+    val = priors.from_callable(lambda s, t: -np.linalg.norm(s[..., :3], axis=-1), "value")
     assert priors.value(val, inp).shape == (6,)
-    det = priors.host(lambda s, t: (s[..., 0] > 0).astype(np.float32), "success")
+    det = priors.from_callable(lambda s, t: (s[..., 0] > 0).astype(np.float32), "success")
     np.testing.assert_array_equal(np.asarray(priors.success(det, inp, jax.random.key(0))),
                                   (np.asarray(inp.state)[:, 0] > 0).astype(np.float32))
     with pytest.raises(ValueError, match="kind must be"):
-        priors.host(numpy_policy, "reward")
+        priors.from_callable(numpy_policy, "reward")
 
 
 def test_a_new_prior_in_a_few_lines():

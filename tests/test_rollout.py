@@ -1,4 +1,4 @@
-"""The batched-env contract (`mjx_envs.BatchedEnv`: VecEnv and HostVecEnv satisfy it) and one
+"""The batched-env contract (`mjx_envs.BatchedEnv`: VecEnv and SawyerVecEnv satisfy it) and one
 prior rollout (`priors.rollout`) on it."""
 
 import warnings
@@ -30,14 +30,14 @@ def test_vec_env_satisfies_the_contract_and_counts_agent_steps():
     assert pix.final_state_obs(s) is s.info["final_state_obs"]
 
 
-def test_host_env_satisfies_the_contract():
+def test_sawyer_env_satisfies_the_contract():
     pytest.importorskip("metaworld")
-    from mjx_envs.host import make_host_vec
+    from mjx_envs.sawyer import make_sawyer_vec
 
-    h = make_host_vec("drawer-close", 2, horizon=125, action_repeat=2)
+    h = make_sawyer_vec("drawer-close", 2, horizon=125, action_repeat=2)
     assert isinstance(h, BatchedEnv)
     assert (h.episode_steps, h.task_id) == (63, mjx_envs.task_id("drawer-close"))
-    other = make_host_vec("reach", 1)  # a Meta-World task outside the paper's: no task id
+    other = make_sawyer_vec("reach", 1)  # a Meta-World task outside the paper's: no task id
     assert not isinstance(other, BatchedEnv)
     with pytest.raises(AttributeError, match="no task id"):
         other.task_id

@@ -50,7 +50,7 @@ def test_sub_chunks_divide_evenly_and_bar_prints_rows(capsys):
 
 
 def test_train_ends_with_a_summary(tmp_path):
-    rows = runner.train(TINY, str(tmp_path), video=False, progress=False)
+    rows = runner.train_to_dir(TINY, str(tmp_path), video=False, progress=False)
     s = runner.summary(rows, str(tmp_path))
     assert s["frames"] == rows[-1]["frames"] >= 32 and "metrics.csv" in s["files"]
     assert s["best_success"] >= s["final_success"] and "checkpoint.npz" in s["files"]

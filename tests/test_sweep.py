@@ -13,7 +13,7 @@ import sys
 import numpy as np
 import pytest
 
-from fac_jax.sweep import BUILTIN, expand, group, load_grid, sweep
+from fac_jax.sweep import BUILTIN, expand, group, load_grid, run_grid
 from fac_jax import cli
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
@@ -31,7 +31,7 @@ def test_bad_grids_fail_before_compile(tmp_path):
     bad.write_text("from fac_jax.sweep import Grid, Variant\n"
                    "GRID = Grid('bad', (Variant('typo', overrides={'agent.lamda': 1.0}),))\n")
     with pytest.raises(ValueError, match="variant 'typo'.*unknown config field"):
-        sweep(str(bad), str(tmp_path / "out"), progress=False)
+        run_grid(str(bad), str(tmp_path / "out"), progress=False)
     assert not os.path.exists(tmp_path / "out" / "runs")
     assert cli.main(["sweep", "policy-noise", "--tasks", "hammer-time", "--out",
                      str(tmp_path / "o2")]) == 2
@@ -89,17 +89,17 @@ def _by_run(rows):
 @pytest.fixture(scope="module")
 def tiny_sweep(tmp_path_factory):
     out = str(tmp_path_factory.mktemp("sweep"))
-    first = sweep(GRID, out, stop_after_programs=1, progress=False)
+    first = run_grid(GRID, out, stop_after_programs=1, progress=False)
     assert first["programs_run"] == 1
     done = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*/metrics.csv")
             if os.path.exists(os.path.join(os.path.dirname(p), "status.json"))}
     assert len(done) == 6  # the 6-run program
     # the rest, stopped at a time limit after its first chunk; periodic checkpoints off, so
     # the checkpoint found is the one written at the stop
-    killed = sweep(GRID, out, time_limit_s=1e-6, checkpoint_every_s=1e9, progress=False)
+    killed = run_grid(GRID, out, time_limit_s=1e-6, checkpoint_every_s=1e9, progress=False)
     assert killed["programs_run"] == 0 and not killed["complete"]
     assert len(glob.glob(f"{out}/programs/*/checkpoint.npz")) == 1
-    last = sweep(GRID, out, progress=False)
+    last = run_grid(GRID, out, progress=False)
     assert last["programs_run"] == 1
     assert {p: os.path.getmtime(p) for p in done} == done  # finished runs untouched
     assert not glob.glob(f"{out}/programs/*/checkpoint.npz")
@@ -184,15 +184,15 @@ def test_two_processes_of_two_fake_devices_give_the_one_device_results(tiny_swee
 
 
 def test_multi_process_input_is_checked_before_compiling(tmp_path):
-    from fac_jax.sweep import hosts
-    from fac_jax.sweep.plan import share
+    from fac_jax.sweep import processes
+    from fac_jax.sweep.programs import share
 
     with pytest.raises(ValueError, match="all of --coordinator"):
-        hosts.initialize("localhost:1234", None, 0)
+        processes.initialize("localhost:1234", None, 0)
     with pytest.raises(ValueError, match="HOST:PORT"):
-        hosts.initialize("localhost", 2, 0)
+        processes.initialize("localhost", 2, 0)
     with pytest.raises(ValueError, match=r"--process-id must be in \[0, 2\)"):
-        hosts.initialize("localhost:1234", 2, 2)
+        processes.initialize("localhost:1234", 2, 2)
     prog = group(expand(load_grid(GRID)), max_runs=64)[0]
     parts = [share(prog, i, 4) for i in range(4)]
     assert [len(p.runs) for p in parts] == [2, 2, 1, 1]

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 from test_sweep import GRID, _by_run, _summary  # the tests folder is on sys.path (no package)
 
-from fac_jax.sweep import BUILTIN, expand, group, load_grid, sweep
-from fac_jax.sweep.plan import _slug
+from fac_jax.sweep import BUILTIN, expand, group, load_grid, run_grid
+from fac_jax.sweep.programs import _slug
 
 
 def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
@@ -20,7 +20,7 @@ def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
                           Variant("bc", overrides={"agent.pretrain_demos": 2,
                                                    "agent.pretrain_steps": 5}, kind="bc")),
                 tasks=("drawer-close",), seeds=2, frames=48, base=tiny)
-    sweep(grid, str(tmp_path), progress=False)
+    run_grid(grid, str(tmp_path), progress=False)
     by = _by_run(_summary(str(tmp_path)))
     prior = [by[f"drawer-close--prior--s{s}"][0] for s in (1, 2)]
     assert [r["frames"] for r in prior] == ["0", "0"]
@@ -40,12 +40,12 @@ def test_a_pixel_sweep_batches_runs_and_resumes(tmp_path):
                 tasks=("drawer-close",), seeds=2, frames=48,
                 base=load_grid(GRID).base | {"obs": "pixels"})
     assert [len(p.runs) for p in group(expand(grid), 64)] == [4]
-    killed = sweep(grid, str(tmp_path), progress=False, stop_after_chunks=1)
+    killed = run_grid(grid, str(tmp_path), progress=False, stop_after_chunks=1)
     assert killed["programs_run"] == 0
     assert len(glob.glob(f"{tmp_path}/programs/*/checkpoint.npz")) == 1
     first = {p: _rows(p)[0] for p in glob.glob(f"{tmp_path}/runs/*/metrics.csv")}
     assert len(first) == 4
-    assert sweep(grid, str(tmp_path), progress=False)["programs_run"] == 1
+    assert run_grid(grid, str(tmp_path), progress=False)["programs_run"] == 1
     by = _by_run(_summary(str(tmp_path)))
     assert len(by) == 4
     for name, rows in by.items():
@@ -83,7 +83,7 @@ def test_batched_ablations_compute_what_the_presets_do(tmp_path):
     grid = Grid("equiv", tuple(Variant(p, preset=p) for p in presets) + batched,
                 tasks=("drawer-open",), seeds=1, frames=48, base=load_grid(GRID).base)
     assert len(group(expand(grid), 64)) == len(presets) + 1
-    sweep(grid, str(tmp_path), progress=False)
+    run_grid(grid, str(tmp_path), progress=False)
     by = _by_run(_summary(str(tmp_path)))
     same = ("frames", "eval_success_rate", "eval_return", "critic_loss", "actor_loss", "q",
             "reward")

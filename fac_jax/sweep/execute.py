@@ -6,7 +6,7 @@ Sharding: `shard_map` over a 1-d mesh ("runs") of all local devices; each device
 `vmap(train)` over its share. (Warp's FFI calls cannot be partitioned by GSPMD, so the split is
 explicit.) A program's runs are padded with copies of its last run to a multiple of the device
 count; padded results are dropped. Under `jax.distributed` each process runs its share of a
-program on its local devices (`fac_jax.sweep.hosts`), so every array stays addressable.
+program on its local devices (`fac_jax.sweep.processes`), so every array stays addressable.
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ import numpy as np
 from jax.sharding import Mesh, NamedSharding
 from jax.sharding import PartitionSpec as P
 
-from fac_jax.sweep.plan import Program, Run
+from fac_jax.sweep.programs import Program, Run
 from fac_jax import loop, run_files
 from fac_jax.agent import HParams
 from fac_jax.progress import Progress, sub_chunk

@@ -101,6 +101,27 @@ BUILTIN: dict[str, Grid] = {
 }
 
 
+def check_fixed(grid: Grid, frames: int | None, extra: dict | None) -> tuple[int, dict]:
+    """(frames per run, the other overrides) of a sweep of `grid` given --frames and --set
+    `extra`; raises where two settings of one field disagree: --frames and --set frames=N, a
+    --set task= (the grid or --tasks names the tasks), or a --set of a field the grid's `base`
+    sets otherwise."""
+    extra = dict(extra or {})
+    setting = extra.pop("frames", None)
+    if frames is not None and setting is not None and frames != setting:
+        raise ValueError(f"--frames {frames} and --set frames={setting} disagree; give one")
+    frames = frames if frames is not None else setting
+    if "task" in extra:
+        raise ValueError(f"--set task={extra['task']!r}: a sweep's tasks are the grid's "
+                         f"({', '.join(grid.tasks)}) or --tasks; give --tasks instead")
+    clash = sorted(k for k in extra if k in grid.base and extra[k] != grid.base[k])
+    if clash:
+        k = clash[0]
+        raise ValueError(f"--set {k}={extra[k]!r} disagrees with grid {grid.name!r}'s own "
+                         f"{k}={grid.base[k]!r}; change the grid file instead")
+    return (grid.frames if frames is None else frames), extra
+
+
 def load_grid(spec: str) -> Grid:
     """A built-in name or a Python file defining GRID."""
     if spec in BUILTIN:

@@ -12,7 +12,7 @@ import os
 import numpy as np
 
 from fac_jax.sweep.execute import run_dir
-from fac_jax.sweep.plan import Run
+from fac_jax.sweep.programs import Run
 from fac_jax import run_files
 
 SUMMARY_FIELDS = ("task", "variant", "kind", "seed", "run", "status", "program") + \

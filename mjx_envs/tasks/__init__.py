@@ -12,3 +12,7 @@ from mjx_envs.tasks.window_close import WindowClose
 TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose, ButtonPressTopdown,
                                                WindowClose, DoorOpen, DoorUnlock, BinPicking,
                                                Hammer)}
+
+from mjx_envs.names import TASKS  # noqa: E402
+
+assert tuple(TASK_CLASSES) == TASKS, "mjx_envs.names.TASKS must list TASK_CLASSES in order"

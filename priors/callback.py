@@ -1,4 +1,4 @@
-"""`priors.host(fn, kind)`: any Python callable (NumPy, PyTorch, an API client) as a prior,
+"""`priors.from_callable(fn, kind)`: any Python callable (NumPy, PyTorch, an API client) as a prior,
 through `jax.pure_callback`, so a real VLM success detector or a real VIP model plugs in.
 
 The callable gets NumPy arrays with all batch axes kept: `fn(state [..., 39], task_id [...])`,
@@ -16,11 +16,13 @@ import jax.numpy as jnp
 import numpy as np
 
 from priors.base import PolicyPrior, SuccessPrior, ValuePrior
+from mjx_envs import ACTION_SIZE
 
 KINDS = ("policy", "value", "success")
 
 
-def host(fn: Callable, kind: str = "policy", *, reads: str = "state", name: str = "host"):
+def from_callable(fn: Callable, kind: str = "policy", *, reads: str = "state",
+                  name: str = "callable"):
     if kind not in KINDS:
         raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
     if reads not in ("state", "pixels"):
@@ -29,16 +31,16 @@ def host(fn: Callable, kind: str = "policy", *, reads: str = "state", name: str 
     def call(inp):
         x = inp.pixels if reads == "pixels" else inp.state
         if x is None:
-            raise ValueError(f"host prior {name!r} reads pixels; the PriorInput has none")
+            raise ValueError(f"callable prior {name!r} reads pixels; the PriorInput has none")
         batch = inp.batch_shape
-        out_shape = batch + (4,) if kind == "policy" else batch
+        out_shape = batch + (ACTION_SIZE,) if kind == "policy" else batch
         spec = jax.ShapeDtypeStruct(out_shape, jnp.float32)
         feature_dims = 3 if reads == "pixels" else 1
 
         def run(a, t):  # under vmap the arrays carry extra leading axes
             b = np.broadcast_shapes(a.shape[:a.ndim - feature_dims], t.shape)
             out = np.asarray(fn(a, np.broadcast_to(t, b)), np.float32)
-            return out.reshape(b + ((4,) if kind == "policy" else ()))
+            return out.reshape(b + ((ACTION_SIZE,) if kind == "policy" else ()))
 
         return jax.pure_callback(run, spec, x, inp.task_id, vmap_method="expand_dims")
 

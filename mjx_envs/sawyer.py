@@ -1,7 +1,7 @@
-"""`make_host_vec`: the original Meta-World Sawyer tasks (CPU MuJoCo, through the `metaworld`
+"""`make_sawyer_vec`: the original Meta-World Sawyer tasks (CPU MuJoCo, through the `metaworld`
 package) behind `make_vec`'s VecEnv interface, so the same jitted FAC program trains on them.
 
-    venv = mjx_envs.host.make_host_vec("drawer-close", 16)        # 16 Sawyer envs on the host
+    venv = mjx_envs.sawyer.make_sawyer_vec("drawer-close", 16)        # 16 Sawyer envs on the host
     init, run, evaluate = fac_jax.make_train(cfg, envs=(venv, eval_venv))
 
 The envs live on the host and are STATEFUL: `reset`/`step` reach them through
@@ -45,6 +45,7 @@ from jax.experimental import io_callback
 from mjx_envs.base import ACTION_SIZE, DIVERGENCE_QVEL, METRIC_KEYS, OBS_SIZE, State
 from mjx_envs.batched import episode_steps
 from mjx_envs.vec import check_step_inputs
+from mjx_envs.wrappers import episode_stats
 
 _INFO_METRICS = tuple(k for k in METRIC_KEYS if k not in ("success", "diverged"))
 
@@ -119,8 +120,9 @@ def make_metaworld_env(task: str, seed: int = 0, horizon: int | None = None):
     return env
 
 
-class _HostBatch:
-    """The host side: `num_envs` Meta-World envs and their episode bookkeeping."""
+class _SawyerBatch:
+    """The host side: `num_envs` Meta-World envs, their step counts and last observations
+    (the episode returns and successes are kept in JAX: `wrappers.episode_stats`)."""
 
     def __init__(self, task: str, num_envs: int, action_repeat: int, horizon: int, seed: int):
         self.envs = [make_metaworld_env(task, seed=seed * 100_003 + i, horizon=horizon)
@@ -130,16 +132,10 @@ class _HostBatch:
         self.lock = threading.Lock()
         self.obs = np.zeros((num_envs, OBS_SIZE), np.float32)
         self.steps = np.zeros(num_envs, np.int32)
-        self.running_return = np.zeros(num_envs, np.float32)
-        self.running_success = np.zeros(num_envs, np.float32)
-        self.episode_return = np.zeros(num_envs, np.float32)
-        self.episode_success = np.zeros(num_envs, np.float32)
 
     def _reset_one(self, i: int) -> np.ndarray:
         obs, _ = self.envs[i].reset()
         self.steps[i] = 0
-        self.running_return[i] = 0.0
-        self.running_success[i] = 0.0  # Meta-World reports no success at reset
         return np.asarray(obs, np.float32)
 
     def reset(self, seeds: np.ndarray) -> dict[str, np.ndarray]:
@@ -148,23 +144,20 @@ class _HostBatch:
                 ss = np.random.SeedSequence([self.seed, int(s), i])
                 self.envs[i].seed(int(ss.generate_state(1)[0]))
                 self.obs[i] = self._reset_one(i)
-            self.episode_return[:] = 0.0
-            self.episode_success[:] = 0.0
             self.token = self.token + 1
             zero = np.zeros(self.n, np.float32)
             return {"token": np.int32(self.token), "obs": self.obs.copy(), "reward": zero,
                     "done": zero, "metrics": {k: zero for k in METRIC_KEYS},
-                    "final_obs": self.obs.copy(), "episode_return": zero,
-                    "episode_success": zero, "running_return": zero, "running_success": zero,
-                    "steps": self.steps.copy(), "truncation": zero}
+                    "final_obs": self.obs.copy(), "steps": self.steps.copy(),
+                    "truncation": zero}
 
     def step(self, token: np.ndarray, actions: np.ndarray) -> dict[str, Any]:
         with self.lock:
             if self.token < 0:
-                raise RuntimeError("host env: step before reset")
+                raise RuntimeError("Sawyer env: step before reset")
             if int(token) != self.token:
                 raise RuntimeError(
-                    f"host env: stepping a stale State (token {int(token)}, the envs are at "
+                    f"Sawyer env: stepping a stale State (token {int(token)}, the envs are at "
                     f"{self.token}). The Meta-World envs are stateful: only the State returned "
                     "by the latest reset/step may be stepped.")
             acts = np.asarray(actions, np.float64)
@@ -196,21 +189,13 @@ class _HostBatch:
                         done[i] = trunc[i] = 1.0
                         break
                 final[i] = last
-                self.running_return[i] += reward[i]
-                self.running_success[i] = max(self.running_success[i], metrics["success"][i])
                 if done[i]:
-                    self.episode_return[i] = self.running_return[i]
-                    self.episode_success[i] = self.running_success[i]
                     self.obs[i] = self._reset_one(i)  # steps back to 0, as make_vec's merge
                 else:
                     self.obs[i] = last
             self.token += 1
             return {"token": np.int32(self.token), "obs": self.obs.copy(), "reward": reward,
                     "done": done, "metrics": metrics, "final_obs": final,
-                    "episode_return": self.episode_return.copy(),
-                    "episode_success": self.episode_success.copy(),
-                    "running_return": self.running_return.copy(),
-                    "running_success": self.running_success.copy(),
                     "steps": self.steps.copy(), "truncation": trunc}
 
     def close(self) -> None:
@@ -220,14 +205,14 @@ class _HostBatch:
 
 def _vmap_error(what: str) -> ValueError:
     return ValueError(
-        f"host env {what}: the Meta-World envs are stateful host objects (ordered "
+        f"Sawyer env {what}: the Meta-World envs are stateful host objects (ordered "
         "io_callback) and cannot be vmapped, e.g. over seeds or runs (make_train with "
         "num_runs > 1, or jax.vmap(init/run)). Run each seed as its own program.")
 
 
-class HostVecEnv:
+class SawyerVecEnv:
     """`num_envs` original Meta-World envs with `mjx_envs.VecEnv`'s interface, a
-    `mjx_envs.BatchedEnv` (see module docstring). Build it with `make_host_vec`."""
+    `mjx_envs.BatchedEnv` (see module docstring). Build it with `make_sawyer_vec`."""
 
     impl = "metaworld"
 
@@ -240,15 +225,14 @@ class HostVecEnv:
         self.frame_stack = int(frame_stack)
         self.obs_mode = "state"
         self.seed = int(seed)
-        self._host = _HostBatch(self.task, self.num_envs, self.action_repeat, self.horizon,
+        self._host = _SawyerBatch(self.task, self.num_envs, self.action_repeat, self.horizon,
                                 self.seed)
         n = self.num_envs
         f32 = lambda *s: jax.ShapeDtypeStruct(s, jnp.float32)  # noqa: E731
         self._out_spec = {
             "token": jax.ShapeDtypeStruct((), jnp.int32), "obs": f32(n, OBS_SIZE),
             "reward": f32(n), "done": f32(n), "metrics": {k: f32(n) for k in METRIC_KEYS},
-            "final_obs": f32(n, OBS_SIZE), "episode_return": f32(n), "episode_success": f32(n),
-            "running_return": f32(n), "running_success": f32(n),
+            "final_obs": f32(n, OBS_SIZE),
             "steps": jax.ShapeDtypeStruct((n,), jnp.int32), "truncation": f32(n)}
 
     @property
@@ -269,7 +253,7 @@ class HostVecEnv:
         """`mjx_envs.task_id` of the task; AttributeError for a task outside PAPER_TASKS."""
         import mjx_envs
         if self.task not in mjx_envs.PAPER_TASKS:
-            raise AttributeError(f"host env of {self.task!r} has no task id: not one of the "
+            raise AttributeError(f"Sawyer env of {self.task!r} has no task id: not one of the "
                                  f"paper's tasks ({', '.join(mjx_envs.PAPER_TASKS)})")
         return mjx_envs.task_id(self.task)
 
@@ -286,10 +270,8 @@ class HostVecEnv:
         """The Meta-World env objects (host side; for inspection)."""
         return self._host.envs
 
-    def _state(self, out: dict, rng: jax.Array) -> State:
-        info = {k: out[k] for k in ("final_obs", "episode_return", "episode_success",
-                                    "running_return", "running_success", "steps",
-                                    "truncation")}
+    def _state(self, out: dict, rng: jax.Array, stats: dict) -> State:
+        info = {k: out[k] for k in ("final_obs", "steps", "truncation")} | stats
         info["rng"] = rng
         return State(data=out["token"], obs=out["obs"], reward=out["reward"], done=out["done"],
                      metrics=out["metrics"], info=info)
@@ -303,10 +285,13 @@ class HostVecEnv:
             if "vmap" in str(e):
                 raise _vmap_error("reset") from e
             raise
-        return self._state(out, jax.random.split(k_rng, self.num_envs))
+        zero = jnp.zeros(self.num_envs, jnp.float32)
+        stats = {k: zero for k in ("episode_return", "episode_success", "running_return",
+                                   "running_success")}
+        return self._state(out, jax.random.split(k_rng, self.num_envs), stats)
 
     def step(self, state: State, action: jax.Array) -> State:
-        action = check_step_inputs(self.num_envs, state, action, "host env").astype(jnp.float32)
+        action = check_step_inputs(self.num_envs, state, action, "Sawyer env").astype(jnp.float32)
         try:
             out = io_callback(self._host.step, self._out_spec, state.data, action,
                               ordered=True)
@@ -315,21 +300,24 @@ class HostVecEnv:
                 raise _vmap_error("step") from e
             raise
         rng = jax.vmap(lambda k: jax.random.split(k)[0])(state.info["rng"])
-        return self._state(out, rng)
+        # Meta-World reports no success at reset
+        stats = episode_stats(state.info, out["reward"], out["metrics"]["success"], out["done"],
+                              jnp.zeros_like(out["done"]))
+        return self._state(out, rng, stats)
 
     def close(self) -> None:
         self._host.close()
 
 
-def make_host_vec(task: str, num_envs: int, *, action_repeat: int = 2, horizon: int | None = None,
-                  seed: int = 0, obs: str = "state", frame_stack: int = 3) -> HostVecEnv:
+def make_sawyer_vec(task: str, num_envs: int, *, action_repeat: int = 2, horizon: int | None = None,
+                  seed: int = 0, obs: str = "state", frame_stack: int = 3) -> SawyerVecEnv:
     """`num_envs` original Meta-World Sawyer envs of `task` ("drawer-close" or
     "drawer-close-v3"), VecEnv-compatible and callable inside jit / lax.scan (not vmap).
     `horizon`: env steps per episode (default: the task's, as `make_vec`); `seed`: mixed into
     every reset's seeds; `obs`: "state" only; `frame_stack`: kept for the interface (state obs
     are not stacked, as in make_vec)."""
     if obs != "state":
-        raise ValueError(f"the Meta-World host env gives state observations only (obs='state'), "
+        raise ValueError(f"the Meta-World Sawyer env gives state observations only (obs='state'), "
                          f"got obs={obs!r}; pixels need our MJX port (mjx_envs.make_vec)")
     name = canonical_metaworld_task(task)
     if not isinstance(num_envs, int) or num_envs < 1:
@@ -341,9 +329,9 @@ def make_host_vec(task: str, num_envs: int, *, action_repeat: int = 2, horizon: 
     horizon = default_horizon(name) if horizon is None else int(horizon)
     if horizon < 1:
         raise ValueError(f"horizon must be >= 1, got {horizon}")
-    return HostVecEnv(name, num_envs, action_repeat=action_repeat, horizon=horizon,
+    return SawyerVecEnv(name, num_envs, action_repeat=action_repeat, horizon=horizon,
                       frame_stack=frame_stack, seed=seed)
 
 
-__all__ = ["make_host_vec", "HostVecEnv", "make_metaworld_env", "metaworld_tasks",
+__all__ = ["make_sawyer_vec", "SawyerVecEnv", "make_metaworld_env", "metaworld_tasks",
            "canonical_metaworld_task", "default_horizon"]

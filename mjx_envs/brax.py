@@ -1,6 +1,6 @@
 """Our tasks as Brax envs, for Brax's own trainers (`brax.training.agents.ppo/sac`).
 
-    from mjx_envs.brax_env import brax_env
+    from mjx_envs.brax import brax_env
     env = brax_env("drawer-open", action_repeat=2)  # a brax.envs.Env (state observations)
     make_policy, params, _ = ppo.train(environment=env, num_timesteps=...,
                                        episode_length=env.episode_length)

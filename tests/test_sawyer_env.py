@@ -1,4 +1,4 @@
-"""The Meta-World Sawyer host env (`mjx_envs.host.make_host_vec`): interface, semantics as
+"""The Meta-World Sawyer host env (`mjx_envs.sawyer.make_sawyer_vec`): interface, semantics as
 `make_vec` (action repeat, horizon, auto-reset, success), use inside jit + lax.scan, errors,
 and a tiny `make_train(cfg, envs=...)` run."""
 
@@ -12,7 +12,7 @@ import pytest
 import mjx_envs
 import priors
 from mjx_envs.base import METRIC_KEYS
-from mjx_envs.host import make_host_vec
+from mjx_envs.sawyer import make_sawyer_vec
 
 pytest.importorskip("metaworld")
 
@@ -24,11 +24,11 @@ def _expert(task):
 
 
 def test_interface_and_shapes():
-    env = make_host_vec("drawer-close-v3", 2)
+    env = make_sawyer_vec("drawer-close-v3", 2)
     assert (env.num_envs, env.horizon, env.action_repeat, env.obs_mode) == (2, 125, 2, "state")
     assert env.observation_shape == (39,) and env.action_size == 4 and env.frame_stack == 3
-    assert make_host_vec("button-press-topdown", 1).horizon == 175
-    assert make_host_vec("drawer-close", 1, horizon=7, action_repeat=3).horizon == 7
+    assert make_sawyer_vec("button-press-topdown", 1).horizon == 175
+    assert make_sawyer_vec("drawer-close", 1, horizon=7, action_repeat=3).horizon == 7
     s = jax.jit(env.reset)(jax.random.key(0))
     obs = np.asarray(s.obs)
     assert obs.shape == (2, 39) and obs.dtype == np.float32
@@ -51,8 +51,8 @@ def test_interface_and_shapes():
 
 def test_action_repeat_matches_single_steps():
     """One agent step with repeat 2 = two env steps of repeat 1 (reward summed, success any)."""
-    one = make_host_vec("button-press-topdown", 2, action_repeat=1, seed=3)
-    two = make_host_vec("button-press-topdown", 2, action_repeat=2, seed=3)
+    one = make_sawyer_vec("button-press-topdown", 2, action_repeat=1, seed=3)
+    two = make_sawyer_vec("button-press-topdown", 2, action_repeat=2, seed=3)
     key = jax.random.key(5)
     s1, s2 = one.reset(key), two.reset(key)
     np.testing.assert_array_equal(np.asarray(s1.obs), np.asarray(s2.obs))
@@ -70,7 +70,7 @@ def test_action_repeat_matches_single_steps():
 
 def test_auto_reset_and_final_obs():
     """Horizon 3 with repeat 2: the 2nd agent step runs 1 env step and ends the episode."""
-    env = make_host_vec("drawer-close", 2, horizon=3, action_repeat=2)
+    env = make_sawyer_vec("drawer-close", 2, horizon=3, action_repeat=2)
     step = jax.jit(env.step)
     s0 = jax.jit(env.reset)(jax.random.key(2))
     a = jnp.tile(jnp.array([[0.0, 1.0, 0.0, 0.0]]), (2, 1))
@@ -98,7 +98,7 @@ def test_expert_succeeds_in_jit_scan_and_state_continues():
     """Our JAX expert prior inside jit + lax.scan on Meta-World's Sawyer: success flag and
     episode_success as Meta-World reports them; the State carries on across jitted calls."""
     task = "drawer-close"
-    env = make_host_vec(task, 2)
+    env = make_sawyer_vec(task, 2)
     act = _expert(task)
 
     def body(s, _):
@@ -118,12 +118,12 @@ def test_expert_succeeds_in_jit_scan_and_state_continues():
 
 def test_errors():
     with pytest.raises(ValueError, match="state observations only"):
-        make_host_vec("drawer-close", 2, obs="pixels")
+        make_sawyer_vec("drawer-close", 2, obs="pixels")
     with pytest.raises(ValueError, match="unknown Meta-World task"):
-        make_host_vec("drawer-shut", 2)
+        make_sawyer_vec("drawer-shut", 2)
     with pytest.raises(ValueError, match="num_envs"):
-        make_host_vec("drawer-close", 0)
-    env = make_host_vec("drawer-close", 2)
+        make_sawyer_vec("drawer-close", 0)
+    env = make_sawyer_vec("drawer-close", 2)
     with pytest.raises(ValueError, match="cannot be vmapped"):
         jax.vmap(env.reset)(jax.random.split(jax.random.key(0), 3))
     s = env.reset(jax.random.key(0))
@@ -148,7 +148,7 @@ def test_make_train_on_host_env():
                       seed_frames=0, eval_every_frames=64, replay_size=2000,
                       success_buffer_episodes=4,
                       agent=AgentConfig(hidden_dim=32, feature_dim=16, batch_size=16, utd=1.0))
-    mk = lambda n: make_host_vec(cfg.task, n, action_repeat=cfg.action_repeat)  # noqa: E731
+    mk = lambda n: make_sawyer_vec(cfg.task, n, action_repeat=cfg.action_repeat)  # noqa: E731
     init, run, evaluate = fac_jax.make_train(cfg, envs=(mk(2), mk(2)))
     ts = jax.jit(init)(jax.random.key(0))
     ts, m = jax.jit(run, static_argnums=1)(ts, 10)

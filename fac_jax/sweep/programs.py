@@ -17,7 +17,7 @@ from typing import Any
 
 import jax
 
-from fac_jax.sweep.grids import KINDS, Grid
+from fac_jax.sweep.grids import KINDS, Grid, check_fixed
 from fac_jax import brax_train as B
 from fac_jax import config as C
 from fac_jax.agent import HParams
@@ -55,9 +55,9 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
     compile."""
     import mjx_envs
 
+    frames, extra = check_fixed(grid, frames, extra)
     tasks = tuple(tasks or grid.tasks)
     seeds = grid.seeds if seeds is None else seeds
-    frames = grid.frames if frames is None else frames
     if seeds < 1:
         raise ValueError(f"--seeds must be >= 1, got {seeds}")
     names = [v.name for v in grid.variants]
@@ -69,7 +69,7 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
         for v in grid.variants:
             if v.kind not in KINDS:
                 raise ValueError(f"variant {v.name!r}: kind must be one of {KINDS}")
-            clash = {k for k in (extra or {}) if k in v.overrides and extra[k] != v.overrides[k]}
+            clash = {k for k in extra if k in v.overrides and extra[k] != v.overrides[k]}
             if clash:  # e.g. --set prior.value=vip:P would undo "w/o value prior"'s oracle(0)
                 k = sorted(clash)[0]
                 raise ValueError(f"--set {k}={extra[k]!r} would replace variant {v.name!r}'s own "
@@ -80,7 +80,7 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
             own = {k: x for k, x in v.overrides.items() if brax and k.split(".")[0] in B.ALGOS}
             try:
                 cfg = C.preset(v.preset)
-                for path, value in {**grid.base, **v.overrides, **(extra or {}),
+                for path, value in {**grid.base, **v.overrides, **extra,
                                     "task": task, "frames": frames}.items():
                     if path not in own:
                         cfg = C.replace_path(cfg, path, value)

@@ -1,0 +1,69 @@
+"""Task names, observation modes and physics backends, and the one check of a (task, obs,
+impl) choice. Imports nothing heavy, so command lines validate input before loading MuJoCo."""
+
+from __future__ import annotations
+
+# Every task `mjx_envs.make` builds (mjx_envs.tasks.TASK_CLASSES has the same keys, in order).
+TASKS: tuple[str, ...] = ("drawer-open", "drawer-close", "button-press-topdown", "window-close",
+                          "door-open", "door-unlock", "bin-picking", "hammer")
+# The paper's eight simulated tasks; a task's index here is its id in 8-way task embeddings.
+PAPER_TASKS: tuple[str, ...] = ("bin-picking", "button-press-topdown", "door-open",
+                                "door-unlock", "drawer-close", "drawer-open", "hammer",
+                                "window-close")
+OBS_MODES = ("state", "pixels")
+# "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends
+IMPLS = ("cpu", "jax", "warp")
+ACTION_SIZE = 4
+OBS_SIZE = 39
+
+
+def strip_version(task: str) -> str:
+    """'drawer-open-v3' -> 'drawer-open' (Meta-World's names carry the suffix)."""
+    return task[:-3] if task.endswith("-v3") else task
+
+
+def canonical_task(task: str) -> str:
+    """'drawer-open-v3' and 'drawer-open' name the same task."""
+    name = strip_version(task)
+    if name not in TASKS:
+        raise ValueError(f"unknown task {task!r}; known tasks: {', '.join(TASKS)}")
+    return name
+
+
+def task_id(task: str) -> int:
+    """Index of `task` in PAPER_TASKS (accepts the -v3 suffix)."""
+    name = strip_version(task)
+    if name not in PAPER_TASKS:
+        raise ValueError(f"unknown task {task!r}; the paper's tasks: {', '.join(PAPER_TASKS)}")
+    return PAPER_TASKS.index(name)
+
+
+def default_impl(obs: str = "state") -> str:
+    """The physics backend for `obs` here: MuJoCo's C engine ("cpu") where JAX runs on the CPU
+    (the fastest there: docs/performance.md), Warp on an accelerator (it renders, and is faster
+    than MJX's JAX backend), JAX where Warp is not installed."""
+    del obs
+    import jax
+
+    if jax.default_backend() == "cpu":
+        return "cpu"
+    try:
+        import warp  # noqa: F401
+    except ImportError:
+        return "jax"
+    return "warp"
+
+
+def check_choice(task: str, obs: str, impl: str | None) -> str:
+    """The canonical task name; raises ValueError for an unknown task, obs or impl, or pixels
+    on MJX's JAX backend. `impl=None` (the default backend) is accepted."""
+    name = canonical_task(task)
+    if obs not in OBS_MODES:
+        raise ValueError(f"obs must be one of {OBS_MODES}, got {obs!r}")
+    if impl is not None and impl not in IMPLS:
+        raise ValueError(f"impl must be one of {IMPLS} (or None: mjx_envs.default_impl()), "
+                         f"got {impl!r}")
+    if obs == "pixels" and impl == "jax":
+        raise ValueError("obs='pixels' needs impl='cpu' or 'warp': MJX's JAX backend cannot "
+                         "render (Warp renders for both)")
+    return name

@@ -1,0 +1,107 @@
+"""Priors by name: `make_policy/make_value/make_success(spec)` parse a spec string
+("expert+invert(0.2)", "oracle(0.5)", "noisy(0.017,0.099)", "learned:PATH") into a prior;
+`register` adds names."""
+
+from __future__ import annotations
+
+import re
+
+import jax.numpy as jnp
+
+from mjx_envs.names import ACTION_SIZE, canonical_task
+
+from priors.base import PolicyPrior, SuccessPrior, ValuePrior
+from priors.corruptions import apply_corruptions
+from priors.experts import EXPERTS, expert_action
+from priors.plan import plan_policy
+from priors.success_priors import ground_truth, no_success, noisy
+from priors.value_priors import no_value, oracle
+
+POLICY_PRIORS = ("expert", "plan", "none")
+VALUE_PRIORS = ("oracle", "none")
+SUCCESS_PRIORS = ("ground_truth", "noisy", "none")
+
+_CALL = re.compile(r"^(\w+)(?:\(([^)]*)\))?$")
+_REGISTERED: dict[str, dict] = {"policy": {}, "value": {}, "success": {}}
+
+
+def register(kind: str, name: str, factory) -> None:
+    """Makes `make_policy/make_value/make_success(name)` (and so `fac train --prior.KIND name`)
+    build `factory()`; e.g. register("value", "reach", reach_value)."""
+    if kind not in _REGISTERED:
+        raise ValueError(f"kind must be one of {tuple(_REGISTERED)}, got {kind!r}")
+    _REGISTERED[kind][name] = factory
+
+
+def expert_policy() -> PolicyPrior:
+    """Meta-World's scripted experts ported to JAX, picked per row by task id."""
+    return PolicyPrior(params=(), act_fn=lambda p, inp, c, k: (expert_action(inp.state,
+                                                                           inp.task_id), c),
+                       name="expert")
+
+
+def no_policy() -> PolicyPrior:
+    """`none`: zero action, and FAC drops the prior KL term (the paper's 'w/o policy prior')."""
+    return PolicyPrior(params=(), act_fn=lambda p, inp, c, k: (jnp.zeros(
+        inp.batch_shape + (ACTION_SIZE,)), c), name="none", active=False)
+
+
+def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list[float]]:
+    m = _CALL.match(spec.strip())
+    if not m or m.group(1) not in known:
+        raise ValueError(f"unknown {what} prior {spec!r}; known: {', '.join(known)}")
+    args = [a for a in (m.group(2) or "").split(",") if a.strip()]
+    try:
+        return m.group(1), [float(a) for a in args]
+    except ValueError:
+        raise ValueError(f"{what} prior {spec!r}: arguments must be numbers") from None
+
+
+def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
+    """`task` (optional) checks that the prior covers it. `distilled:PATH` loads weights
+    trained by `python -m priors.distilled`."""
+    base, *corruptions = spec.split("+")
+    if base in _REGISTERED["policy"]:
+        return apply_corruptions(_REGISTERED["policy"][base](), corruptions)
+    if base.startswith("distilled:"):
+        from priors.distilled import load
+        return apply_corruptions(load(base.split(":", 1)[1]), corruptions)
+    name, args = _split_call(base, POLICY_PRIORS, "policy")
+    if args:
+        raise ValueError(f"policy prior {name!r} takes no arguments")
+    if task is not None and name == "expert":
+        if canonical_task(task) not in EXPERTS:
+            raise ValueError(f"no expert for {task!r} yet; experts: {sorted(EXPERTS)}")
+    prior = {"expert": expert_policy, "plan": plan_policy, "none": no_policy}[name]()
+    return apply_corruptions(prior, corruptions)
+
+
+def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
+    """`vip:PATH` loads a phi trained by `python -m priors.vip` (refused for a `task` it has
+    no goal for)."""
+    if spec in _REGISTERED["value"]:
+        return _REGISTERED["value"][spec]()
+    if spec.startswith("vip:"):
+        from priors.vip import load
+        return load(spec.split(":", 1)[1], task)
+    name, args = _split_call(spec, VALUE_PRIORS, "value")
+    if name == "none":
+        return no_value()
+    return oracle(*args)
+
+
+def make_success(spec: str = "ground_truth") -> SuccessPrior:
+    """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`."""
+    if spec in _REGISTERED["success"]:
+        return _REGISTERED["success"][spec]()
+    if spec.startswith("learned:"):
+        from priors.learned_success import load
+        return load(spec[len("learned:"):])
+    name, args = _split_call(spec, SUCCESS_PRIORS, "success")
+    if name == "noisy":
+        if len(args) != 2:
+            raise ValueError("noisy success prior needs two rates: noisy(fp,fn)")
+        return noisy(*args)
+    if args:
+        raise ValueError(f"success prior {name!r} takes no arguments")
+    return ground_truth() if name == "ground_truth" else no_success()
