@@ -1,5 +1,5 @@
 """FAC against DrQ-v2 and Brax's PPO and SAC on state observations: frames and wall time to
->= 90% evaluation success, one machine (README "Brax's PPO and SAC beside FAC").
+>= 90% evaluation success, one machine (docs/results.md, "Brax's PPO and SAC beside FAC").
 
     python -m experiments.baselines_state --out results/baselines-state --tasks drawer-close door-open
 

@@ -73,7 +73,7 @@ class TaskSpec:
     horizon: int = 125
     # Contacts per world: sizes Warp's contact buffer and, through `njmax`, its constraint rows.
     # At least twice the peak that `python -m experiments.physics_limits` measured over expert,
-    # noisy-expert and random episodes (README), headroom for an exploring agent.
+    # noisy-expert and random episodes (docs/performance.md), headroom for an exploring agent.
     max_contacts: int = 16
 
 

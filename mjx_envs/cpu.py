@@ -152,7 +152,7 @@ class CpuPhysics:
         return self._batches[n]
 
     def _host(self, nstep: int, flat) -> np.ndarray:
-        # one conversion: slicing the callback's argument itself cost ~0.1 ms per slice
+        # one conversion: slicing the callback's argument itself is slow
         flat = np.array(flat, np.float32)
         with self._lock:
             return self._run(nstep, flat)

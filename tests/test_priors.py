@@ -248,7 +248,7 @@ def test_host_callable_priors_jit_and_vmap():
 
 
 def test_a_new_prior_in_a_few_lines():
-    """The README's 'add a prior' example, verbatim in spirit: a value prior by name."""
+    """docs/design.md's 'add a prior' example: a value prior by name."""
     import jax.numpy as jnp
 
     def reach_value():

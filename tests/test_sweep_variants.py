@@ -24,7 +24,7 @@ def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
     by = _by_run(_summary(str(tmp_path)))
     prior = [by[f"drawer-close--prior--s{s}"][0] for s in (1, 2)]
     assert [r["frames"] for r in prior] == ["0", "0"]
-    # the expert alone solves drawer-close (README: 1.00 over 50 resets)
+    # the expert alone solves drawer-close (1.00 over 50 resets: docs/results.md)
     assert all(float(r["eval_success_rate"]) >= 0.5 for r in prior), prior
     bc = by["drawer-close--bc--s1"]
     assert len(bc) == 1 and bc[0]["status"] == "done" and bc[0]["critic_loss"] == "nan"

@@ -1,4 +1,4 @@
-"""The Meta-World tasks ported after the drawers (issue #3): resets, success, rewards, obs."""
+"""The Meta-World tasks beyond the two drawers: resets, success, rewards, obs."""
 
 import jax
 import jax.numpy as jnp

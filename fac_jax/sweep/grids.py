@@ -60,8 +60,8 @@ POLICY_NOISE = (
     V("invert(0.2)", overrides={"prior.policy": "expert+invert(0.2)"}),
     V("invert(0.5)", overrides={"prior.policy": "expert+invert(0.5)"}),
 )
-# our distilled success classifier (python -m priors.learned_success --episodes 16; 52.8k samples
-# over the 8 tasks, held-out false positives 0.20%, false negatives 1.2%: priors/weights/success.json)
+# our distilled success classifier (python -m priors.learned_success; its training record and
+# held-out error rates: priors/weights/success.json)
 LEARNED_SUCCESS = priors.weights_path("success.msgpack")
 # the paper's prior is noisy (0-45% success): its main results use a corrupted expert here
 MAIN_PRIOR = {"prior.policy": "expert+discretize+uniform(0.5)"}
