@@ -8,6 +8,7 @@ from typing import Protocol, runtime_checkable
 import jax
 
 from mjx_envs.base import State
+from mjx_envs.names import ACTION_SIZE
 
 
 def episode_steps(horizon: int, action_repeat: int) -> int:
@@ -51,3 +52,17 @@ class BatchedEnv(Protocol):
 
 
 __all__ = ["BatchedEnv", "episode_steps"]
+
+
+class EpisodeSizes:
+    """`action_size` and `episode_steps` of a batched env with `horizon` and `action_repeat`
+    (shared by `VecEnv` and `mjx_envs.sawyer.SawyerVecEnv`)."""
+
+    @property
+    def action_size(self) -> int:
+        return ACTION_SIZE
+
+    @property
+    def episode_steps(self) -> int:
+        """Agent steps per episode: ceil(horizon / action_repeat)."""
+        return episode_steps(self.horizon, self.action_repeat)

@@ -42,8 +42,8 @@ import jax.numpy as jnp
 import numpy as np
 from jax.experimental import io_callback
 
-from mjx_envs.base import ACTION_SIZE, DIVERGENCE_QVEL, METRIC_KEYS, OBS_SIZE, State
-from mjx_envs.batched import episode_steps
+from mjx_envs.base import DIVERGENCE_QVEL, METRIC_KEYS, OBS_SIZE, State
+from mjx_envs.batched import EpisodeSizes
 from mjx_envs.vec import check_step_inputs
 from mjx_envs.wrappers import episode_stats
 
@@ -210,7 +210,7 @@ def _vmap_error(what: str) -> ValueError:
         "num_runs > 1, or jax.vmap(init/run)). Run each seed as its own program.")
 
 
-class SawyerVecEnv:
+class SawyerVecEnv(EpisodeSizes):
     """`num_envs` original Meta-World envs with `mjx_envs.VecEnv`'s interface, a
     `mjx_envs.BatchedEnv` (see module docstring). Build it with `make_sawyer_vec`."""
 
@@ -238,15 +238,6 @@ class SawyerVecEnv:
     @property
     def observation_shape(self) -> tuple[int, ...]:
         return (OBS_SIZE,)
-
-    @property
-    def action_size(self) -> int:
-        return ACTION_SIZE
-
-    @property
-    def episode_steps(self) -> int:
-        """Agent steps per episode: ceil(horizon / action_repeat)."""
-        return episode_steps(self.horizon, self.action_repeat)
 
     @property
     def task_id(self) -> int:

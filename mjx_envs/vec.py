@@ -19,7 +19,7 @@ import jax.numpy as jnp
 
 from mjx_envs.base import ACTION_SIZE, State
 from mjx_envs.names import task_id
-from mjx_envs.batched import episode_steps
+from mjx_envs.batched import EpisodeSizes
 from mjx_envs.pixels import Renderer
 from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeLimit, _strip
 
@@ -36,7 +36,7 @@ def check_step_inputs(num_envs: int, state: State, action, what: str) -> jax.Arr
     return action
 
 
-class VecEnv:
+class VecEnv(EpisodeSizes):
     """The batched env of `make_vec` (module docstring); a `mjx_envs.BatchedEnv`."""
 
     def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
@@ -66,15 +66,6 @@ class VecEnv:
         if self.renderer is None:
             return (self.task_env.observation_size,)
         return (self.renderer.size, self.renderer.size, 3 * self.frame_stack)
-
-    @property
-    def action_size(self) -> int:
-        return ACTION_SIZE
-
-    @property
-    def episode_steps(self) -> int:
-        """Agent steps per episode: ceil(horizon / action_repeat)."""
-        return episode_steps(self.horizon, self.action_repeat)
 
     @property
     def task_id(self) -> int:
