@@ -152,7 +152,7 @@ def test_learned_success_prior_trains_reports_rates_and_loads(tmp_path):
     task_ids = rng.integers(0, 8, 4096).astype(np.int32)
     # success iff the first coordinate, signed by the task's parity, is past a threshold
     labels = ((states[:, 0] * (1 - 2 * (task_ids % 2))) > 0.2).astype(np.float32)
-    params, _ = ls.train(states[:3072], task_ids[:3072], labels[:3072], epochs=50)
+    params, _ = ls.fit_classifier(states[:3072], task_ids[:3072], labels[:3072], epochs=50)
     rates = ls.error_rates(params, states[3072:], task_ids[3072:], labels[3072:])
     assert rates["false_positive"] < 0.1 and rates["false_negative"] < 0.15, rates
     blind = ls.error_rates(jax.tree.map(jnp.zeros_like, params), states, task_ids, labels)

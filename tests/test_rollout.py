@@ -9,6 +9,7 @@ import pytest
 
 import mjx_envs
 import priors
+import priors.specs
 from mjx_envs import BatchedEnv
 
 
@@ -67,10 +68,10 @@ def test_importing_sawyer_compare_changes_no_global_state():
     pytest.importorskip("metaworld")
     from experiments import sawyer_compare
 
-    assert "metaworld" not in priors._REGISTERED["policy"] and not _p_gain_filters()
+    assert "metaworld" not in priors.specs._REGISTERED["policy"] and not _p_gain_filters()
     sawyer_compare.register_priors()
     try:
         assert priors.make_policy("random").name == "random" and _p_gain_filters()
     finally:
         for name in ("metaworld", "random"):
-            priors._REGISTERED["policy"].pop(name, None)
+            priors.specs._REGISTERED["policy"].pop(name, None)
