@@ -360,6 +360,30 @@ def _quiet_warp(args) -> None:
     except ImportError:
         return
     warp.config.log_level = warp.LOG_WARNING
+    _init_warp_muted_without_cuda(warp)
+
+
+def _init_warp_muted_without_cuda(warp) -> None:
+    """Where there is no CUDA driver, Warp's native init writes a "Warp CUDA warning" to stderr
+    when it first runs (at the end of `fac train`, for the video) that tells a CPU user
+    nothing; there Warp is initialized once now, with stderr muted."""
+    import ctypes
+
+    for lib in ("libcuda.so.1", "libcuda.so"):
+        try:
+            ctypes.CDLL(lib)
+            return
+        except OSError:
+            pass
+    sys.stderr.flush()
+    saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(devnull, 2)
+        warp.init()
+    finally:
+        os.dup2(saved, 2)
+        os.close(saved)
+        os.close(devnull)
 
 
 def main(argv: list[str] | None = None) -> int:
