@@ -1,5 +1,5 @@
 """FAC against DrQ-v2 and Brax's PPO and SAC on state observations: frames and wall time to
->= 90% evaluation success, one machine (README "Brax's PPO and SAC beside FAC").
+>= 90% evaluation success, one machine (docs/results.md, "Brax's PPO and SAC beside FAC").
 
     python -m experiments.baselines_state --out results/baselines-state --tasks drawer-close door-open
 
@@ -14,7 +14,7 @@ import argparse
 import csv
 import os
 
-from fac_jax.sweep import Grid, Variant, sweep
+from fac_jax.sweep import Grid, Variant, run_grid
 from fac_jax.sweep.grids import MAIN_PRIOR
 from fac_jax.run_files import read_rows
 
@@ -95,7 +95,7 @@ def main(argv=None) -> None:
     jobs = [(t, g, os.path.join(a.out, f"{g.name}-{t}")) for t in a.tasks for g in gs]
     runs = [(out, r) for t, g, out in jobs for r in expand(g, [t])]
     for t, g, out in jobs:
-        sweep(g, out, tasks=[t])
+        run_grid(g, out, tasks=[t])
         write_table(a.out, table(a.tasks, [(o, r) for o, r in runs
                                            if os.path.exists(os.path.join(o, "runs", r.name))]))
     rows = table(a.tasks, runs)

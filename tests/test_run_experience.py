@@ -50,12 +50,12 @@ def test_sub_chunks_divide_evenly_and_bar_prints_rows(capsys):
 
 
 def test_train_ends_with_a_summary_of_its_rows(tmp_path):
-    rows = runner.train(TINY, str(tmp_path), video=False, progress=False)
+    rows = runner.train_to_dir(TINY, str(tmp_path), video=False, progress=False)
     s = runner.summary(rows, str(tmp_path))
     assert s["frames"] == rows[-1]["frames"] >= 32 and len(rows) >= 2
     assert s["final_success"] == rows[-1]["eval_success_rate"]
     assert s["best_success"] == max(r["eval_success_rate"] for r in rows)
-    assert {"metrics.csv", "checkpoint.npz", "config.json", "success.png"} <= set(s["files"])
+    assert {"metrics.csv", "checkpoint.npz", "config.json", "success.png", "terms.png"} <= set(s["files"])
 
 
 def test_summary_reports_the_last_row_and_the_first_best_row(tmp_path):

@@ -60,8 +60,8 @@ POLICY_NOISE = (
     V("invert(0.2)", overrides={"prior.policy": "expert+invert(0.2)"}),
     V("invert(0.5)", overrides={"prior.policy": "expert+invert(0.5)"}),
 )
-# our distilled success classifier (python -m priors.learned_success --episodes 16; 52.8k samples
-# over the 8 tasks, held-out false positives 0.20%, false negatives 1.2%: priors/weights/success.json)
+# our distilled success classifier (python -m priors.learned_success; its training record and
+# held-out error rates: priors/weights/success.json)
 LEARNED_SUCCESS = priors.weights_path("success.msgpack")
 # the paper's prior is noisy (0-45% success): its main results use a corrupted expert here
 MAIN_PRIOR = {"prior.policy": "expert+discretize+uniform(0.5)"}
@@ -99,6 +99,27 @@ BUILTIN: dict[str, Grid] = {
         V("FAC"), V("DrQ-v2*", preset="drqv2-success"),
     ), description="Fig. 6: FAC against DrQ-v2 on the 0/1 success reward"),
 }
+
+
+def check_fixed(grid: Grid, frames: int | None, extra: dict | None) -> tuple[int, dict]:
+    """(frames per run, the other overrides) of a sweep of `grid` given --frames and --set
+    `extra`; raises where two settings of one field disagree: --frames and --set frames=N, a
+    --set task= (the grid or --tasks names the tasks), or a --set of a field the grid's `base`
+    sets otherwise."""
+    extra = dict(extra or {})
+    setting = extra.pop("frames", None)
+    if frames is not None and setting is not None and frames != setting:
+        raise ValueError(f"--frames {frames} and --set frames={setting} disagree; give one")
+    frames = frames if frames is not None else setting
+    if "task" in extra:
+        raise ValueError(f"--set task={extra['task']!r}: a sweep's tasks are the grid's "
+                         f"({', '.join(grid.tasks)}) or --tasks; give --tasks instead")
+    clash = sorted(k for k in extra if k in grid.base and extra[k] != grid.base[k])
+    if clash:
+        k = clash[0]
+        raise ValueError(f"--set {k}={extra[k]!r} disagrees with grid {grid.name!r}'s own "
+                         f"{k}={grid.base[k]!r}; change the grid file instead")
+    return (grid.frames if frames is None else frames), extra
 
 
 def load_grid(spec: str) -> Grid:
