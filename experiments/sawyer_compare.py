@@ -58,7 +58,7 @@ def _mw_actions(state: np.ndarray, task_id: np.ndarray) -> np.ndarray:
     tids = np.asarray(task_id).reshape(-1)
     out = np.zeros((flat.shape[0], mjx_envs.ACTION_SIZE), np.float32)
     for j, (obs, t) in enumerate(zip(flat, tids)):
-        name = mjx_envs.PAPER_TASKS[int(t)]
+        name = mjx_envs.TASK_IDS[int(t)]
         if name in POLICIES:
             out[j] = np.clip(_mw_policy(name).get_action(obs), -1.0, 1.0)
     return out.reshape(np.shape(state)[:-1] + (mjx_envs.ACTION_SIZE,))

@@ -106,7 +106,8 @@ def build_parser() -> argparse.ArgumentParser:
                         "sharded over local devices; resumable")
     sw.add_argument("grid", help="built-in grid (main, prior-ablation, policy-noise, "
                     "success-noise, success-only) or a Python file defining GRID")
-    sw.add_argument("--tasks", nargs="+", default=None, help="default: the grid's tasks")
+    sw.add_argument("--tasks", nargs="+", default=None, help="default: the grid's tasks; "
+                    "set names expand: mt10 (Meta-World's MT10), paper (the paper's 8)")
     sw.add_argument("--seeds", type=int, default=None, help="seeds per variant (default 3)")
     sw.add_argument("--frames", type=int, default=None, help="frames per run (default 100k)")
     sw.add_argument("--out", default=None, help="default: sweeps/GRID")

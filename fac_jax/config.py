@@ -181,7 +181,8 @@ def build_priors(cfg: TrainConfig) -> dict:
     import priors
 
     makers = {"policy": lambda s: priors.make_policy(s, cfg.task),
-              "value": lambda s: priors.make_value(s, cfg.task), "success": priors.make_success}
+              "value": lambda s: priors.make_value(s, cfg.task),
+              "success": lambda s: priors.make_success(s, cfg.task)}
     out = {}
     for kind, make in makers.items():
         spec = getattr(cfg.prior, kind)

@@ -15,7 +15,8 @@ POLICIES = {"drawer-open": "SawyerDrawerOpenV3Policy", "drawer-close": "SawyerDr
             "button-press-topdown": "SawyerButtonPressTopdownV3Policy",
             "window-close": "SawyerWindowCloseV3Policy", "door-open": "SawyerDoorOpenV3Policy",
             "door-unlock": "SawyerDoorUnlockV3Policy", "hammer": "SawyerHammerV3Policy",
-            "bin-picking": "SawyerBinPickingV3Policy"}
+            "bin-picking": "SawyerBinPickingV3Policy",
+            "window-open": "SawyerWindowOpenV3Policy"}
 
 
 def scripted_policy(task: str):
@@ -29,22 +30,51 @@ def scripted_policy(task: str):
 
 
 def scripted_success_rate(task: str, episodes: int, seed: int = 0,
-                          impl: str | None = None) -> float:
+                          impl: str | None = None, noise: float = 0.0) -> float:
     """Fraction of `episodes` random resets (batched, the task's horizon) in which Meta-World's
     numpy scripted policy, fed our observations row by row on the host, reaches success at
-    some step."""
+    some step. `noise`: std of N(0, noise) added to every action (then clipped), as in
+    Meta-World's noisy scripted-policy tests."""
     env = mjx_envs.make(task, impl=impl, max_worlds=episodes)
     reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
     policy = scripted_policy(task)
+    rng = np.random.default_rng(seed)
     s = reset(jax.random.split(jax.random.key(seed), episodes))
     ok = np.zeros(episodes, bool)
     for _ in range(env.horizon):
         obs = np.asarray(s.obs, np.float64)
-        s = step(s, jnp.asarray(np.stack([policy.get_action(o) for o in obs]), jnp.float32))
+        a = np.stack([policy.get_action(o) for o in obs])
+        a = np.clip(a + noise * rng.standard_normal(a.shape), -1.0, 1.0)
+        s = step(s, jnp.asarray(a, jnp.float32))
         ok |= np.asarray(s.metrics["success"]) > 0
         if ok.all():
             break
     return float(ok.mean())
+
+
+def sawyer_success_rate(task: str, episodes: int, seed: int = 0, noise: float = 0.0,
+                        horizon: int | None = None) -> float:
+    """The same measurement on Meta-World's own Sawyer env (`mjx_envs.host`, C MuJoCo):
+    `episodes` resets of one seeded env, success at any step within `horizon` env steps
+    (default: our port's)."""
+    from mjx_envs.host import make_metaworld_env
+
+    env = make_metaworld_env(task, seed=seed, horizon=horizon)
+    policy = scripted_policy(task)
+    rng = np.random.default_rng(seed)
+    ok = 0
+    for _ in range(episodes):
+        obs, _ = env.reset()
+        for _ in range(env.max_path_length):
+            a = policy.get_action(obs)
+            a = np.clip(a + noise * rng.standard_normal(a.shape), -1.0, 1.0)
+            obs, _, _, truncated, info = env.step(a.astype(np.float32))
+            if info["success"] > 0:
+                ok += 1
+                break
+            if truncated:
+                break
+    return ok / episodes
 
 
 def demo(task: str = "drawer-close", num_envs: int = 4, episodes: int = 1) -> dict:

@@ -23,6 +23,15 @@ TASKS: tuple[str, ...] = tuple(TASK_CLASSES)
 PAPER_TASKS: tuple[str, ...] = ("bin-picking", "button-press-topdown", "door-open",
                                 "door-unlock", "drawer-close", "drawer-open", "hammer",
                                 "window-close")
+# Meta-World's MT10 set (five of the paper's tasks and five more).
+MT10: tuple[str, ...] = ("reach", "push", "pick-place", "door-open", "drawer-open",
+                         "drawer-close", "button-press-topdown", "peg-insert-side",
+                         "window-open", "window-close")
+# Task ids: the paper's eight keep theirs (so 8-way embeddings trained on them stay valid); the
+# MT10 tasks beyond them follow, in a fixed order whether or not they are ported yet.
+TASK_IDS: tuple[str, ...] = PAPER_TASKS + tuple(t for t in MT10 if t not in PAPER_TASKS)
+# Names `--tasks` accepts for a set of tasks.
+TASK_SETS: dict[str, tuple[str, ...]] = {"mt10": MT10, "paper": PAPER_TASKS}
 OBS_MODES = ("state", "pixels")
 
 
@@ -30,16 +39,29 @@ def canonical_task(task: str) -> str:
     """'drawer-open-v3' and 'drawer-open' name the same task."""
     name = task[:-3] if task.endswith("-v3") else task
     if name not in TASK_CLASSES:
-        raise ValueError(f"unknown task {task!r}; known tasks: {', '.join(TASKS)}")
+        hint = " (an MT10 task not ported yet)" if name in MT10 else ""
+        raise ValueError(f"unknown task {task!r}{hint}; known tasks: {', '.join(TASKS)}")
     return name
 
 
 def task_id(task: str) -> int:
-    """Index of `task` in PAPER_TASKS (accepts the -v3 suffix)."""
+    """Index of `task` in TASK_IDS (accepts the -v3 suffix); the paper's tasks come first."""
     name = task[:-3] if task.endswith("-v3") else task
-    if name not in PAPER_TASKS:
-        raise ValueError(f"unknown task {task!r}; the paper's tasks: {', '.join(PAPER_TASKS)}")
-    return PAPER_TASKS.index(name)
+    if name not in TASK_IDS:
+        raise ValueError(f"unknown task {task!r}; tasks with ids: {', '.join(TASK_IDS)}")
+    return TASK_IDS.index(name)
+
+
+def expand_tasks(names) -> tuple[str, ...]:
+    """Task names with set names (TASK_SETS: "mt10", "paper") expanded, in order, without
+    repeats; every task must be ported."""
+    out: list[str] = []
+    for n in names:
+        for t in TASK_SETS.get(n.lower(), (n,)):
+            t = canonical_task(t)
+            if t not in out:
+                out.append(t)
+    return tuple(out)
 
 
 def default_impl(obs: str = "state") -> str:
@@ -113,5 +135,5 @@ def _check_overrides(cls, overrides: dict) -> None:
         raise ValueError(f"unsupported option(s) {bad} for {cls.spec.name}; allowed: {allowed}")
 
 
-__all__ = ["TASKS", "PAPER_TASKS", "task_id", "OBS_SIZE", "ACTION_SIZE", "make", "make_vec", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
+__all__ = ["TASKS", "PAPER_TASKS", "MT10", "TASK_IDS", "TASK_SETS", "expand_tasks", "task_id", "OBS_SIZE", "ACTION_SIZE", "make", "make_vec", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
            "BatchedEnv", "episode_steps", "canonical_task", "default_impl"]

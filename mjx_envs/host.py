@@ -266,11 +266,12 @@ class HostVecEnv:
 
     @property
     def task_id(self) -> int:
-        """`mjx_envs.task_id` of the task; AttributeError for a task outside PAPER_TASKS."""
+        """`mjx_envs.task_id` of the task; AttributeError for a task outside TASK_IDS (the
+        paper's and MT10's)."""
         import mjx_envs
-        if self.task not in mjx_envs.PAPER_TASKS:
-            raise AttributeError(f"host env of {self.task!r} has no task id: not one of the "
-                                 f"paper's tasks ({', '.join(mjx_envs.PAPER_TASKS)})")
+        if self.task not in mjx_envs.TASK_IDS:
+            raise AttributeError(f"host env of {self.task!r} has no task id: not one of "
+                                 f"{', '.join(mjx_envs.TASK_IDS)}")
         return mjx_envs.task_id(self.task)
 
     def state_obs(self, state: State) -> jax.Array:

@@ -87,7 +87,7 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
         return apply_corruptions(_REGISTERED["policy"][base](), corruptions)
     if base.startswith("distilled:"):
         from priors.distilled import load
-        return apply_corruptions(load(base.split(":", 1)[1]), corruptions)
+        return apply_corruptions(load(base.split(":", 1)[1], task), corruptions)
     name, args = _split_call(base, POLICY_PRIORS, "policy")
     if args:
         raise ValueError(f"policy prior {name!r} takes no arguments")
@@ -97,6 +97,18 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
             raise ValueError(f"no expert for {task!r} yet; experts: {sorted(EXPERTS)}")
     prior = {"expert": expert_policy, "plan": plan_policy, "none": no_policy}[name]()
     return apply_corruptions(prior, corruptions)
+
+
+def available(task: str) -> dict[str, bool]:
+    """Which priors exist for `task`: the scripted `expert`, a default `plan`, and the shipped
+    learned weights (`distilled` policy, `learned` success classifier; priors/weights/). The
+    oracle value, ground-truth and noisy success priors exist for every task."""
+    from mjx_envs import canonical_task
+    from priors.distilled import trained_tasks
+    name = canonical_task(task)
+    return {"expert": name in EXPERTS, "plan": name in plan.DEFAULT_PLANS,
+            "distilled": name in trained_tasks(weights_path("distilled.msgpack")),
+            "learned_success": name in trained_tasks(weights_path("success.msgpack"))}
 
 
 def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
@@ -113,13 +125,14 @@ def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
     return oracle(*args)
 
 
-def make_success(spec: str = "ground_truth") -> SuccessPrior:
-    """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`."""
+def make_success(spec: str = "ground_truth", task: str | None = None) -> SuccessPrior:
+    """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`
+    (refused for a `task` it was not trained on)."""
     if spec in _REGISTERED["success"]:
         return _REGISTERED["success"][spec]()
     if spec.startswith("learned:"):
         from priors.learned_success import load
-        return load(spec[len("learned:"):])
+        return load(spec[len("learned:"):], task)
     name, args = _split_call(spec, SUCCESS_PRIORS, "success")
     if name == "noisy":
         if len(args) != 2:
@@ -130,7 +143,7 @@ def make_success(spec: str = "ground_truth") -> SuccessPrior:
     return ground_truth() if name == "ground_truth" else no_success()
 
 
-__all__ = ["host", "register", "PolicyPrior", "ValuePrior", "SuccessPrior", "PriorInput", "prior_input", "act",
+__all__ = ["host", "register", "available", "PolicyPrior", "ValuePrior", "SuccessPrior", "PriorInput", "prior_input", "act",
            "init_carry", "reset_carry", "value", "success", "make_policy", "make_value",
            "make_success", "rollout", "Rollout", "prior_rollout", "POLICY_PRIORS",
            "VALUE_PRIORS", "SUCCESS_PRIORS"]

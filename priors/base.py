@@ -30,7 +30,7 @@ import mjx_envs
 @struct.dataclass
 class PriorInput:
     """What the env gives a prior. `state`: the 39 Meta-World floats (for pixel envs, the state
-    the env keeps in `info["state_obs"]`); `task_id`: int index into `mjx_envs.PAPER_TASKS`
+    the env keeps in `info["state_obs"]`); `task_id`: int index into `mjx_envs.TASK_IDS`
     (the paper's 8-way task embedding); `env_success`: the simulator's 0/1 success flag (read
     only by the ground-truth success prior); `pixels`: uint8 [..., 84, 84, 3k] or None."""
 

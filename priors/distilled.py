@@ -55,6 +55,43 @@ def load_params(path: str, net: nn.Module, what: str, module: str):
         return serialization.from_bytes(template, f.read())
 
 
+def embedded_tasks() -> tuple[str, ...]:
+    """Tasks the learned priors' one-hot task embedding has a slot for: the paper's eight
+    (the shipped weights' input width); covering MT10 means widening it and retraining."""
+    return mjx_envs.PAPER_TASKS
+
+
+def trained_tasks(path: str) -> tuple[str, ...]:
+    """The tasks learned weights at `path` were trained on, from the training record beside
+    them (`.json`); without a record, every embedded task."""
+    record = os.path.splitext(path)[0] + ".json"
+    if not os.path.exists(record):
+        return embedded_tasks()
+    with open(record) as f:
+        return tuple(mjx_envs.canonical_task(t) for t in json.load(f)["tasks"])
+
+
+def check_covers(path: str, task: str | None, what: str) -> None:
+    """Refuses `task` for weights not trained on it, before anything is built (a task outside
+    the embedding would get an all-zero one-hot and a meaningless output)."""
+    if task is None:
+        return
+    name = mjx_envs.canonical_task(task)
+    trained = trained_tasks(path)
+    if name not in trained:
+        raise ValueError(f"{what} {path} was not trained on {name!r} (trained on: "
+                         f"{', '.join(trained)}); use a prior that covers it, e.g. `expert`, "
+                         "or retrain (the task embedding covers the paper's 8 tasks only)")
+
+
+def check_trainable(tasks) -> None:
+    """Training refuses tasks without an embedding slot (before any rollout)."""
+    bad = [t for t in tasks if mjx_envs.canonical_task(t) not in embedded_tasks()]
+    if bad:
+        raise ValueError(f"{', '.join(bad)}: no slot in the learned priors' 8-way task "
+                         "embedding (the paper's tasks); widen it to train on MT10")
+
+
 def save_params(out: str, params, report: dict) -> None:
     """Writes the weights to `out` and the training record (what it was trained on, its
     rates) to `out` with .json for .msgpack, and prints the record."""
@@ -66,7 +103,9 @@ def save_params(out: str, params, report: dict) -> None:
     print(json.dumps(report))
 
 
-def load(path: str) -> PolicyPrior:
+def load(path: str, task: str | None = None) -> PolicyPrior:
+    """The distilled prior at `path`; with `task`, refused unless trained on it."""
+    check_covers(path, task, "distilled policy prior")
     return distilled_policy(load_params(path, DistilledNet(), "distilled prior",
                                         "priors.distilled"))
 
@@ -131,13 +170,14 @@ def train(states, actions, task_ids, *, epochs: int = 300, batch: int = 256, lr:
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description="Train the distilled policy prior by BC.")
-    p.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
+    p.add_argument("--tasks", nargs="+", default=list(embedded_tasks()))
     p.add_argument("--source", default=DEFAULT_SOURCE, help="prior whose rollouts are cloned")
     p.add_argument("--episodes", type=int, default=50, help="rollouts per task")
     p.add_argument("--epochs", type=int, default=300)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
+    check_trainable(a.tasks)
     xs, ys, ts = [], [], []
     for t in a.tasks:
         x, y, _ = collect(t, a.source, a.episodes, a.seed)

@@ -147,6 +147,17 @@ def hammer(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 10.0), jnp.where(far_xy | (dz > 0.1), 0.0, 0.8))
 
 
+@register("window-open")
+def window_open(s: jax.Array) -> jax.Array:
+    """Above a point 3 cm behind/in front of the handle, drop 8 cm below it, then push along +x."""
+    hand, wndw = s[..., :3], s[..., 4:7] + jnp.array([-0.03, -0.03, -0.08])
+    far_xy = jnp.linalg.norm(hand[..., :2] - wndw[..., :2], axis=-1) > 0.04
+    high = jnp.abs(hand[..., 2] - wndw[..., 2]) > 0.02
+    to = _where(far_xy, wndw + jnp.array([0.0, 0.0, 0.3]),
+                _where(high, wndw, wndw + jnp.array([0.1, 0.0, 0.0])))
+    return _action(move(hand, to, 25.0), 1.0)
+
+
 def expert_action(state: jax.Array, task_id: jax.Array) -> jax.Array:
     """Each row's expert by its task id (rows of tasks without an expert get zeros)."""
     out = jnp.zeros(state.shape[:-1] + (mjx_envs.ACTION_SIZE,), jnp.float32)

@@ -22,7 +22,8 @@ import optax
 
 import mjx_envs
 from priors.base import SuccessPrior
-from priors.distilled import collect, fit, load_params, save_params
+from priors.distilled import (check_covers, check_trainable, collect, embedded_tasks, fit,
+                              load_params, save_params)
 
 HIDDEN = (256, 256)
 SOURCES = ("expert", "expert+uniform(0.5)", "expert+invert(0.5)")
@@ -44,7 +45,9 @@ def learned_success(params) -> SuccessPrior:
                                                         > 0.0).astype(jnp.float32))
 
 
-def load(path: str) -> SuccessPrior:
+def load(path: str, task: str | None = None) -> SuccessPrior:
+    """The classifier at `path`; with `task`, refused unless trained on it."""
+    check_covers(path, task, "learned success prior")
     return learned_success(load_params(path, SuccessNet(), "learned success prior",
                                        "priors.learned_success"))
 
@@ -76,15 +79,14 @@ def error_rates(params, states, task_ids, labels) -> dict:
 
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description="Train the learned success prior.")
-    p.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
+    p.add_argument("--tasks", nargs="+", default=list(embedded_tasks()))
     p.add_argument("--sources", nargs="+", default=list(SOURCES))
     p.add_argument("--episodes", type=int, default=32, help="rollouts per task and source")
     p.add_argument("--epochs", type=int, default=30)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
-    for t in a.tasks:
-        mjx_envs.canonical_task(t)
+    check_trainable(a.tasks)
     train_data = dataset(a.tasks, a.sources, a.episodes, a.seed)
     held_out = dataset(a.tasks, a.sources, max(1, a.episodes // 4), a.seed + 1000)
     params, loss = train(*train_data, epochs=a.epochs, seed=a.seed)

@@ -98,9 +98,9 @@ def _options(args: list[str], defaults: dict) -> dict:
 
 
 def compile_plans(plans: dict[str, str]) -> CompiledPlans:
-    """{task: plan text} -> arrays indexed by mjx_envs.PAPER_TASKS ids (other tasks: no-op)."""
+    """{task: plan text} -> arrays indexed by mjx_envs.TASK_IDS ids (other tasks: no-op)."""
     parsed = {mjx_envs.task_id(t): parse_plan(p) for t, p in plans.items()}
-    n_tasks, width = len(mjx_envs.PAPER_TASKS), max(len(s) for s in parsed.values())
+    n_tasks, width = len(mjx_envs.TASK_IDS), max(len(s) for s in parsed.values())
     arr = {k: np.zeros((n_tasks, width), np.float32) for k in ("tol", "gain")}
     kind = np.full((n_tasks, width), NOTHING, np.int32)
     anchor = np.zeros((n_tasks, width), np.int32)

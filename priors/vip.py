@@ -55,7 +55,7 @@ def _dist(a, b):
 
 
 def vip_value(params, goals, pixels: bool) -> ValuePrior:
-    """goals: [8, EMBED] per-task goal embeddings (rows of tasks without data unused)."""
+    """goals: [len(TASK_IDS), EMBED] per-task goal embeddings (8 rows in older files) (rows of tasks without data unused)."""
     net = Phi(pixels)
 
     def value_fn(p, inp):
@@ -101,7 +101,7 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
 
 def train(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
           batch: int = 256, lr: float = 1e-4, seed: int = 0):
-    """-> (phi params, goal embeddings [8, EMBED], final loss)."""
+    """-> (phi params, goal embeddings [len(TASK_IDS), EMBED], final loss)."""
     eps = [(tid, e) for tid, es in episodes_by_task.items() for e in es]
     if not eps:
         raise ValueError("vip: no successful episodes to learn from; use a stronger --source")
@@ -127,7 +127,7 @@ def train(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
             cols.append((e[0], e[t], e[t + 1], e[-1], t + 1 == len(e) - 1))
         b = tuple(jnp.asarray(np.stack(c)) for c in zip(*cols))
         params, state, loss = step(params, state, b)
-    goals = np.zeros((len(mjx_envs.PAPER_TASKS), EMBED), np.float32)
+    goals = np.zeros((len(mjx_envs.TASK_IDS), EMBED), np.float32)
     for tid, es in episodes_by_task.items():
         goals[tid] = np.asarray(net.apply(params, jnp.asarray(np.stack([e[-1] for e in es])))).mean(0)
     return params, jnp.asarray(goals), float(loss)
@@ -142,8 +142,9 @@ def load(path: str, task: str | None = None) -> ValuePrior:
     with open(path, "rb") as f:
         blob = serialization.msgpack_restore(f.read())
     if task is not None:
-        trained = [t for i, t in enumerate(mjx_envs.PAPER_TASKS) if np.any(blob["goals"][i])]
-        if mjx_envs.PAPER_TASKS[mjx_envs.task_id(task)] not in trained:
+        rows = mjx_envs.TASK_IDS[:len(blob["goals"])]  # files before MT10 have the paper's 8
+        trained = [t for i, t in enumerate(rows) if np.any(blob["goals"][i])]
+        if mjx_envs.TASK_IDS[mjx_envs.task_id(task)] not in trained:
             raise ValueError(f"vip prior {path} has no goal for {task} (trained on "
                              f"{', '.join(trained)}); train one with `python -m priors.vip "
                              f"--tasks {task} ...`")

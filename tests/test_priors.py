@@ -169,8 +169,9 @@ def test_learned_success_prior_trains_reports_rates_and_loads(tmp_path):
 
 
 def test_shipped_learned_priors_cover_every_task():
-    """The shipped weights were trained on every registered task (a new task must retrain them)
-    and the learned success prior says "not yet" at each task's reset state."""
+    """The shipped weights were trained on the paper's eight tasks (the MT10 additions say so
+    through priors.available: tests/test_mt10.py) and the learned success prior says "not
+    yet" at each task's reset state."""
     import json
     import os
 
@@ -178,14 +179,14 @@ def test_shipped_learned_priors_cover_every_task():
     from fac_jax.sweep.grids import LEARNED_SUCCESS
     shipped = os.path.dirname(LEARNED_SUCCESS)
     success_info = json.load(open(os.path.join(shipped, "success.json")))
-    assert set(success_info["tasks"]) == set(mjx_envs.TASKS)
+    assert set(success_info["tasks"]) == set(mjx_envs.PAPER_TASKS)
     for task, rates in success_info["held_out_per_task"].items():
         assert rates["false_positive"] < 0.02 and rates["false_negative"] < 0.1, (task, rates)
     assert set(json.load(open(os.path.join(shipped, "distilled.json")))["tasks"]) == set(
-        mjx_envs.TASKS)
+        mjx_envs.PAPER_TASKS)
     success = priors.make_success(f"learned:{os.path.join(shipped, 'success.msgpack')}")
     policy = priors.make_policy(f"distilled:{os.path.join(shipped, 'distilled.msgpack')}")
-    for task in mjx_envs.TASKS:
+    for task in mjx_envs.PAPER_TASKS:
         _, reset, _ = compiled(task)
         inp = priors.prior_input(reset(jax.random.key(0)).obs[None], task)
         assert float(priors.success(success, inp, jax.random.key(0))[0]) == 0.0, task

@@ -32,7 +32,8 @@ class Variant:
 class Grid:
     name: str
     variants: tuple[Variant, ...]
-    tasks: tuple[str, ...] = mjx_envs.TASKS
+    # the paper's eight (in TASKS order); `fac sweep GRID --tasks mt10` for Meta-World's MT10
+    tasks: tuple[str, ...] = tuple(t for t in mjx_envs.TASKS if t in mjx_envs.PAPER_TASKS)
     seeds: int = 3
     frames: int = 100_000
     base: dict = field(default_factory=dict)  # overrides shared by every variant

@@ -55,7 +55,7 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
     compile."""
     import mjx_envs
 
-    tasks = tuple(tasks or grid.tasks)
+    tasks = mjx_envs.expand_tasks(tasks or grid.tasks)  # "mt10" -> its ten tasks
     seeds = grid.seeds if seeds is None else seeds
     frames = grid.frames if frames is None else frames
     if seeds < 1:
