@@ -89,7 +89,11 @@ class MjxPhysics:
         self.device = jax.local_devices()[0]
         self.impl = impl
         self.mj_model = m
-        self.mx = mjx.put_model(m, device=self.device, impl=impl)
+        try:
+            self.mx = mjx.put_model(m, device=self.device, impl=impl)
+        except NotImplementedError as e:  # e.g. the puck tasks' cylinder-box contacts
+            raise ValueError(f"MJX's {impl!r} backend cannot simulate this task ({e}); use "
+                             "impl='cpu' or 'warp'") from None
         self._sizes = dict(naconmax=naconmax, njmax=njmax) if impl == "warp" else {}
 
     def make_data(self) -> mjx.Data:
@@ -110,6 +114,16 @@ def task_metrics(reward, *, success, near_object, grasp_success, grasp_reward, i
             "grasp_success": f(grasp_success), "grasp_reward": f(grasp_reward),
             "in_place_reward": f(in_place_reward), "obj_to_target": f(obj_to_target),
             "unscaled_reward": f(reward)}
+
+
+def force_grip_ctrl(env: "FrankaTaskEnv", close: jax.Array) -> jax.Array:
+    """Controls for a task with assets/force_grip.xml (a Meta-World-like force grip; tasks
+    use it as their `_gripper_ctrl`): the Panda's position actuators hold the fingers open,
+    the lagged `grip_*` actuators get the effort."""
+    m = env.mj_model
+    ctrl = jnp.zeros(m.nu, jnp.float32).at[jnp.array(env._finger_act)].set(FINGER_TRAVEL)
+    grip = jnp.array([m.actuator("grip_left").id, m.actuator("grip_right").id])
+    return ctrl.at[grip].set(jnp.asarray(close, jnp.float32))
 
 
 def where_state(cond: jax.Array, new: State, old: State) -> State:

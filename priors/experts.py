@@ -158,6 +158,12 @@ def window_open(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), 1.0)
 
 
+@register("reach")
+def reach(s: jax.Array) -> jax.Array:
+    """Straight at the goal with a soft gain; gripper effort 0."""
+    return _action(move(s[..., :3], s[..., 36:39], 5.0), 0.0)
+
+
 def expert_action(state: jax.Array, task_id: jax.Array) -> jax.Array:
     """Each row's expert by its task id (rows of tasks without an expert get zeros)."""
     out = jnp.zeros(state.shape[:-1] + (mjx_envs.ACTION_SIZE,), jnp.float32)
