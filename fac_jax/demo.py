@@ -16,7 +16,9 @@ POLICIES = {"drawer-open": "SawyerDrawerOpenV3Policy", "drawer-close": "SawyerDr
             "window-close": "SawyerWindowCloseV3Policy", "door-open": "SawyerDoorOpenV3Policy",
             "door-unlock": "SawyerDoorUnlockV3Policy", "hammer": "SawyerHammerV3Policy",
             "bin-picking": "SawyerBinPickingV3Policy",
-            "window-open": "SawyerWindowOpenV3Policy", "reach": "SawyerReachV3Policy"}
+            "window-open": "SawyerWindowOpenV3Policy", "reach": "SawyerReachV3Policy",
+            "push": "SawyerPushV3Policy", "pick-place": "SawyerPickPlaceV3Policy",
+            "peg-insert-side": "SawyerPegInsertionSideV3Policy"}
 
 
 def scripted_policy(task: str):

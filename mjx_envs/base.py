@@ -162,6 +162,7 @@ class FrankaTaskEnv(abc.ABC):
             m.opt.iterations = int(solver_iterations)
         if ls_iterations is not None:
             m.opt.ls_iterations = int(ls_iterations)
+        self.tune_model(m)
         self.mj_model = m
         self._ids = {
             "mw_hand": m.body("mw_hand").id,
@@ -208,6 +209,11 @@ class FrankaTaskEnv(abc.ABC):
                  task: dict[str, jax.Array]) -> tuple[jax.Array, dict[str, jax.Array]]:
         """(v2 dense reward, metrics with every key of METRIC_KEYS but "diverged")."""
         raise NotImplementedError
+
+    def tune_model(self, m: mujoco.MjModel) -> None:
+        """Task hook: adjusts the compiled model in place before anything uses it (the hand
+        settling, the backends). Default: nothing."""
+        del m
 
     # ----------------------------------------------------------------- public API
     @property

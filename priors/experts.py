@@ -164,6 +164,37 @@ def reach(s: jax.Array) -> jax.Array:
     return _action(move(s[..., :3], s[..., 36:39], 5.0), 0.0)
 
 
+# not registered while push is not (mjx_envs/tasks/push.py: below Meta-World's rates)
+def push(s: jax.Array) -> jax.Array:
+    """Above the puck (0.5 cm behind it in x) at 20 cm, down to 3 cm over it, then to the goal;
+    grab effort 0.6 once within 2 cm in xy and 10 cm in z."""
+    hand, obj, goal = s[..., :3], s[..., 4:7], s[..., 36:39]
+    puck = obj + jnp.array([-0.005, 0.0, 0.0])
+    far_xy = jnp.linalg.norm(hand[..., :2] - puck[..., :2], axis=-1) > 0.02
+    high = jnp.abs(hand[..., 2] - puck[..., 2]) > 0.04
+    to = _where(far_xy, puck + jnp.array([0.0, 0.0, 0.2]),
+                _where(high, puck + jnp.array([0.0, 0.0, 0.03]), goal))
+    release = ((jnp.linalg.norm(hand[..., :2] - obj[..., :2], axis=-1) > 0.02)
+               | (jnp.abs(hand[..., 2] - obj[..., 2]) > 0.10))
+    return _action(move(hand, to, 10.0), jnp.where(release, 0.0, 0.6))
+
+
+@register("pick-place")
+def pick_place(s: jax.Array) -> jax.Array:
+    """Above the puck (0.5 cm behind it in x) at 10 cm, down to 3 cm over it while it is on the
+    table, hold still until the gripper reads <= 0.73, then to the goal; grab effort 1 within
+    7 cm of the puck."""
+    hand, gripper, obj, goal = s[..., :3], s[..., 3], s[..., 4:7], s[..., 36:39]
+    puck = obj + jnp.array([-0.005, 0.0, 0.0])
+    far_xy = jnp.linalg.norm(hand[..., :2] - puck[..., :2], axis=-1) > 0.02
+    drop = (jnp.abs(hand[..., 2] - puck[..., 2]) > 0.05) & (puck[..., 2] < 0.04)
+    to = _where(far_xy, puck + jnp.array([0.0, 0.0, 0.1]),
+                _where(drop, puck + jnp.array([0.0, 0.0, 0.03]),
+                       _where(gripper > 0.73, hand, goal)))
+    near = jnp.linalg.norm(hand - obj, axis=-1) < 0.07
+    return _action(move(hand, to, 10.0), jnp.where(near, 1.0, 0.0))
+
+
 def expert_action(state: jax.Array, task_id: jax.Array) -> jax.Array:
     """Each row's expert by its task id (rows of tasks without an expert get zeros)."""
     out = jnp.zeros(state.shape[:-1] + (mjx_envs.ACTION_SIZE,), jnp.float32)

@@ -33,7 +33,8 @@ def _fake_self(task, env, state):
     (our Franka's fingertip centre as tcp_center, its finger bodies as the pads)."""
     from metaworld.sawyer_xyz_env import SawyerXYZEnv
     cls, t, data = _metaworld_env_class(task), state.info["task"], state.data
-    left, right = (np.asarray(p, np.float64) for p in env.finger_pos(data))
+    # Meta-World's leftpad is the +y finger: PuckTask.pads says which of ours that is
+    left, right = (np.asarray(p, np.float64) for p in getattr(env, "pads", env.finger_pos)(data))
     pads = {"leftpad": left, "rightpad": right}
     f = types.SimpleNamespace(
         TARGET_RADIUS=0.05, reward_function_version="v2",
@@ -44,6 +45,9 @@ def _fake_self(task, env, state):
         hand_init_pos=np.asarray(env.spec.hand_init, np.float64),
         get_body_com=lambda name: pads[name],
         _get_pos_objects=lambda: np.asarray(state.obs[4:7], np.float64))
+    for k in ("init_left_pad", "init_right_pad"):  # pick-place's caging margins
+        if hasattr(env, k):
+            setattr(f, k, np.asarray(getattr(env, k), np.float64))
     for k, v in t.items():  # task-specific reset numbers under Meta-World's names
         if k in ("handle_init",):
             f.window_handle_pos_init = np.asarray(v, np.float64)
@@ -99,8 +103,9 @@ def test_expert_matches_metaworld_policy(new_task, seed):
 
 def test_scripted_policy_succeeds_with_action_noise(new_task):
     # N(0, 0.1) on every action, as Meta-World's noisy policy tests (50 resets:
-    # experiments/scripted_rates.py); a handful here
-    assert scripted_success_rate(new_task, episodes=6, seed=2, noise=0.1) >= 5 / 6
+    # experiments/scripted_rates.py, >= 0.9 required); 10 here (pick-place's 50-reset noisy
+    # rate is 0.92-0.98, so 6 resets with 5 / 6 needed failed on 2 / 6 now and then)
+    assert scripted_success_rate(new_task, episodes=10, seed=2, noise=0.1) >= 0.9
 
 
 def test_mt10_names_and_task_sets():

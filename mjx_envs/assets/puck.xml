@@ -17,7 +17,7 @@
             solref="0.01 1" rgba="1 0 0 1"/>
     </body>
   </worldbody>
-  <actuator>
-    <include file="force_grip.xml"/>
-  </actuator>
+  <equality>
+    <joint name="finger_coupling" joint1="finger_left" joint2="finger_right"/>
+  </equality>
 </mujoco>

@@ -8,7 +8,7 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 
-from mjx_envs.base import FrankaTaskEnv, force_grip_ctrl
+from mjx_envs.base import FINGER_TRAVEL, FrankaTaskEnv
 
 # Meta-World redraws until the puck and the goal are this far apart in xy.
 MIN_OBJ_GOAL_XY = 0.15
@@ -16,12 +16,23 @@ MIN_OBJ_GOAL_XY = 0.15
 # count); with these ranges a draw is rejected ~5% of the time, so all 16 fail ~never.
 DRAWS = 16
 REST_Z = 0.02  # the puck's centre resting on the table (Meta-World's obj_init_pos z)
+# The Sawyer's gripper (metaworld/assets/objects/assets/xyz_base.xml, sawyer_*_v3.xml): finger
+# slides with armature 100 and damping 1000, position actuators kp 400 aimed at +-effort (m),
+# far past the 4 cm travel: (armature, damping, kp).
+SAWYER_GRIP = (100.0, 1000.0, 400.0)
 
 
 class PuckTask(FrankaTaskEnv):
     """A task with Meta-World's puck as object 1. Subclasses give `spec` with `goal_low/high`
     packed after the object's box in obj_low/high (6 numbers, Meta-World's rand_vec) and their
-    own `evaluate`."""
+    own `evaluate`.
+
+    Gripper: the Sawyer's force-driven fingers (`tune_model`, `_gripper_ctrl`) on the Panda's,
+    coupled as the real Franka's (puck.xml). `grip` (armature, damping, kp) is the Sawyer's
+    unless a task sets its own: with our 1.8 cm-wide pads (the Sawyer's are 3 cm) the closing
+    speed decides whether the puck ends up centred in the grip; see push.py, pick_place.py."""
+
+    grip: tuple[float, float, float] = SAWYER_GRIP
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
@@ -36,9 +47,31 @@ class PuckTask(FrankaTaskEnv):
         self.init_left_pad = d.xpos[m.body("right_finger").id].astype(np.float32)
         self.init_right_pad = d.xpos[m.body("left_finger").id].astype(np.float32)
 
+    def tune_model(self, m: mujoco.MjModel) -> None:
+        """Sawyer-like finger dynamics on the Panda's fingers: Meta-World's push and
+        pick-place policies start closing 10 / 7 cm above the puck (hand height), and only
+        force-driven fingers slowed by armature and damping come down around it before they
+        squeeze; the Panda's position servo closes in ~1 step, on top of it."""
+        armature, damping, kp = self.grip
+        for name in ("finger_left", "finger_right"):
+            dof = m.jnt_dofadr[m.joint(name).id]
+            m.dof_armature[dof] = armature
+            m.dof_damping[dof] = damping
+            a = m.actuator(name).id
+            m.actuator_gainprm[a, 0] = kp
+            m.actuator_biasprm[a, :3] = (0.0, -kp, 0.0)
+            m.actuator_ctrlrange[a] = (FINGER_TRAVEL - 1.0, FINGER_TRAVEL + 1.0)
+        # constraint softness is scaled by the compiled inverse weights: recompute them for the
+        # heavier fingers (else the joint limits barely hold them)
+        mujoco.mj_setConst(m, mujoco.MjData(m))
+
     def _gripper_ctrl(self, close: jax.Array) -> jax.Array:
-        """hammer's force grip (assets/force_grip.xml): see puck.xml."""
-        return force_grip_ctrl(self, close)
+        """The Sawyer's mapping: each finger's target is `effort` metres past open
+        (FINGER_TRAVEL - effort on the Panda's joint, where 0.04 is open), so effort 0 holds
+        the gripper open with ~0 N, 1 squeezes with ~400 N."""
+        ctrl = jnp.zeros(self.mj_model.nu, jnp.float32)
+        target = FINGER_TRAVEL - jnp.asarray(close, jnp.float32)
+        return ctrl.at[jnp.array(self._finger_act)].set(target)
 
     def draw_obj_and_goal(self, key: jax.Array) -> tuple[jax.Array, jax.Array]:
         """(puck position, goal): the first of DRAWS uniform 6-vectors whose two xy points are
