@@ -195,6 +195,23 @@ def pick_place(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 10.0), jnp.where(near, 1.0, 0.0))
 
 
+@register("peg-insert-side")
+def peg_insert_side(s: jax.Array) -> jax.Array:
+    """30 cm above the peg, down to it, then (holding, effort 0.6 within 4 cm in xy and 15 cm
+    in z) to 40 cm in front of the hole at z 0.16 and, once the peg is within 3 cm of that line
+    in (y, z), along it to x = -0.35."""
+    hand, peg, goal = s[..., :3], s[..., 4:7], s[..., 36:39]
+    hole = jnp.stack([jnp.full_like(goal[..., 1], -0.35), goal[..., 1],
+                      jnp.full_like(goal[..., 1], 0.16)], axis=-1)
+    far_xy = jnp.linalg.norm(hand[..., :2] - peg[..., :2], axis=-1) > 0.04
+    high = jnp.abs(hand[..., 2] - peg[..., 2]) > 0.025
+    off_line = jnp.linalg.norm(peg[..., 1:] - hole[..., 1:], axis=-1) > 0.03
+    to = _where(far_xy, peg + jnp.array([0.0, 0.0, 0.3]),
+                _where(high, peg, _where(off_line, hole + jnp.array([0.4, 0.0, 0.0]), hole)))
+    release = far_xy | (jnp.abs(hand[..., 2] - peg[..., 2]) > 0.15)
+    return _action(move(hand, to, 25.0), jnp.where(release, -1.0, 0.6))
+
+
 def expert_action(state: jax.Array, task_id: jax.Array) -> jax.Array:
     """Each row's expert by its task id (rows of tasks without an expert get zeros)."""
     out = jnp.zeros(state.shape[:-1] + (mjx_envs.ACTION_SIZE,), jnp.float32)

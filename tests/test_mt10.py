@@ -18,6 +18,10 @@ MT10_NEW = [t for t in ("window-open", "reach", "push", "pick-place", "peg-inser
             if t in mjx_envs.TASKS]
 
 
+# where compute_reward returns the in_place term the info reports (default: last)
+IN_PLACE = {"peg-insert-side": 5}
+
+
 @pytest.fixture(params=MT10_NEW)
 def new_task(request):
     return request.param
@@ -36,15 +40,20 @@ def _fake_self(task, env, state):
     # Meta-World's leftpad is the +y finger: PuckTask.pads says which of ours that is
     left, right = (np.asarray(p, np.float64) for p in getattr(env, "pads", env.finger_pos)(data))
     pads = {"leftpad": left, "rightpad": right}
+    m = env.mj_model
     f = types.SimpleNamespace(
-        TARGET_RADIUS=0.05, reward_function_version="v2",
+        TARGET_RADIUS=cls.TARGET_RADIUS, reward_function_version="v2",
         tcp_center=np.asarray(env.tcp_center(data), np.float64),
         init_tcp=np.asarray(env.init_tcp, np.float64),
         _target_pos=np.asarray(t["target_pos"], np.float64),
         obj_init_pos=np.asarray(t["obj_init_pos"], np.float64),
         hand_init_pos=np.asarray(env.spec.hand_init, np.float64),
         get_body_com=lambda name: pads[name],
-        _get_pos_objects=lambda: np.asarray(state.obs[4:7], np.float64))
+        _get_pos_objects=lambda: np.asarray(state.obs[4:7], np.float64),
+        _get_site_pos=lambda name: np.asarray(data.site_xpos[m.site(name).id], np.float64))
+    if task == "peg-insert-side":  # its in-place margin's start (a constant: see the task)
+        from mjx_envs.tasks.peg_insert_side import PEG_HEAD_INIT
+        f.peg_head_pos_init = PEG_HEAD_INIT.astype(np.float64)
     for k in ("init_left_pad", "init_right_pad"):  # pick-place's caging margins
         if hasattr(env, k):
             setattr(f, k, np.asarray(getattr(env, k), np.float64))
@@ -73,8 +82,13 @@ def test_reward_terms_match_metaworld_on_the_same_numbers(new_task):
         theirs = cls.compute_reward(fake, a.astype(np.float64), np.asarray(s.obs, np.float64))
         m = s.metrics
         np.testing.assert_allclose(float(s.reward), theirs[0], rtol=1e-4, atol=1e-4)
-        np.testing.assert_allclose(float(m["in_place_reward"]), theirs[-1], rtol=1e-4,
-                                   atol=1e-5)
+        np.testing.assert_allclose(float(m["in_place_reward"]), theirs[IN_PLACE.get(new_task, -1)],
+                                   rtol=1e-4, atol=1e-5)
+        if new_task == "peg-insert-side":  # it also returns the distance and the grasp term
+            np.testing.assert_allclose(float(m["obj_to_target"]), theirs[3], rtol=1e-4,
+                                       atol=1e-5)
+            np.testing.assert_allclose(float(m["grasp_reward"]), theirs[4], rtol=1e-4,
+                                       atol=1e-5)
         checked += 1
         if float(s.metrics["success"]):
             break
@@ -135,3 +149,19 @@ def test_missing_learned_priors_fail_before_compile(new_task):
     distilled = priors.weights_path("distilled.msgpack")
     with pytest.raises(ValueError, match="not trained on"):
         resolve(replace_path(cfg, "prior.policy", f"distilled:{distilled}"))
+
+
+def test_squeezed_peg_keeps_the_pads_apart():
+    """peg-insert-side's pad contacts (SawyerGripTask.pad_contact): with the scene's, the pads
+    squeezing the 0.1 kg peg sank through it and met; now the fingertip gap stays the peg's
+    3 cm while it is carried."""
+    if "peg-insert-side" not in mjx_envs.TASKS:
+        pytest.skip("peg-insert-side not ported")
+    env, reset, step = compiled("peg-insert-side")
+    policy = scripted_policy("peg-insert-side")
+    s, gaps = reset(jax.random.key(4)), []
+    for _ in range(80):
+        s = step(s, jnp.asarray(policy.get_action(np.asarray(s.obs, np.float64)), jnp.float32))
+        if float(s.obs[6]) > 0.06:  # lifted
+            gaps.append(float(s.obs[3]) * 2 * 0.04)
+    assert len(gaps) > 10 and min(gaps) > 0.027 and max(gaps) < 0.033, gaps

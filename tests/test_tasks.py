@@ -10,7 +10,8 @@ from fac_jax.demo import scripted_policy
 from tests.conftest import compiled
 
 NEW_TASKS = [t for t in ("button-press-topdown", "window-close", "door-open", "door-unlock",
-                         "hammer", "bin-picking", "window-open", "reach") if t in mjx_envs.TASKS]
+                         "hammer", "bin-picking", "window-open", "reach", "peg-insert-side")
+             if t in mjx_envs.TASKS]
 # Meta-World's v2 rewards are at most 10 for these tasks.
 REWARD_MAX = 10.0
 
@@ -38,6 +39,8 @@ def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
         return init
     if task == "hammer":  # the hammer body's origin, resting on the table (Meta-World's z 0.028)
         return init + np.array([0.0, 0.0, 0.0284])
+    if task == "peg-insert-side":  # pegGrasp of the peg put at the draw (before it settles)
+        return init + np.array([0.03, 0.0, 0.01])
     raise KeyError(task)
 
 

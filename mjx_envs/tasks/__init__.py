@@ -7,6 +7,7 @@ from mjx_envs.tasks.door_unlock import DoorUnlock
 from mjx_envs.tasks.drawer_close import DrawerClose
 from mjx_envs.tasks.drawer_open import DrawerOpen
 from mjx_envs.tasks.hammer import Hammer
+from mjx_envs.tasks.peg_insert_side import PegInsertSide
 from mjx_envs.tasks.pick_place import PickPlace
 from mjx_envs.tasks.reach import Reach
 from mjx_envs.tasks.window_close import WindowClose
@@ -14,4 +15,5 @@ from mjx_envs.tasks.window_open import WindowOpen
 
 TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose, ButtonPressTopdown,
                                                WindowClose, DoorOpen, DoorUnlock, BinPicking,
-                                               Hammer, WindowOpen, Reach, PickPlace)}
+                                               Hammer, WindowOpen, Reach, PickPlace,
+                                               PegInsertSide)}

@@ -20,32 +20,22 @@ REST_Z = 0.02  # the puck's centre resting on the table (Meta-World's obj_init_p
 # slides with armature 100 and damping 1000, position actuators kp 400 aimed at +-effort (m),
 # far past the 4 cm travel: (armature, damping, kp).
 SAWYER_GRIP = (100.0, 1000.0, 400.0)
+PAD_SOLMIX = 1e3  # pads' weight when MuJoCo mixes two geoms' solref / solimp (the object's: 1)
 
 
-class PuckTask(FrankaTaskEnv):
-    """A task with Meta-World's puck as object 1. Subclasses give `spec` with `goal_low/high`
-    packed after the object's box in obj_low/high (6 numbers, Meta-World's rand_vec) and their
-    own `evaluate`.
-
-    Gripper: the Sawyer's force-driven fingers (`tune_model`, `_gripper_ctrl`) on the Panda's,
-    coupled as the real Franka's (puck.xml). `grip` (armature, damping, kp) is the Sawyer's
-    unless a task sets its own: with our 1.8 cm-wide pads (the Sawyer's are 3 cm) the closing
-    speed decides whether the puck ends up centred in the grip; see push.py, pick_place.py."""
+class SawyerGripTask(FrankaTaskEnv):
+    """A task whose Meta-World policy relies on the Sawyer's force-driven fingers (the puck
+    tasks, peg-insert-side): `tune_model` gives the Panda's fingers the armature, damping and
+    servo gain `grip` = (armature, damping, kp), the Sawyer's unless a task sets its own, and
+    `_gripper_ctrl` maps the action the Sawyer's way. The task's XML couples the two fingers
+    (as the real Franka's)."""
 
     grip: tuple[float, float, float] = SAWYER_GRIP
-
-    def __init__(self, **kwargs):
-        super().__init__(**kwargs)
-        m = self.mj_model
-        self._qadr_obj = self.qpos_adr("obj_free")
-        self._obj = m.body("obj").id
-        # Meta-World's pads at reset (pick-place's caging margins), after the hand settled. Its
-        # leftpad is the +y finger: the Franka's right finger.
-        d = mujoco.MjData(m)
-        d.qpos[:] = self._qpos_settled
-        mujoco.mj_forward(m, d)
-        self.init_left_pad = d.xpos[m.body("right_finger").id].astype(np.float32)
-        self.init_right_pad = d.xpos[m.body("left_finger").id].astype(np.float32)
+    # (solref timeconst, solimp dmin, dmax, width) of the pads' contacts, or None for the
+    # scene's: a light object squeezed by the fingers' ~240 N needs impedance near 1, else the
+    # pads sink through it (the soft-constraint regulariser scales with the object's inverse
+    # mass). The pads' solmix makes their values win over the object's.
+    pad_contact: tuple[float, float, float, float] | None = None
 
     def tune_model(self, m: mujoco.MjModel) -> None:
         """Sawyer-like finger dynamics on the Panda's fingers: Meta-World's push and
@@ -61,6 +51,13 @@ class PuckTask(FrankaTaskEnv):
             m.actuator_gainprm[a, 0] = kp
             m.actuator_biasprm[a, :3] = (0.0, -kp, 0.0)
             m.actuator_ctrlrange[a] = (FINGER_TRAVEL - 1.0, FINGER_TRAVEL + 1.0)
+        if self.pad_contact is not None:
+            timeconst, dmin, dmax, width = self.pad_contact
+            for name in ("left_pad", "right_pad"):
+                g = m.geom(name).id
+                m.geom_solref[g, 0] = timeconst
+                m.geom_solimp[g, :3] = (dmin, dmax, width)
+                m.geom_solmix[g] = PAD_SOLMIX
         # constraint softness is scaled by the compiled inverse weights: recompute them for the
         # heavier fingers (else the joint limits barely hold them)
         mujoco.mj_setConst(m, mujoco.MjData(m))
@@ -72,6 +69,35 @@ class PuckTask(FrankaTaskEnv):
         ctrl = jnp.zeros(self.mj_model.nu, jnp.float32)
         target = FINGER_TRAVEL - jnp.asarray(close, jnp.float32)
         return ctrl.at[jnp.array(self._finger_act)].set(target)
+
+    def pads(self, data) -> tuple[jax.Array, jax.Array]:
+        """(Meta-World's leftpad, rightpad): the +y finger first."""
+        left, right = self.finger_pos(data)
+        return right, left
+
+
+class PuckTask(SawyerGripTask):
+    """A task with Meta-World's puck as object 1. Subclasses give `spec` with `goal_low/high`
+    packed after the object's box in obj_low/high (6 numbers, Meta-World's rand_vec) and their
+    own `evaluate`.
+
+    Gripper: the Sawyer's force-driven fingers (`tune_model`, `_gripper_ctrl`) on the Panda's,
+    coupled as the real Franka's (puck.xml). `grip` (armature, damping, kp) is the Sawyer's
+    unless a task sets its own: with our 1.8 cm-wide pads (the Sawyer's are 3 cm) the closing
+    speed decides whether the puck ends up centred in the grip; see push.py, pick_place.py."""
+
+    def __init__(self, **kwargs):
+        super().__init__(**kwargs)
+        m = self.mj_model
+        self._qadr_obj = self.qpos_adr("obj_free")
+        self._obj = m.body("obj").id
+        # Meta-World's pads at reset (pick-place's caging margins), after the hand settled. Its
+        # leftpad is the +y finger: the Franka's right finger.
+        d = mujoco.MjData(m)
+        d.qpos[:] = self._qpos_settled
+        mujoco.mj_forward(m, d)
+        self.init_left_pad = d.xpos[m.body("right_finger").id].astype(np.float32)
+        self.init_right_pad = d.xpos[m.body("left_finger").id].astype(np.float32)
 
     def draw_obj_and_goal(self, key: jax.Array) -> tuple[jax.Array, jax.Array]:
         """(puck position, goal): the first of DRAWS uniform 6-vectors whose two xy points are
@@ -95,11 +121,6 @@ class PuckTask(FrankaTaskEnv):
 
     def goal_pos(self, task):
         return task["target_pos"]
-
-    def pads(self, data) -> tuple[jax.Array, jax.Array]:
-        """(Meta-World's leftpad, rightpad): the +y finger first."""
-        left, right = self.finger_pos(data)
-        return right, left
 
     def touching(self, data, obj: jax.Array) -> jax.Array:
         """Stands in for Meta-World's `touching_main_object` (a pad-puck contact), which our
