@@ -164,7 +164,7 @@ def reach(s: jax.Array) -> jax.Array:
     return _action(move(s[..., :3], s[..., 36:39], 5.0), 0.0)
 
 
-# not registered while push is not (mjx_envs/tasks/push.py: below Meta-World's rates)
+@register("push")
 def push(s: jax.Array) -> jax.Array:
     """Above the puck (0.5 cm behind it in x) at 20 cm, down to 3 cm over it, then to the goal;
     grab effort 0.6 once within 2 cm in xy and 10 cm in z."""

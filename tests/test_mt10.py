@@ -135,6 +135,21 @@ def test_mt10_names_and_task_sets():
             mjx_envs.expand_tasks(["mt10"])
 
 
+def test_sweep_tasks_mt10_expands_to_the_ten():
+    """`fac sweep GRID --tasks mt10`: the planner expands the set name (sweep.plan.expand),
+    one run per task, variant and seed, every config validated; the CLI passes --tasks as is."""
+    if not set(mjx_envs.MT10) <= set(mjx_envs.TASKS):
+        pytest.skip("not all MT10 tasks ported")
+    from fac_jax import cli
+    from fac_jax.sweep import BUILTIN, expand
+    runs = expand(BUILTIN["main"], tasks=["mt10"], seeds=1)
+    tasks = list(dict.fromkeys(r.task for r in runs))
+    assert tuple(tasks) == mjx_envs.MT10
+    assert len(runs) == 10 * len(BUILTIN["main"].variants)
+    args = cli.build_parser().parse_args(["sweep", "main", "--tasks", "mt10"])
+    assert args.tasks == ["mt10"]
+
+
 def test_missing_learned_priors_fail_before_compile(new_task):
     """The shipped learned priors cover the paper's eight: asking for them on a new task is
     refused by name, when the config is resolved (before any env or compile)."""

@@ -10,7 +10,7 @@ from fac_jax.demo import scripted_policy
 from tests.conftest import compiled
 
 NEW_TASKS = [t for t in ("button-press-topdown", "window-close", "door-open", "door-unlock",
-                         "hammer", "bin-picking", "window-open", "reach", "peg-insert-side")
+                         "hammer", "bin-picking", "window-open", "reach", "peg-insert-side", "push")
              if t in mjx_envs.TASKS]
 # Meta-World's v2 rewards are at most 10 for these tasks.
 REWARD_MAX = 10.0
@@ -27,7 +27,7 @@ def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
         return init + np.array([0.0, 0.0, 0.193])
     if task == "window-close":  # handle site of the sash slid 0.2 open
         return init + np.array([0.21, -0.095, 0.0])
-    if task == "reach":  # the puck's centre, resting on the table
+    if task in ("reach", "push"):  # the puck's centre, resting on the table
         return init
     if task == "window-open":  # handleOpenStart site of the shut sash
         return init + np.array([-0.04, -0.095, 0.0])

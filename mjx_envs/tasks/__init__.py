@@ -9,6 +9,7 @@ from mjx_envs.tasks.drawer_open import DrawerOpen
 from mjx_envs.tasks.hammer import Hammer
 from mjx_envs.tasks.peg_insert_side import PegInsertSide
 from mjx_envs.tasks.pick_place import PickPlace
+from mjx_envs.tasks.push import Push
 from mjx_envs.tasks.reach import Reach
 from mjx_envs.tasks.window_close import WindowClose
 from mjx_envs.tasks.window_open import WindowOpen
@@ -16,4 +17,4 @@ from mjx_envs.tasks.window_open import WindowOpen
 TASK_CLASSES = {cls.spec.name: cls for cls in (DrawerOpen, DrawerClose, ButtonPressTopdown,
                                                WindowClose, DoorOpen, DoorUnlock, BinPicking,
                                                Hammer, WindowOpen, Reach, PickPlace,
-                                               PegInsertSide)}
+                                               PegInsertSide, Push)}

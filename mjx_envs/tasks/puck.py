@@ -36,6 +36,9 @@ class SawyerGripTask(FrankaTaskEnv):
     # pads sink through it (the soft-constraint regulariser scales with the object's inverse
     # mass). The pads' solmix makes their values win over the object's.
     pad_contact: tuple[float, float, float, float] | None = None
+    # half-width (m, along the hand's x) of the pads, or None for the Panda's 0.009; the
+    # Sawyer's pads are 0.015
+    pad_half_width: float | None = None
 
     def tune_model(self, m: mujoco.MjModel) -> None:
         """Sawyer-like finger dynamics on the Panda's fingers: Meta-World's push and
@@ -51,6 +54,9 @@ class SawyerGripTask(FrankaTaskEnv):
             m.actuator_gainprm[a, 0] = kp
             m.actuator_biasprm[a, :3] = (0.0, -kp, 0.0)
             m.actuator_ctrlrange[a] = (FINGER_TRAVEL - 1.0, FINGER_TRAVEL + 1.0)
+        if self.pad_half_width is not None:
+            for name in ("left_pad", "right_pad"):
+                m.geom_size[m.geom(name).id, 0] = self.pad_half_width
         if self.pad_contact is not None:
             timeconst, dmin, dmax, width = self.pad_contact
             for name in ("left_pad", "right_pad"):

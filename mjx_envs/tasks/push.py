@@ -5,6 +5,12 @@ instead of the Sawyer's 100 / 1000 / 400. Meta-World's policy closes (effort 0.6
 above the puck and heads for the goal as soon as the hand is 4 cm over it, closed or not: the
 Sawyer's timing closes after the hand has moved off and our 1.8 cm pads (the Sawyer's: 3 cm)
 lose the puck (10 resets: 0.6), faster fingers land on top of it (10, 200, 400: 0.2).
+
+Pads: the Sawyer's width, 3 cm (`pad_half_width`). With the Panda's 1.8 cm the puck, gripped
+off-centre while pushed, hit the table (200-260 N contact peaks) and crept sideways out of the
+grip: 0.94 / 0.90 with N(0, 0.1) over 50 resets; stiffer pad contacts (pad_contact 0.99-0.999)
+made it worse (0.80). With 3 cm pads: 1.00 / 1.00 (cpu, 50 resets, seeds 1 and 2; the Sawyer:
+1.00 / 1.00). C-engine contact peak 11 (noisy expert; max_contacts 24).
 """
 
 from __future__ import annotations
@@ -20,6 +26,7 @@ from mjx_envs.tasks.puck import REST_Z, PuckTask
 
 class Push(PuckTask):
     grip = (20.0, 300.0, 300.0)  # finger armature, damping, kp: see the module docstring
+    pad_half_width = 0.015  # the Sawyer's pads (see the module docstring)
     # obj_low/high: Meta-World's rand_vec box, puck (x, y, z) then goal (x, y, z)
     spec = TaskSpec(name="push", xml="puck.xml", hand_init=(0.0, 0.6, 0.2),
                     hand_low=(-0.5, 0.40, 0.05), hand_high=(0.5, 1.0, 0.5),
