@@ -42,9 +42,12 @@ class SawyerGripTask(FrankaTaskEnv):
 
     def tune_model(self, m: mujoco.MjModel) -> None:
         """Sawyer-like finger dynamics on the Panda's fingers: Meta-World's push and
-        pick-place policies start closing 10 / 7 cm above the puck (hand height), and only
+        pick-place policies start closing 10 / 7 cm above the puck (hand height), its
+        peg-insert-side policy 15 cm above the peg, and only
         force-driven fingers slowed by armature and damping come down around it before they
-        squeeze; the Panda's position servo closes in ~1 step, on top of it."""
+        squeeze; the Panda's position servo closes in ~1 step, on top of it. Then the
+        task's pad width and pad contacts (`pad_half_width`, `pad_contact`), where it sets
+        them."""
         armature, damping, kp = self.grip
         for name in ("finger_left", "finger_right"):
             dof = m.jnt_dofadr[m.joint(name).id]
