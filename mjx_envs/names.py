@@ -5,11 +5,21 @@ from __future__ import annotations
 
 # Every task `mjx_envs.make` builds (mjx_envs.tasks.TASK_CLASSES has the same keys, in order).
 TASKS: tuple[str, ...] = ("drawer-open", "drawer-close", "button-press-topdown", "window-close",
-                          "door-open", "door-unlock", "bin-picking", "hammer")
+                          "door-open", "door-unlock", "bin-picking", "hammer", "window-open",
+                          "reach", "pick-place", "peg-insert-side", "push")
 # The paper's eight simulated tasks; a task's index here is its id in 8-way task embeddings.
 PAPER_TASKS: tuple[str, ...] = ("bin-picking", "button-press-topdown", "door-open",
                                 "door-unlock", "drawer-close", "drawer-open", "hammer",
                                 "window-close")
+# Meta-World's MT10 set (five of the paper's tasks and five more).
+MT10: tuple[str, ...] = ("reach", "push", "pick-place", "door-open", "drawer-open",
+                         "drawer-close", "button-press-topdown", "peg-insert-side",
+                         "window-open", "window-close")
+# Task ids: the paper's eight keep theirs (so 8-way embeddings trained on them stay valid); the
+# MT10 tasks beyond them follow.
+TASK_IDS: tuple[str, ...] = PAPER_TASKS + tuple(t for t in MT10 if t not in PAPER_TASKS)
+# Names `--tasks` accepts for a set of tasks.
+TASK_SETS: dict[str, tuple[str, ...]] = {"mt10": MT10, "paper": PAPER_TASKS}
 OBS_MODES = ("state", "pixels")
 # "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends
 IMPLS = ("cpu", "jax", "warp")
@@ -31,11 +41,23 @@ def canonical_task(task: str) -> str:
 
 
 def task_id(task: str) -> int:
-    """Index of `task` in PAPER_TASKS (accepts the -v3 suffix)."""
+    """Index of `task` in TASK_IDS (accepts the -v3 suffix); the paper's tasks come first."""
     name = strip_version(task)
-    if name not in PAPER_TASKS:
-        raise ValueError(f"unknown task {task!r}; the paper's tasks: {', '.join(PAPER_TASKS)}")
-    return PAPER_TASKS.index(name)
+    if name not in TASK_IDS:
+        raise ValueError(f"unknown task {task!r}; tasks with ids: {', '.join(TASK_IDS)}")
+    return TASK_IDS.index(name)
+
+
+def expand_tasks(names) -> tuple[str, ...]:
+    """Task names with set names (TASK_SETS: "mt10", "paper") expanded, in order, without
+    repeats; every task must be ported."""
+    out: list[str] = []
+    for n in names:
+        for t in TASK_SETS.get(n.lower(), (n,)):
+            t = canonical_task(t)
+            if t not in out:
+                out.append(t)
+    return tuple(out)
 
 
 def default_impl(obs: str = "state") -> str:

@@ -41,7 +41,7 @@ _LAZY = {
     "priors.value_priors": ("no_value", "oracle"),
     "priors.specs": ("POLICY_PRIORS", "VALUE_PRIORS", "SUCCESS_PRIORS", "register",
                      "expert_policy", "no_policy", "make_policy", "make_value",
-                     "make_success"),
+                     "make_success", "available"),
 }
 _WHERE = {name: mod for mod, names in _LAZY.items() for name in names}
 

@@ -147,6 +147,71 @@ def hammer(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 10.0), jnp.where(far_xy | (dz > 0.1), 0.0, 0.8))
 
 
+@register("window-open")
+def window_open(s: jax.Array) -> jax.Array:
+    """Above a point 3 cm behind/in front of the handle, drop 8 cm below it, then push along +x."""
+    hand, wndw = s[..., :3], s[..., 4:7] + jnp.array([-0.03, -0.03, -0.08])
+    far_xy = jnp.linalg.norm(hand[..., :2] - wndw[..., :2], axis=-1) > 0.04
+    high = jnp.abs(hand[..., 2] - wndw[..., 2]) > 0.02
+    to = _where(far_xy, wndw + jnp.array([0.0, 0.0, 0.3]),
+                _where(high, wndw, wndw + jnp.array([0.1, 0.0, 0.0])))
+    return _action(move(hand, to, 25.0), 1.0)
+
+
+@register("reach")
+def reach(s: jax.Array) -> jax.Array:
+    """Straight at the goal with a soft gain; gripper effort 0."""
+    return _action(move(s[..., :3], s[..., 36:39], 5.0), 0.0)
+
+
+@register("push")
+def push(s: jax.Array) -> jax.Array:
+    """Above the puck (0.5 cm behind it in x) at 20 cm, down to 3 cm over it, then to the goal;
+    grab effort 0.6 once within 2 cm in xy and 10 cm in z."""
+    hand, obj, goal = s[..., :3], s[..., 4:7], s[..., 36:39]
+    puck = obj + jnp.array([-0.005, 0.0, 0.0])
+    far_xy = jnp.linalg.norm(hand[..., :2] - puck[..., :2], axis=-1) > 0.02
+    high = jnp.abs(hand[..., 2] - puck[..., 2]) > 0.04
+    to = _where(far_xy, puck + jnp.array([0.0, 0.0, 0.2]),
+                _where(high, puck + jnp.array([0.0, 0.0, 0.03]), goal))
+    release = ((jnp.linalg.norm(hand[..., :2] - obj[..., :2], axis=-1) > 0.02)
+               | (jnp.abs(hand[..., 2] - obj[..., 2]) > 0.10))
+    return _action(move(hand, to, 10.0), jnp.where(release, 0.0, 0.6))
+
+
+@register("pick-place")
+def pick_place(s: jax.Array) -> jax.Array:
+    """Above the puck (0.5 cm behind it in x) at 10 cm, down to 3 cm over it while it is on the
+    table, hold still until the gripper reads <= 0.73, then to the goal; grab effort 1 within
+    7 cm of the puck."""
+    hand, gripper, obj, goal = s[..., :3], s[..., 3], s[..., 4:7], s[..., 36:39]
+    puck = obj + jnp.array([-0.005, 0.0, 0.0])
+    far_xy = jnp.linalg.norm(hand[..., :2] - puck[..., :2], axis=-1) > 0.02
+    drop = (jnp.abs(hand[..., 2] - puck[..., 2]) > 0.05) & (puck[..., 2] < 0.04)
+    to = _where(far_xy, puck + jnp.array([0.0, 0.0, 0.1]),
+                _where(drop, puck + jnp.array([0.0, 0.0, 0.03]),
+                       _where(gripper > 0.73, hand, goal)))
+    near = jnp.linalg.norm(hand - obj, axis=-1) < 0.07
+    return _action(move(hand, to, 10.0), jnp.where(near, 1.0, 0.0))
+
+
+@register("peg-insert-side")
+def peg_insert_side(s: jax.Array) -> jax.Array:
+    """30 cm above the peg, down to it, then (holding, effort 0.6 within 4 cm in xy and 15 cm
+    in z) to 40 cm in front of the hole at z 0.16 and, once the peg is within 3 cm of that line
+    in (y, z), along it to x = -0.35."""
+    hand, peg, goal = s[..., :3], s[..., 4:7], s[..., 36:39]
+    hole = jnp.stack([jnp.full_like(goal[..., 1], -0.35), goal[..., 1],
+                      jnp.full_like(goal[..., 1], 0.16)], axis=-1)
+    far_xy = jnp.linalg.norm(hand[..., :2] - peg[..., :2], axis=-1) > 0.04
+    high = jnp.abs(hand[..., 2] - peg[..., 2]) > 0.025
+    off_line = jnp.linalg.norm(peg[..., 1:] - hole[..., 1:], axis=-1) > 0.03
+    to = _where(far_xy, peg + jnp.array([0.0, 0.0, 0.3]),
+                _where(high, peg, _where(off_line, hole + jnp.array([0.4, 0.0, 0.0]), hole)))
+    release = far_xy | (jnp.abs(hand[..., 2] - peg[..., 2]) > 0.15)
+    return _action(move(hand, to, 25.0), jnp.where(release, -1.0, 0.6))
+
+
 def expert_action(state: jax.Array, task_id: jax.Array) -> jax.Array:
     """Each row's expert by its task id (rows of tasks without an expert get zeros)."""
     out = jnp.zeros(state.shape[:-1] + (mjx_envs.ACTION_SIZE,), jnp.float32)

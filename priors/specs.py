@@ -65,7 +65,7 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
         return apply_corruptions(_REGISTERED["policy"][base](), corruptions)
     if base.startswith("distilled:"):
         from priors.distilled import load
-        return apply_corruptions(load(base.split(":", 1)[1]), corruptions)
+        return apply_corruptions(load(base.split(":", 1)[1], task), corruptions)
     name, args = _split_call(base, POLICY_PRIORS, "policy")
     if args:
         raise ValueError(f"policy prior {name!r} takes no arguments")
@@ -90,13 +90,14 @@ def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
     return oracle(*args)
 
 
-def make_success(spec: str = "ground_truth") -> SuccessPrior:
-    """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`."""
+def make_success(spec: str = "ground_truth", task: str | None = None) -> SuccessPrior:
+    """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`
+    (refused for a `task` it was not trained on)."""
     if spec in _REGISTERED["success"]:
         return _REGISTERED["success"][spec]()
     if spec.startswith("learned:"):
         from priors.learned_success import load
-        return load(spec[len("learned:"):])
+        return load(spec[len("learned:"):], task)
     name, args = _split_call(spec, SUCCESS_PRIORS, "success")
     if name == "noisy":
         if len(args) != 2:
@@ -105,3 +106,17 @@ def make_success(spec: str = "ground_truth") -> SuccessPrior:
     if args:
         raise ValueError(f"success prior {name!r} takes no arguments")
     return ground_truth() if name == "ground_truth" else no_success()
+
+
+def available(task: str) -> dict[str, bool]:
+    """Which priors exist for `task`: the scripted `expert`, a default `plan`, and the shipped
+    learned weights (`distilled` policy, `learned` success classifier; priors/weights/). The
+    oracle value, ground-truth and noisy success priors exist for every task."""
+    from priors import weights_path
+    from priors.distilled import trained_tasks
+    from priors.plan import DEFAULT_PLANS
+
+    name = canonical_task(task)
+    return {"expert": name in EXPERTS, "plan": name in DEFAULT_PLANS,
+            "distilled": name in trained_tasks(weights_path("distilled.msgpack")),
+            "learned_success": name in trained_tasks(weights_path("success.msgpack"))}

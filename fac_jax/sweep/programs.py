@@ -56,7 +56,7 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
     import mjx_envs
 
     frames, extra = check_fixed(grid, frames, extra)
-    tasks = tuple(tasks or grid.tasks)
+    tasks = mjx_envs.expand_tasks(tasks or grid.tasks)  # "mt10" -> its ten tasks
     seeds = grid.seeds if seeds is None else seeds
     if seeds < 1:
         raise ValueError(f"--seeds must be >= 1, got {seeds}")
