@@ -1,7 +1,7 @@
 """Success rates over N random resets on our Franka tasks: Meta-World's own numpy scripted
 policy fed our observations (clean, and with N(0, 0.1) action noise), and our JAX `expert`
 prior, next to Meta-World's thresholds and, with --sawyer, the same policy measured on
-Meta-World's Sawyer (`mjx_envs.host`, same horizon, same resets count).
+Meta-World's Sawyer (`mjx_envs.sawyer`, same horizon, same resets count).
 
     python -m experiments.scripted_rates --episodes 50
     python -m experiments.scripted_rates --episodes 50 --impl cpu --tasks mt10 --sawyer

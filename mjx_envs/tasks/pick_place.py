@@ -23,11 +23,6 @@ class PickPlace(PuckTask):
                     obj_low=(-0.1, 0.6, 0.02, -0.1, 0.8, 0.05),
                     obj_high=(0.1, 0.7, 0.02, 0.1, 0.9, 0.3), max_contacts=24)
 
-    def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        obj, goal = self.draw_obj_and_goal(key)
-        return {"rand_vec": jnp.concatenate([obj, goal]), "obj_init_pos": obj,
-                "target_pos": goal}
-
     def caging(self, data, action, obj, obj_init) -> jax.Array:
         """Pick-place's own `_gripper_caging_reward` (it overrides Meta-World's shared one):
         signed pad-to-puck offsets in y, margins from the pads at reset, xz closeness, and the

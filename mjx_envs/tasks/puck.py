@@ -117,6 +117,12 @@ class PuckTask(SawyerGripTask):
         vec = vecs[jnp.argmax(ok)]  # the first acceptable one (index 0 if none is)
         return vec[:3], vec[3:]
 
+    def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
+        """Meta-World's rand_vec (puck then goal) and the puck's start and goal drawn from it."""
+        obj, goal = self.draw_obj_and_goal(key)
+        return {"rand_vec": jnp.concatenate([obj, goal]), "obj_init_pos": obj,
+                "target_pos": goal}
+
     def init_qpos(self, qpos, task):
         a = self._qadr_obj
         return (qpos.at[a:a + 3].set(task["obj_init_pos"])

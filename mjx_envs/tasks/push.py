@@ -34,10 +34,10 @@ class Push(PuckTask):
                     obj_high=(0.1, 0.7, 0.02, 0.1, 0.9, 0.02), max_contacts=24)
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        obj, goal = self.draw_obj_and_goal(key)
         # Meta-World keeps the drawn xy of both and puts them at the resting puck's height
-        return {"rand_vec": jnp.concatenate([obj, goal]), "obj_init_pos": obj.at[2].set(REST_Z),
-                "target_pos": goal.at[2].set(REST_Z)}
+        task = super().sample_task(key)
+        return task | {"obj_init_pos": task["obj_init_pos"].at[2].set(REST_Z),
+                       "target_pos": task["target_pos"].at[2].set(REST_Z)}
 
     def evaluate(self, data, obs, action, task):
         """v2 reward: 2 * caging grasp; + 1 + (that again) + 5 * in_place with the fingertips

@@ -3,7 +3,6 @@
 
 from __future__ import annotations
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 
@@ -18,11 +17,6 @@ class Reach(PuckTask):
                     hand_low=(-0.5, 0.40, 0.05), hand_high=(0.5, 1.0, 0.5),
                     obj_low=(-0.1, 0.6, 0.02, -0.1, 0.8, 0.05),
                     obj_high=(0.1, 0.7, 0.02, 0.1, 0.9, 0.3), max_contacts=24)
-
-    def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
-        obj, goal = self.draw_obj_and_goal(key)
-        return {"rand_vec": jnp.concatenate([obj, goal]), "obj_init_pos": obj,
-                "target_pos": goal}
 
     def evaluate(self, data, obs, action, task):
         """v2 reward: 10 * in_place(tcp -> goal), margin from the hand's start (not the tcp)."""
