@@ -38,11 +38,13 @@ def test_sawyer_env_satisfies_the_contract():
     h = make_sawyer_vec("drawer-close", 2, horizon=125, action_repeat=2)
     assert isinstance(h, BatchedEnv)
     assert (h.episode_steps, h.task_id) == (63, mjx_envs.task_id("drawer-close"))
-    other = make_sawyer_vec("reach", 1)  # a Meta-World task outside the paper's: no task id
+    mt10 = make_sawyer_vec("reach", 1)  # MT10's tasks have ids
+    assert mt10.task_id == mjx_envs.task_id("reach")
+    other = make_sawyer_vec("basketball", 1)  # a Meta-World task outside MT10: no task id
     assert not isinstance(other, BatchedEnv)
     with pytest.raises(AttributeError, match="no task id"):
         other.task_id
-    h.close(), other.close()
+    h.close(), mt10.close(), other.close()
 
 
 def test_expert_rollout_succeeds_and_records_every_step():
