@@ -36,7 +36,8 @@ import mjx_envs
 import priors
 from fac_jax.demo import POLICIES
 from fac_jax import run_files, runner
-from fac_jax.config import AgentConfig, PriorConfig, TrainConfig, validate
+from fac_jax.config import (AgentConfig, PriorConfig, TrainConfig, parse_sets, replace_path,
+                             validate)
 from mjx_envs.sawyer import make_sawyer_vec
 
 ENVS = ("mjx", "sawyer")  # our MJX Franka port, Meta-World's Sawyer on the host
@@ -137,6 +138,8 @@ def fac_config(task: str, seed: int, args) -> TrainConfig:
                       agent=AgentConfig(hidden_dim=args.hidden_dim),
                       prior=PriorConfig(policy=args.policy_prior, value=args.value_prior,
                                         success=args.success_prior))
+    for path, value in parse_sets(args.set).items():
+        cfg = replace_path(cfg, path, value)
     validate(cfg)
     return cfg
 
@@ -256,6 +259,8 @@ def main(argv=None) -> dict:
                    help="resets per prior-rate measurement (0: skip)")
     p.add_argument("--prior-policies", nargs="+", default=["expert", "metaworld", "random"])
     p.add_argument("--prior-rates-only", action="store_true")
+    p.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE",
+                   help="further config fields for both envs' runs, e.g. agent.kl_std=0.1")
     a = p.parse_args(argv)
     register_priors()
     tasks = [mjx_envs.canonical_task(t) for t in a.tasks]

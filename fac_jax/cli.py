@@ -85,17 +85,13 @@ def _demo(args) -> int:
 
 
 def _parse_set(items: list[str]) -> dict:
-    """["agent.lam=10", "obs=pixels"] -> {"agent.lam": 10, "obs": "pixels"}."""
-    out = {}
-    for item in items:
-        path, eq, value = item.partition("=")
-        if not eq or not path:
-            raise SystemExit(f"fac: --set takes PATH=VALUE (e.g. agent.lam=10), got {item!r}")
-        try:
-            out[path] = json.loads(value)
-        except json.JSONDecodeError:
-            out[path] = value
-    return out
+    """`--set` items as {path: value}; a malformed item ends the command with its message."""
+    from fac_jax.config import parse_sets
+
+    try:
+        return parse_sets(items)
+    except ValueError as e:
+        raise SystemExit(f"fac: {e}") from None
 
 
 def _sweep(args) -> int:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import dataclasses
+import json
 from dataclasses import dataclass, field
 
 
@@ -104,6 +105,21 @@ def replace_path(cfg, path: str, value):
             raise ValueError(str(e).replace(rest, path, 1)) from None
         return dataclasses.replace(cfg, **{head: inner})
     return dataclasses.replace(cfg, **{head: _typed(path, str(fields[head].type), value)})
+
+
+def parse_sets(items: list[str]) -> dict:
+    """["agent.lam=10", "obs=pixels"] -> {"agent.lam": 10, "obs": "pixels"}: each value read
+    as JSON where it parses (numbers, booleans, null), else kept as a string."""
+    out = {}
+    for item in items:
+        path, eq, value = item.partition("=")
+        if not eq or not path:
+            raise ValueError(f"--set takes PATH=VALUE (e.g. agent.lam=10), got {item!r}")
+        try:
+            out[path] = json.loads(value)
+        except json.JSONDecodeError:
+            out[path] = value
+    return out
 
 
 def _typed(path: str, kind: str, value):

@@ -77,3 +77,20 @@ def test_importing_sawyer_compare_changes_no_global_state():
     finally:
         for name in ("metaworld", "random"):
             priors.specs._REGISTERED["policy"].pop(name, None)
+
+
+def test_sawyer_compare_set_reaches_both_envs_config_and_fails_fast():
+    pytest.importorskip("metaworld")
+    import argparse
+
+    from experiments import sawyer_compare
+
+    a = argparse.Namespace(num_envs=4, frames=1000, eval_every_frames=500, eval_episodes=2,
+                           hidden_dim=32, policy_prior="expert", value_prior="oracle",
+                           success_prior="ground_truth", set=["agent.kl_std=0.1"])
+    assert sawyer_compare.fac_config("drawer-close", 1, a).agent.kl_std == 0.1
+    with pytest.raises(ValueError, match="unknown config field 'agent.no_such'"):
+        sawyer_compare.fac_config("drawer-close", 1, argparse.Namespace(
+            **vars(a) | {"set": ["agent.no_such=1"]}))
+    with pytest.raises(ValueError, match="PATH=VALUE"):
+        sawyer_compare.main(["--set", "agent.kl_std", "--out", "/nonexistent/never"])
