@@ -1,33 +1,33 @@
 #!/usr/bin/env bash
 # fac-jax's GPU benchmarks in one command, for any machine with an NVIDIA GPU:
 #
-#   bash experiments/gpu/bench.sh OUT_DIR [STEP...]
+#   bash experiments/gpu/bench.sh RESULTS_DIR [STEP...]
 #
 # Steps (default: all, in this order), each under its own timeout so one hang cannot eat the rest:
 #   warmup   a tiny pixel `fac bench env`: a fresh machine's first Warp program builds Warp's
-#            kernels (1-3 min); the kernel cache is then kept as OUT_DIR/warp-cache.tgz
+#            kernels (1-3 min); the kernel cache is then kept as RESULTS_DIR/warp-cache.tgz
 #   pix1     `fac bench train` pixels, 1 run            pixR    16 vmapped pixel runs
 #   drqv2    experiments/drqv2_update_bench.py: the official DrQ-v2 update (from DRQV2_DIR, a
 #            copy of facebookresearch/drqv2) beside ours, 1 and 16 runs, float32 and bf16
 #   state    `fac bench train` state: 1, 16, 64 vmapped runs
 #   pix1bf / pixRbf   pix1 / pixR with the bf16 encoder
 #   prof     `--profile` of one pixel run: update share, bound, top kernels
-# Results: OUT_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
-# OUT_DIR/log.txt (step times), OUT_DIR/stderr.txt, OUT_DIR/nvidia-smi.txt.
+# Results: RESULTS_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
+# RESULTS_DIR/log.txt (step times), RESULTS_DIR/stderr.txt, RESULTS_DIR/nvidia-smi.txt.
 # Environment: BENCH_SECONDS (whole budget, default 3600; a step that would pass it is cut to
 # what is left, and skipped under 40 s), DRQV2_DIR (default .ref/drqv2), WARP_CACHE (an
 # archive made by an earlier run, restored into ~/.cache/warp first), FAC_COMMIT (the
 # commit measured, where this is no git checkout).
 set -u -o pipefail
-out=${1:?usage: bench.sh OUT_DIR [STEP...]}; shift
+results=${1:?usage: bench.sh RESULTS_DIR [STEP...]}; shift
 steps=${*:-warmup pix1 drqv2 pixR state pix1bf pixRbf prof}
 here=$(cd "$(dirname "$0")/../.." && pwd)
-mkdir -p "$out"; out=$(cd "$out" && pwd)
+mkdir -p "$results"; results=$(cd "$results" && pwd)
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
 commit=${FAC_COMMIT:-$(git -C "$here" rev-parse --short HEAD 2>/dev/null || echo unknown)}
 end=$(( $(date +%s) + ${BENCH_SECONDS:-3600} ))
 drqv2=${DRQV2_DIR:-$here/.ref/drqv2}
-nvidia-smi > "$out/nvidia-smi.txt" 2>&1
+nvidia-smi > "$results/nvidia-smi.txt" 2>&1
 if [[ -n ${WARP_CACHE:-} && -f $WARP_CACHE ]]; then
   mkdir -p ~/.cache/warp && tar -C ~/.cache/warp -xzf "$WARP_CACHE" && echo "warp cache restored"
 fi
@@ -35,12 +35,12 @@ fi
 run() {  # run MAX_SECONDS NAME COMMAND...: JSON lines tagged, the rest to stderr.txt
   local t=$1 name=$2; shift 2
   local left=$(( end - $(date +%s) )); (( left < t )) && t=$left
-  if (( t < 40 )); then echo "== $name skipped ($t s left)" | tee -a "$out/log.txt"; return; fi
-  echo "== $name start $(date -u +%T) timeout $t s: $*" | tee -a "$out/log.txt"
+  if (( t < 40 )); then echo "== $name skipped ($t s left)" | tee -a "$results/log.txt"; return; fi
+  echo "== $name start $(date -u +%T) timeout $t s: $*" | tee -a "$results/log.txt"
   local t0=$(date +%s) tag="\"step\": \"$name\", \"commit\": \"$commit\", \"date\": \"$(date -u +%F)\", "
-  (cd "$here" && timeout "$t" "$@") 2> >(tee -a "$out/stderr.txt" | grep -E "Error|Traceback" >&2) \
-    | grep --line-buffered '^{' | sed -u "s/^{/{$tag/" | tee -a "$out/bench.jsonl"
-  echo "== $name end rc=${PIPESTATUS[0]} $(( $(date +%s) - t0 )) s" | tee -a "$out/log.txt"
+  (cd "$here" && timeout "$t" "$@") 2> >(tee -a "$results/stderr.txt" | grep -E "Error|Traceback" >&2) \
+    | grep --line-buffered '^{' | sed -u "s/^{/{$tag/" | tee -a "$results/bench.jsonl"
+  echo "== $name end rc=${PIPESTATUS[0]} $(( $(date +%s) - t0 )) s" | tee -a "$results/log.txt"
 }
 fac() { echo python -m fac_jax.cli "$@"; }
 px="bench train --task drawer-close --obs pixels"
@@ -48,7 +48,7 @@ bf="--set agent.encoder_dtype=bfloat16"
 for s in $steps; do case $s in
   warmup) run 240 warmup $(fac bench env --task drawer-close --impl warp --obs pixels \
             --num-envs 16 --steps 2)
-          [[ -d ~/.cache/warp ]] && tar -C ~/.cache/warp -czf "$out/warp-cache.tgz" . ;;
+          [[ -d ~/.cache/warp ]] && tar -C ~/.cache/warp -czf "$results/warp-cache.tgz" . ;;
   pix1)   run 300 pix1 $(fac $px --runs 1 --iterations 100) ;;  # pays Warp's build if first
   pixR)   run 240 pixR $(fac $px --runs 16 --iterations 30) ;;
   pix1bf) run 150 pix1bf $(fac $px --runs 1 --iterations 100 $bf) ;;
@@ -57,10 +57,10 @@ for s in $steps; do case $s in
   state)  run 240 state $(fac bench train --task drawer-close --obs state --runs 1 16 64 \
             --iterations 100) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
-          else d=""; echo "no drqv2.py in $drqv2: ours only" | tee -a "$out/log.txt"; fi
+          else d=""; echo "no drqv2.py in $drqv2: ours only" | tee -a "$results/log.txt"; fi
           export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
           run 200 drqv2 python \
             experiments/drqv2_update_bench.py $d --runs 1 16 --encoder-dtype float32 bfloat16 ;;
   *) echo "unknown step $s (known: warmup pix1 pixR pix1bf pixRbf prof state drqv2)" >&2; exit 2 ;;
 esac; done
-ls -la "$out" >> "$out/log.txt"
+ls -la "$results" >> "$results/log.txt"

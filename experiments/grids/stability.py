@@ -1,8 +1,8 @@
 """FAC after success: does a run that solved its task stay solved? FAC with the clean expert
 prior and with the `main` grid's corrupted prior, each with sigma-hat (the std of L_reg's and
 L_succ's Gaussians) the actor's own std and a fixed 0.1, on drawer-close, door-open and
-window-close, 3 seeds, evaluated every 5k frames; `python -m experiments.collapses SWEEP_DIR` counts the collapses
-(a run that reached >= 0.9 evaluation success and later fell below 0.5).
+window-close, 3 seeds, evaluated every 5k frames; `python -m experiments.collapses SWEEP_DIR`
+counts the collapses (a run that reached >= 0.9 evaluation success and later fell below 0.5).
 
     fac sweep experiments/grids/stability.py --out sweeps/stability
     python -m experiments.collapses sweeps/stability
