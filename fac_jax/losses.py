@@ -46,9 +46,12 @@ def actor_loss(q_min, mu, sigma, prior_action, succ_mu, succ_action, succ_valid,
 
 def sample_clipped(key, mu, sigma, clip):
     """a = mu + eps, eps ~ clip(N(0, sigma^2), -c, c), then into [-1, 1] (App. B; DrQ-v2's
-    TruncatedNormal sample). The bound passes the gradient straight through to mu, as
-    DrQ-v2's `_clamp` does, so -Q still pulls a saturated action."""
-    eps = jnp.clip(sigma * jax.random.normal(key, mu.shape), -clip, clip)
+    TruncatedNormal sample). `clip=None` leaves eps unclipped, as DrQ-v2 acts
+    (`dist.sample(clip=None)`); c applies to the actor-loss and TD-target actions. The bound
+    passes the gradient straight through to mu, as DrQ-v2's `_clamp` does, so -Q still pulls
+    a saturated action."""
+    eps = sigma * jax.random.normal(key, mu.shape)
+    eps = eps if clip is None else jnp.clip(eps, -clip, clip)
     x = mu + eps
     return x + jax.lax.stop_gradient(jnp.clip(x, -1.0, 1.0) - x)
 

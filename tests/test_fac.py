@@ -131,6 +131,22 @@ def test_sigkilled_fac_train_resumes_to_the_uninterrupted_metrics(tmp_path):
     assert len(_metrics_without_wall(full)) == 100
 
 
+def test_behaviour_noise_is_the_unclipped_scheduled_gaussian_as_in_drqv2():
+    """`act` after the seed frames: mean + N(0, std^2), not clipped at std_clip (DrQ-v2's
+    `dist.sample(clip=None)`); clipped noise would keep every |a - mean| <= 0.3."""
+    from fac_jax import train as T
+
+    cfg = dataclasses.replace(TINY, num_envs=256, seed_frames=0, replay_size=256 * 200)
+    trainer = make_train(cfg)
+    su, ts = trainer.setup, jax.jit(trainer.init)(jax.random.key(0))
+    inp = su.prior_in(su.venv.state_obs(ts.env_state), frames=ts.env_state.obs)
+    keys = tuple(jax.random.split(jax.random.key(1), 3))
+    action, _, _ = T.act(su, ts, inp, 0.5, keys)
+    mu = su.nets.mean_action(ts.agent, ts.env_state.obs)
+    dev = np.abs(np.asarray(action - mu))[np.abs(np.asarray(action)) < 1.0]
+    assert np.mean(dev > 0.3) > 0.3 and dev.max() > 0.8
+
+
 def test_warmup_pretrains_the_actor_on_successful_prior_demos():
     from fac_jax.agent import HParams, Networks
     from fac_jax.warmup import pretrain_actor

@@ -211,6 +211,11 @@ def test_sample_clipped_noise_is_clipped_at_c_and_actions_stay_in_bounds():
     assert edge.max() == 1.0 and edge.min() == pytest.approx(0.6)
 
 
+def test_sample_clipped_without_a_clip_draws_the_full_gaussian_as_drqv2_acts():
+    a = np.asarray(losses.sample_clipped(jax.random.key(4), jnp.zeros((4000, 4)), 0.2, None))
+    assert a.std() == pytest.approx(0.2, rel=0.05) and np.abs(a).max() > 0.6
+
+
 def test_sample_clipped_passes_the_gradient_through_the_action_bound_like_drqv2():
     mu = jnp.full((64, 4), 0.95)
     a = losses.sample_clipped(jax.random.key(0), mu, 1.0, 0.3)

@@ -1,0 +1,144 @@
+"""Why an evaluation fails while training episodes succeed: FAC runs (seeds vmapped, as in
+`fac sweep`) probed at every evaluation point, one JSON line per run and point.
+
+    python -m experiments.eval_probe --task drawer-close --seeds 2 --frames 50000 \\
+        --set prior.policy='expert+discretize+uniform(0.5)' agent.kl_std=0.1 agent.hidden_dim=256
+
+At each point, on the same reset states as the evaluation (`run_files.eval_key`):
+- `success` of the actor's mean (the evaluation), and of mean + clip(N(0, s^2)) for each
+  `--noise` s (is the failure a deterministic policy's, which noise rescues?);
+- along the mean's episodes: `stall` (failed episodes whose hand moved < 1 cm over the last
+  quarter), `mean_abs_action`, and the distances of the mean action to the expert's action
+  and to the corrupted prior's expectation (E[prior] for expert+discretize+uniform(p) is
+  (1 - p) sign(expert));
+- the critic on those states: `q_mean` Q(s, mean), `q_expert` Q(s, expert action),
+  `critic_prefers_expert` (share of states where min Q of the expert's action is higher).
+`--checkpoints` keeps each point's TrainState (`run_files.save_checkpoint`) to probe again.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import time
+
+import jax
+import jax.numpy as jnp
+
+from fac_jax import run_files
+from fac_jax.config import TrainConfig, parse_sets, replace_path, validate
+from fac_jax.train import make_train
+from priors.experts import expert_action
+
+
+def make_probe(trainer, noises, prior_p):
+    su = trainer.setup
+    env, nets = su.eval_env, su.nets
+    clip = su.cfg.agent.std_clip
+
+    def rollout(ts, key, noise):
+        def body(c, k):
+            s, won = c
+            mu = nets.mean_action(ts.agent, s.obs)
+            a = jnp.clip(mu + jnp.clip(noise * jax.random.normal(k, mu.shape), -clip, clip),
+                         -1.0, 1.0)
+            s39 = env.state_obs(s)
+            h = nets.features(ts.agent, s.obs)
+            exp_a = expert_action(s39, jnp.full(s39.shape[:-1], su.task_id))
+            # the critic along the expert's xyz direction, the gripper held at the mean's
+            line = [mu.at[:, :3].set(t * exp_a[:, :3]) for t in (0.0, 0.5, 1.0)]
+            dq = jax.grad(lambda m: nets.min_q(ts.agent, h, m).sum())(mu)
+            step = {"hand": s39[:, :3], "mu": mu, "expert": exp_a, "dq": dq,
+                    "q_mu": nets.min_q(ts.agent, h, mu), "q_exp": nets.min_q(ts.agent, h, exp_a),
+                    "q_line": jnp.stack([nets.min_q(ts.agent, h, x) for x in line], -1)}
+            s = env.step(s, a)
+            return (s, jnp.maximum(won, s.metrics["success"])), step
+
+        keys = jax.random.split(jax.random.fold_in(key, 1), env.episode_steps)
+        (_, won), tr = jax.lax.scan(body, (env.reset(key), jnp.zeros(env.num_envs)), keys)
+        return won, tr
+
+    def probe(ts, key):
+        out = {}
+        for s in noises:
+            out[f"success_noise_{s:g}"] = rollout(ts, key, s)[0].mean()
+        won, tr = rollout(ts, key, 0.0)
+        q = tr["hand"].shape[0] // 4
+        moved = jnp.linalg.norm(tr["hand"][-1] - tr["hand"][-q], axis=-1)
+        failed = won < 1
+        stalled = failed & (moved < 0.01)
+        out |= {"success": won.mean(), "stall": stalled.sum() / jnp.maximum(failed.sum(), 1),
+                "q_mean": tr["q_mu"].mean(), "q_expert": tr["q_exp"].mean(),
+                "critic_prefers_expert": (tr["q_exp"] > tr["q_mu"]).mean()}
+        # the same terms on all states, and on the stalled episodes' last quarter
+        where = {"all": jnp.ones_like(tr["q_mu"], bool),
+                 "stalled": jnp.zeros_like(tr["q_mu"], bool).at[-q:].set(stalled[None])}
+        for name, w in where.items():
+            out |= {f"{k}_{name}": v for k, v in _terms(tr, w, prior_p).items()}
+        return out
+
+    return probe
+
+
+def _terms(tr, w, prior_p):
+    """Means over the states where `w` (steps x envs): xyz norms of the actor's mean and the
+    expert's action and their cosine; the critic's action gradient at the mean projected on
+    the expert's xyz direction (> 0: Q says move as the expert does); Q along that direction
+    (0, half and the full expert xyz) minus Q at the mean; distance to the prior's mean."""
+    n = jnp.maximum(w.sum(), 1)
+    mean = lambda x: jnp.sum(jnp.where(w, x, 0.0)) / n  # noqa: E731
+    mu, ex = tr["mu"][..., :3], tr["expert"][..., :3]
+    nm, ne = jnp.linalg.norm(mu, axis=-1), jnp.linalg.norm(ex, axis=-1)
+    unit = ex / jnp.maximum(ne, 1e-6)[..., None]
+    prior_mean = (1 - prior_p) * jnp.sign(tr["expert"])
+    out = {"mu_xyz": mean(nm), "expert_xyz": mean(ne),
+           "cos_mu_expert": mean(jnp.sum(mu * unit, -1) / jnp.maximum(nm, 1e-6)),
+           "dq_toward_expert": mean(jnp.sum(tr["dq"][..., :3] * unit, -1)),
+           "dist_to_prior_mean": mean(jnp.linalg.norm(tr["mu"] - prior_mean, axis=-1))}
+    for i, t in enumerate(("0", "half", "full")):
+        out[f"q_line_{t}_minus_q_mean"] = mean(tr["q_line"][..., i] - tr["q_mu"])
+    return out | {"states": w.sum()}
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--task", default="drawer-close")
+    ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--frames", type=int, default=50_000)
+    ap.add_argument("--eval-every", type=int, default=5000)
+    ap.add_argument("--noise", type=float, nargs="*", default=[0.1, 0.3])
+    ap.add_argument("--prior-p", type=float, default=0.5,
+                    help="the uniform corruption's p, for `dist_to_prior_mean`")
+    ap.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
+    ap.add_argument("--checkpoints", default=None, help="folder for each point's TrainState")
+    args = ap.parse_args(argv)
+    cfg = TrainConfig(task=args.task, frames=args.frames, eval_every_frames=args.eval_every)
+    for path, value in parse_sets(args.set).items():
+        cfg = replace_path(cfg, path, value)
+    validate(cfg)
+    n = args.seeds
+    trainer = make_train(cfg, num_runs=n, vmapped=n > 1)
+    chunk, total = run_files.eval_schedule(trainer.setup.cfg, trainer.frames_per_iteration)
+    init = jax.jit(jax.vmap(trainer.init))
+    run = jax.jit(jax.vmap(lambda ts: trainer.run(ts, chunk)))
+    probe = jax.jit(jax.vmap(make_probe(trainer, args.noise, args.prior_p)))
+    seeds = list(range(1, n + 1))
+    ts, t0 = init(jnp.stack([jax.random.key(s) for s in seeds])), time.perf_counter()
+    for it in range(chunk, total + 1, chunk):
+        ts, m = run(ts)
+        p = probe(ts, jnp.stack([run_files.eval_key(s, it) for s in seeds]))
+        for i, s in enumerate(seeds):
+            done = m["episodes_done"][i].sum()
+            row = {"seed": s, "frames": it * trainer.frames_per_iteration,
+                   "wall_s": round(time.perf_counter() - t0, 1),
+                   "train_success": float(m["episode_success"][i].sum() / max(done, 1)),
+                   "std": float(m["std"][i][-1])}
+            print(json.dumps(row | {k: round(float(v[i]), 4) for k, v in p.items()}), flush=True)
+        if args.checkpoints:
+            os.makedirs(args.checkpoints, exist_ok=True)
+            run_files.save_checkpoint(os.path.join(args.checkpoints, f"it{it}.npz"), ts, it, 0.0)
+
+
+if __name__ == "__main__":
+    main()
