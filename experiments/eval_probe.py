@@ -7,12 +7,16 @@
 At each point, on the same reset states as the evaluation (`run_files.eval_key`):
 - `success` of the actor's mean (the evaluation), and of mean + clip(N(0, s^2)) for each
   `--noise` s (is the failure a deterministic policy's, which noise rescues?);
-- along the mean's episodes: `stall` (failed episodes whose hand moved < 1 cm over the last
-  quarter), `mean_abs_action`, and the distances of the mean action to the expert's action
-  and to the corrupted prior's expectation (E[prior] for expert+discretize+uniform(p) is
-  (1 - p) sign(expert));
-- the critic on those states: `q_mean` Q(s, mean), `q_expert` Q(s, expert action),
-  `critic_prefers_expert` (share of states where min Q of the expert's action is higher).
+- `stall`: the share of failed episodes whose hand moved < 1 cm over the last quarter;
+- `q_mean`, `q_expert`: min Q at the mean and at the expert's action, and
+  `critic_prefers_expert`, the share of states where the expert's is higher;
+- `*_all` over every state of the mean's episodes, `*_stalled` over the stalled episodes'
+  last quarter (`states_*` counts them): `q_mu` (min Q at the mean), `obj_to_goal` and
+  `hand_to_obj` (m), `mu_xyz` and `expert_xyz` (norms of the xyz part), `cos_mu_expert`,
+  `dq_toward_expert` (the critic's action gradient at the mean along the expert's xyz
+  direction: > 0 means Q says move as the expert does), `q_line_{0,half,full}_minus_q_mean`
+  (Q with the xyz part set to 0, half and all of the expert's, minus Q at the mean) and
+  `dist_to_prior_mean` (to E[prior] = (1 - p) sign(expert) for expert+discretize+uniform(p)).
 `--checkpoints` keeps each point's TrainState (`run_files.save_checkpoint`) to probe again.
 """
 
@@ -49,7 +53,11 @@ def make_probe(trainer, noises, prior_p):
             # the critic along the expert's xyz direction, the gripper held at the mean's
             line = [mu.at[:, :3].set(t * exp_a[:, :3]) for t in (0.0, 0.5, 1.0)]
             dq = jax.grad(lambda m: nets.min_q(ts.agent, h, m).sum())(mu)
-            step = {"hand": s39[:, :3], "mu": mu, "expert": exp_a, "dq": dq,
+            def dist(i, j):
+                return jnp.linalg.norm(s39[:, i:i + 3] - s39[:, j:j + 3], axis=-1)
+
+            step = {"hand": s39[:, :3], "obj_to_goal": dist(4, 36), "hand_to_obj": dist(0, 4),
+                    "mu": mu, "expert": exp_a, "dq": dq,
                     "q_mu": nets.min_q(ts.agent, h, mu), "q_exp": nets.min_q(ts.agent, h, exp_a),
                     "q_line": jnp.stack([nets.min_q(ts.agent, h, x) for x in line], -1)}
             s = env.step(s, a)
@@ -82,7 +90,8 @@ def make_probe(trainer, noises, prior_p):
 
 
 def _terms(tr, w, prior_p):
-    """Means over the states where `w` (steps x envs): xyz norms of the actor's mean and the
+    """Means over the states where `w` (steps x envs): min Q at the mean; the object's
+    distance to its goal and the hand's to the object (m); xyz norms of the actor's mean and the
     expert's action and their cosine; the critic's action gradient at the mean projected on
     the expert's xyz direction (> 0: Q says move as the expert does); Q along that direction
     (0, half and the full expert xyz) minus Q at the mean; distance to the prior's mean."""
@@ -92,7 +101,8 @@ def _terms(tr, w, prior_p):
     nm, ne = jnp.linalg.norm(mu, axis=-1), jnp.linalg.norm(ex, axis=-1)
     unit = ex / jnp.maximum(ne, 1e-6)[..., None]
     prior_mean = (1 - prior_p) * jnp.sign(tr["expert"])
-    out = {"mu_xyz": mean(nm), "expert_xyz": mean(ne),
+    out = {"q_mu": mean(tr["q_mu"]), "obj_to_goal": mean(tr["obj_to_goal"]),
+           "hand_to_obj": mean(tr["hand_to_obj"]), "mu_xyz": mean(nm), "expert_xyz": mean(ne),
            "cos_mu_expert": mean(jnp.sum(mu * unit, -1) / jnp.maximum(nm, 1e-6)),
            "dq_toward_expert": mean(jnp.sum(tr["dq"][..., :3] * unit, -1)),
            "dist_to_prior_mean": mean(jnp.linalg.norm(tr["mu"] - prior_mean, axis=-1))}
