@@ -31,6 +31,9 @@ class AgentConfig:
     std_final: float = 0.1
     std_steps: int = 100_000  # agent steps of the linear schedule (DrQ-v2 `linear(1,.1,100000)`)
     std_clip: float = 0.3  # clip of the update's action noise (acting noise is unclipped)
+    # clip the behaviour noise at std_clip too: not DrQ-v2's `act` (it samples with
+    # clip=None); how this code acted before 45393b9, kept to reproduce those results
+    clip_behaviour_noise: bool = False
     constant_std: float | None = None  # real-robot option: 0.1
     layernorm_mlp: bool = False  # real-robot option: LayerNorm in every MLP layer
     lam: float = 100.0  # lambda on the success reward

@@ -210,15 +210,16 @@ def exploration_std(a, agent_steps):
 
 def act(su: Setup, ts: TrainState, inp, std, keys):
     """The action of every env: the actor's mean plus unclipped N(0, std^2) noise (DrQ-v2's
-    `act`), replaced by the prior's where the Q-filter prefers it (real-robot option), by
+    `act`; clipped at std_clip with `clip_behaviour_noise`), replaced by the prior's where the Q-filter prefers it (real-robot option), by
     uniform noise during the seed frames and by the prior during warm-up episodes.
     -> (action, prior action, new prior carry)."""
     cfg, a, s = su.cfg, su.cfg.agent, ts.env_state
     k_prior, k_act, k_rand = keys
     prior_a, carry = priors.act(ts.policy_prior, inp, ts.prior_carry, k_prior)
     h = su.nets.features(ts.agent, s.obs)  # encoded once for the actor and the Q-filter
-    # behaviour noise unclipped, as DrQ-v2 acts; std_clip bounds only the update's samples
-    action = losses.sample_clipped(k_act, su.nets.mean_action(ts.agent, s.obs, h), std, None)
+    # behaviour noise unclipped, as DrQ-v2 acts, unless the option asks the update's clip
+    clip = a.std_clip if a.clip_behaviour_noise else None
+    action = losses.sample_clipped(k_act, su.nets.mean_action(ts.agent, s.obs, h), std, clip)
     if a.q_filter and su.priors["policy"].active:
         better = su.nets.min_q(ts.agent, h, prior_a) > su.nets.min_q(ts.agent, h, action)
         action = jnp.where(better[:, None], prior_a, action)

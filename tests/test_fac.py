@@ -145,6 +145,10 @@ def test_behaviour_noise_is_the_unclipped_scheduled_gaussian_as_in_drqv2():
     mu = su.nets.mean_action(ts.agent, ts.env_state.obs)
     dev = np.abs(np.asarray(action - mu))[np.abs(np.asarray(action)) < 1.0]
     assert np.mean(dev > 0.3) > 0.3 and dev.max() > 0.8
+    clipped = make_train(dataclasses.replace(cfg, agent=dataclasses.replace(
+        cfg.agent, clip_behaviour_noise=True)))
+    action, _, _ = T.act(clipped.setup, ts, inp, 0.5, keys)
+    assert np.abs(np.asarray(action - mu)).max() <= 0.3 + 1e-6  # the option: clipped at 0.3
 
 
 def test_warmup_pretrains_the_actor_on_successful_prior_demos():
