@@ -5,8 +5,9 @@
         --set prior.policy='expert+discretize+uniform(0.5)' agent.kl_std=0.1 agent.hidden_dim=256
 
 At each point, on the same reset states as the evaluation (`run_files.eval_key`):
-- `success` of the actor's mean (the evaluation), and of mean + clip(N(0, s^2)) for each
-  `--noise` s (is the failure a deterministic policy's, which noise rescues?);
+- `success` and `return` of the actor's mean (the evaluation), and the success of
+  mean + clip(N(0, s^2)) for each `--noise` s (is the failure a deterministic policy's,
+  which noise rescues?);
 - `stall`: the share of failed episodes whose hand moved < 1 cm over the last quarter;
 - `q_mean`, `q_expert`: min Q at the mean and at the expert's action, and
   `critic_prefers_expert`, the share of states where the expert's is higher;
@@ -30,8 +31,8 @@ import time
 import jax
 import jax.numpy as jnp
 
-from fac_jax import run_files
-from fac_jax.config import TrainConfig, parse_sets, replace_path, validate
+from fac_jax import losses, run_files
+from fac_jax.config import TrainConfig, parse_sets, replace_paths, validate
 from fac_jax.train import make_train
 from priors.experts import expert_action
 
@@ -41,42 +42,48 @@ def make_probe(trainer, noises, prior_p):
     env, nets = su.eval_env, su.nets
     clip = su.cfg.agent.std_clip
 
-    def rollout(ts, key, noise):
-        def body(c, k):
-            s, won = c
-            mu = nets.mean_action(ts.agent, s.obs)
-            a = jnp.clip(mu + jnp.clip(noise * jax.random.normal(k, mu.shape), -clip, clip),
-                         -1.0, 1.0)
-            s39 = env.state_obs(s)
-            h = nets.features(ts.agent, s.obs)
-            exp_a = expert_action(s39, jnp.full(s39.shape[:-1], su.task_id))
-            # the critic along the expert's xyz direction, the gripper held at the mean's
-            line = [mu.at[:, :3].set(t * exp_a[:, :3]) for t in (0.0, 0.5, 1.0)]
-            dq = jax.grad(lambda m: nets.min_q(ts.agent, h, m).sum())(mu)
-            def dist(i, j):
-                return jnp.linalg.norm(s39[:, i:i + 3] - s39[:, j:j + 3], axis=-1)
+    def terms(ts, s, mu):  # the critic and task progress at one step of the mean's episodes
+        s39 = env.state_obs(s)
+        h = nets.features(ts.agent, s.obs)
+        exp_a = expert_action(s39, jnp.full(s39.shape[:-1], su.task_id))
+        # the critic along the expert's xyz direction, the gripper held at the mean's
+        line = [mu.at[:, :3].set(t * exp_a[:, :3]) for t in (0.0, 0.5, 1.0)]
+        dq = jax.grad(lambda m: nets.min_q(ts.agent, h, m).sum())(mu)
 
-            step = {"hand": s39[:, :3], "obj_to_goal": dist(4, 36), "hand_to_obj": dist(0, 4),
-                    "mu": mu, "expert": exp_a, "dq": dq,
-                    "q_mu": nets.min_q(ts.agent, h, mu), "q_exp": nets.min_q(ts.agent, h, exp_a),
-                    "q_line": jnp.stack([nets.min_q(ts.agent, h, x) for x in line], -1)}
-            s = env.step(s, a)
-            return (s, jnp.maximum(won, s.metrics["success"])), step
+        def dist(i, j):
+            return jnp.linalg.norm(s39[:, i:i + 3] - s39[:, j:j + 3], axis=-1)
+
+        return {"hand": s39[:, :3], "obj_to_goal": dist(4, 36), "hand_to_obj": dist(0, 4),
+                "mu": mu, "expert": exp_a, "dq": dq,
+                "q_mu": nets.min_q(ts.agent, h, mu), "q_exp": nets.min_q(ts.agent, h, exp_a),
+                "q_line": jnp.stack([nets.min_q(ts.agent, h, x) for x in line], -1)}
+
+    def rollout(ts, key, noise):
+        """The evaluation's episodes (its resets) with mean + clipped N(0, noise^2) actions;
+        -> (success at any step, return, per-step `terms` when noise is 0, else None)."""
+        def body(c, k):
+            s, won, ret = c
+            mu = nets.mean_action(ts.agent, s.obs)
+            step = terms(ts, s, mu) if noise == 0 else None
+            s = env.step(s, losses.sample_clipped(k, mu, noise, clip))
+            return (s, jnp.maximum(won, s.metrics["success"]), ret + s.reward), step
 
         keys = jax.random.split(jax.random.fold_in(key, 1), env.episode_steps)
-        (_, won), tr = jax.lax.scan(body, (env.reset(key), jnp.zeros(env.num_envs)), keys)
-        return won, tr
+        zeros = jnp.zeros(env.num_envs)
+        (_, won, ret), tr = jax.lax.scan(body, (env.reset(key), zeros, zeros), keys)
+        return won, ret, tr
 
     def probe(ts, key):
         out = {}
         for s in noises:
             out[f"success_noise_{s:g}"] = rollout(ts, key, s)[0].mean()
-        won, tr = rollout(ts, key, 0.0)
+        won, ret, tr = rollout(ts, key, 0.0)
         q = tr["hand"].shape[0] // 4
         moved = jnp.linalg.norm(tr["hand"][-1] - tr["hand"][-q], axis=-1)
         failed = won < 1
         stalled = failed & (moved < 0.01)
-        out |= {"success": won.mean(), "stall": stalled.sum() / jnp.maximum(failed.sum(), 1),
+        out |= {"success": won.mean(), "return": ret.mean(),
+                "stall": stalled.sum() / jnp.maximum(failed.sum(), 1),
                 "q_mean": tr["q_mu"].mean(), "q_expert": tr["q_exp"].mean(),
                 "critic_prefers_expert": (tr["q_exp"] > tr["q_mu"]).mean()}
         # the same terms on all states, and on the stalled episodes' last quarter
@@ -124,8 +131,7 @@ def main(argv=None) -> None:
     ap.add_argument("--checkpoints", default=None, help="folder for each point's TrainState")
     args = ap.parse_args(argv)
     cfg = TrainConfig(task=args.task, frames=args.frames, eval_every_frames=args.eval_every)
-    for path, value in parse_sets(args.set).items():
-        cfg = replace_path(cfg, path, value)
+    cfg = replace_paths(cfg, parse_sets(args.set))
     validate(cfg)
     n = args.seeds
     trainer = make_train(cfg, num_runs=n, vmapped=n > 1)

@@ -36,7 +36,7 @@ import mjx_envs
 import priors
 from fac_jax.demo import POLICIES
 from fac_jax import run_files, runner
-from fac_jax.config import (AgentConfig, PriorConfig, TrainConfig, parse_sets, replace_path,
+from fac_jax.config import (AgentConfig, PriorConfig, TrainConfig, parse_sets, replace_paths,
                              validate)
 from mjx_envs.sawyer import make_sawyer_vec
 
@@ -138,8 +138,7 @@ def fac_config(task: str, seed: int, args) -> TrainConfig:
                       agent=AgentConfig(hidden_dim=args.hidden_dim),
                       prior=PriorConfig(policy=args.policy_prior, value=args.value_prior,
                                         success=args.success_prior))
-    for path, value in parse_sets(args.set).items():
-        cfg = replace_path(cfg, path, value)
+    cfg = replace_paths(cfg, parse_sets(args.set))
     validate(cfg)
     return cfg
 

@@ -93,13 +93,12 @@ def validate_brax(cfg: BraxConfig) -> None:
 def from_train_config(cfg, algo: str, overrides: dict | None = None) -> BraxConfig:
     """The BraxConfig of a `TrainConfig`'s task, backend, action repeat, frames, evaluation
     and seed, with dotted `overrides` of its own fields ("ppo.num_envs": 64); validated."""
-    from fac_jax.config import replace_path
+    from fac_jax.config import replace_paths
 
     b = BraxConfig(algo=algo, task=cfg.task, impl=cfg.impl, action_repeat=cfg.action_repeat,
                    frames=cfg.frames, eval_every_frames=cfg.eval_every_frames,
                    eval_episodes=cfg.eval_episodes, seed=cfg.seed)
-    for path, value in (overrides or {}).items():
-        b = replace_path(b, path, value)
+    b = replace_paths(b, overrides or {})
     validate_brax(b)
     return b
 

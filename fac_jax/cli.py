@@ -53,10 +53,8 @@ def _bench_train(args) -> int:
                 raise ValueError(f"--{path.replace('_', '-')} {value} and {path}={over[path]!r} "
                                  "(--set or a config flag) disagree; give one")
         defaults = {"task": "drawer-close", "num_envs": 16}  # the benchmarks' usual setting
-        cfg = C.preset(args.preset)
-        for path, value in {**defaults, **{k: v for k, v in given.items() if v is not None},
-                            **over}.items():
-            cfg = C.replace_path(cfg, path, value)
+        cfg = C.replace_paths(C.preset(args.preset), {
+            **defaults, **{k: v for k, v in given.items() if v is not None}, **over})
         C.validate(cfg)
         _quiet_warp(args)
         cfg = C.resolve(cfg)
@@ -286,8 +284,7 @@ def _train(argv: list[str], verbose: bool) -> int:
             before = _flat(base)
             over = _merge({k: v for k, v in _flat(cfg).items() if v != before[k]},
                           _parse_set(known.set))
-            for path, value in over.items():
-                cfg = C.replace_path(cfg, path, value)
+            cfg = C.replace_paths(cfg, over)
             out = known.out or os.path.join("runs", f"{cfg.task}-{known.preset}-s{cfg.seed}")
         C.validate(cfg)
         if not known.no_video and (known.video_size < 16 or known.video_episodes < 1):

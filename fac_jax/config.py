@@ -110,6 +110,13 @@ def replace_path(cfg, path: str, value):
     return dataclasses.replace(cfg, **{head: _typed(path, str(fields[head].type), value)})
 
 
+def replace_paths(cfg, overrides: dict):
+    """cfg with every dotted field of `overrides` ({"agent.lam": 10, ...}) set, in order."""
+    for path, value in overrides.items():
+        cfg = replace_path(cfg, path, value)
+    return cfg
+
+
 def parse_sets(items: list[str]) -> dict:
     """["agent.lam=10", "obs=pixels"] -> {"agent.lam": 10, "obs": "pixels"}: each value read
     as JSON where it parses (numbers, booleans, null), else kept as a string."""
@@ -144,10 +151,7 @@ def _typed(path: str, kind: str, value):
 def preset(name: str, cfg: TrainConfig | None = None) -> TrainConfig:
     if name not in PRESETS:
         raise ValueError(f"unknown preset {name!r}; known: {', '.join(PRESETS)}")
-    cfg = TrainConfig() if cfg is None else cfg
-    for path, value in PRESETS[name].items():
-        cfg = replace_path(cfg, path, value)
-    return cfg
+    return replace_paths(TrainConfig() if cfg is None else cfg, PRESETS[name])
 
 
 def validate(cfg: TrainConfig) -> None:

@@ -210,9 +210,9 @@ def exploration_std(a, agent_steps):
 
 def act(su: Setup, ts: TrainState, inp, std, keys):
     """The action of every env: the actor's mean plus unclipped N(0, std^2) noise (DrQ-v2's
-    `act`; clipped at std_clip with `clip_behaviour_noise`), replaced by the prior's where the Q-filter prefers it (real-robot option), by
-    uniform noise during the seed frames and by the prior during warm-up episodes.
-    -> (action, prior action, new prior carry)."""
+    `act`; clipped at std_clip with `clip_behaviour_noise`), replaced by the prior's where the
+    Q-filter prefers it (real-robot option), by uniform noise during the seed frames and by
+    the prior during warm-up episodes. -> (action, prior action, new prior carry)."""
     cfg, a, s = su.cfg, su.cfg.agent, ts.env_state
     k_prior, k_act, k_rand = keys
     prior_a, carry = priors.act(ts.policy_prior, inp, ts.prior_carry, k_prior)

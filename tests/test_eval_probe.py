@@ -1,5 +1,5 @@
 """experiments.eval_probe: its deterministic rollout is the evaluation (same resets, same
-success), and its stall terms mark an actor that never moves."""
+success and return), and its stall terms mark an actor that never moves."""
 
 import dataclasses
 
@@ -27,6 +27,8 @@ def test_probe_success_is_the_evaluation_on_the_same_resets():
     ev = jax.jit(trainer.evaluate)(ts, key)
     p = jax.jit(make_probe(trainer, [0.3], 0.5))(ts, key)
     assert float(p["success"]) == float(ev["eval_success_rate"])
+    np.testing.assert_allclose(float(p["return"]), float(ev["eval_return"]), rtol=1e-5)
+    assert float(ev["eval_return"]) != 0.0  # the dense return tells the resets apart
     assert all(np.isfinite(float(v)) for v in p.values())
     assert float(p["states_all"]) == trainer.setup.eval_env.episode_steps * TINY.eval_episodes
 

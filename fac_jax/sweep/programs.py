@@ -79,11 +79,9 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
             # a Brax variant's "ppo.*" / "sac.*" overrides are its trainer's settings
             own = {k: x for k, x in v.overrides.items() if brax and k.split(".")[0] in B.ALGOS}
             try:
-                cfg = C.preset(v.preset)
-                for path, value in {**grid.base, **v.overrides, **extra,
-                                    "task": task, "frames": frames}.items():
-                    if path not in own:
-                        cfg = C.replace_path(cfg, path, value)
+                over = {**grid.base, **v.overrides, **extra, "task": task, "frames": frames}
+                cfg = C.replace_paths(C.preset(v.preset),
+                                      {k: x for k, x in over.items() if k not in own})
                 res = C.resolve(cfg)
                 if brax and cfg.obs != "state":
                     continue  # Brax's trainers take state vectors
