@@ -116,7 +116,8 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
         enc, critic = params
         h = nets.encode(enc, obs)
         mu_next = nets.actor.apply(agent.actor, h_next)
-        a_next = losses.sample_clipped(k_next, mu_next, std, cfg.std_clip)
+        t_std = std if cfg.target_std is None else cfg.target_std
+        a_next = losses.sample_clipped(k_next, mu_next, t_std, cfg.std_clip)
         tq1, tq2 = nets.critic.apply(agent.critic_target, h_next, a_next)
         y = jax.lax.stop_gradient(losses.nstep_target(batch["return"], batch["discount"], tq1, tq2))
         q1, q2 = nets.critic.apply(critic, h, batch["action"])

@@ -35,6 +35,10 @@ class AgentConfig:
     # clip=None); how this code acted before 45393b9, kept to reproduce those results
     clip_behaviour_noise: bool = False
     constant_std: float | None = None  # real-robot option: 0.1
+    # std of the TD target's action noise (clipped at std_clip); None: the exploration std,
+    # as DrQ-v2. Not the paper's setting: a smaller one makes the critic value a policy
+    # closer to the deterministic mean that evaluation runs (docs/results.md)
+    target_std: float | None = None
     layernorm_mlp: bool = False  # real-robot option: LayerNorm in every MLP layer
     lam: float = 100.0  # lambda on the success reward
     alpha: float = 1.0  # weight of L_succ (success-buffer imitation)
@@ -181,6 +185,9 @@ def validate(cfg: TrainConfig) -> None:
         raise ValueError("batch_size and nstep must be >= 1")
     if a.kl_std < 0:
         raise ValueError(f"agent.kl_std must be >= 0 (0: the actor's std), got {a.kl_std}")
+    if a.target_std is not None and a.target_std < 0:
+        raise ValueError(f"agent.target_std must be >= 0 or None (the exploration std), got "
+                         f"{a.target_std}")
 
 
 @dataclass(frozen=True)

@@ -2,6 +2,7 @@
 n-step windows of the replay end to end, and which parameters each loss of `agent.update`
 moves. All synthetic, no env."""
 
+import dataclasses
 import functools
 
 import jax
@@ -345,3 +346,26 @@ def test_target_critic_moves_only_by_the_ema_with_tau():
     frozen, _ = step(agent, hp.replace(tau=jnp.float32(0.0)), batch, succ, key, 1.0)
     assert _same(frozen.critic_target, agent.critic_target)  # no gradient reaches it
     assert not _same(frozen.critic, agent.critic)
+
+
+def test_target_std_sets_the_td_target_noise_and_zero_bootstraps_at_the_mean_action():
+    nets, hp, agent, _ = _setup(False)
+    batch, succ = _data(False, seed=2)
+    batch = batch | {"return": batch["return"].at[-1].set(0.0)}  # the mean sees Q's noise
+    h_next = batch["next_obs"]  # state obs: the encoder is the identity
+
+    def target_mean(target_std, key):
+        n = Networks(dataclasses.replace(CFG, target_std=target_std), False)
+        n.optimizer = nets.optimizer
+        _, m = jax.jit(lambda k: update(n, agent, hp, batch, succ, k, STD, 1.0))(key)
+        return float(m["target_q"])
+
+    mu_next = nets.actor.apply(agent.actor, h_next)
+    y0 = losses.nstep_target(batch["return"], batch["discount"],
+                             *nets.critic.apply(agent.critic_target, h_next, mu_next))
+    # std 0: the same target whatever the key, the target critics at the actor's mean
+    for k in (3, 4):
+        np.testing.assert_allclose(target_mean(0.0, jax.random.key(k)), float(y0.mean()),
+                                   rtol=1e-5)
+    # None: the exploration std (noise, so the key matters), as DrQ-v2
+    assert target_mean(None, jax.random.key(3)) != target_mean(None, jax.random.key(4))
