@@ -63,6 +63,11 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     vip = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "prior_ablation_vip.py")))
     assert {r.cfg.prior.value.split(":")[0] for r in vip} == {"vip", "oracle(0)"}
     assert sorted(len(p.runs) for p in group(vip, max_runs=64)) == [3, 12]
+    stab = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "stability.py")))
+    progs = group(stab, max_runs=64)  # sigma-hat vmaps; LayerNorm and the prior's form do not
+    assert len(stab) == 72 and sorted(len(p.runs) for p in progs) == [6] * 12
+    assert all(len({r.cfg.agent.layernorm_mlp for r in p.runs}) == 1 for p in progs)
+    assert {r.cfg.agent.kl_std for r in stab} == {0.0, 0.1}
     g = load_grid(GRID)
     progs = group(expand(g), max_runs=64)  # lr is a vmapped HParam: nan-lr joins clean
     assert sorted(len(p.runs) for p in progs) == [4, 6]
