@@ -36,8 +36,8 @@ class AgentConfig:
     clip_behaviour_noise: bool = False
     constant_std: float | None = None  # real-robot option: 0.1
     # std of the TD target's action noise (clipped at std_clip); None: the exploration std,
-    # as DrQ-v2. Not the paper's setting: a smaller one makes the critic value a policy
-    # closer to the deterministic mean that evaluation runs (docs/results.md)
+    # as DrQ-v2. Not the paper's setting; 0 or 0.1 does not stop FAC's collapses after
+    # success (docs/results.md, "What holds it")
     target_std: float | None = None
     layernorm_mlp: bool = False  # real-robot option: LayerNorm in every MLP layer
     lam: float = 100.0  # lambda on the success reward
