@@ -23,6 +23,7 @@ import jax
 import numpy as np
 
 import mjx_envs
+from mjx_envs.pixels import RENDER_IMPLS
 from priors.rollouts import rollout
 from priors.specs import make_policy
 
@@ -55,7 +56,7 @@ def main() -> None:
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--tasks", nargs="+", default=list(NEW_TASKS),
                    help="task names or sets (mt10, paper)")
-    p.add_argument("--impl", choices=("cpu", "warp"), default=None,
+    p.add_argument("--impl", choices=RENDER_IMPLS, default=None,
                    help="physics backend (default: mjx_envs.default_impl())")
     p.add_argument("--num-envs", type=int, default=4)
     p.add_argument("--steps", type=int, default=20)
@@ -71,6 +72,10 @@ def main() -> None:
         missing = [t for t in tasks if t not in ref.files]
         if missing:
             raise SystemExit(f"--reference {args.reference} has no frames of {missing}")
+        sizes = {t: ref[t].shape[0] for t in tasks if ref[t].shape[0] != args.num_envs}
+        if sizes:  # checked before anything compiles
+            raise SystemExit(f"--reference {args.reference} holds {sizes} envs per task, not "
+                             f"--num-envs {args.num_envs}")
     os.makedirs(args.out, exist_ok=True)
     frames = {}
     for task in tasks:
@@ -81,9 +86,6 @@ def main() -> None:
                "mean_pixel": round(float(frames[task].mean()), 2),
                "wall_s": round(time.perf_counter() - t0, 1)}
         if ref is not None:
-            if ref[task].shape != frames[task].shape:
-                raise SystemExit(f"{task}: reference frames {ref[task].shape} vs "
-                                 f"{frames[task].shape}; use the same --num-envs")
             row |= compare(frames[task], ref[task])
         print(json.dumps(row), flush=True)
     np.savez_compressed(os.path.join(args.out, f"frames-{impl}.npz"), **frames)
