@@ -28,7 +28,8 @@ from flax import serialization
 
 import mjx_envs
 
-from priors.base import ValuePrior
+from priors.base import PriorInput, ValuePrior, prior_input
+from priors.base import value as priors_value
 from priors.rollouts import rollout
 from priors.specs import make_policy
 
@@ -133,6 +134,39 @@ def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 200
     return params, jnp.asarray(goals), float(loss)
 
 
+def _ranks(x: np.ndarray) -> np.ndarray:
+    return np.argsort(np.argsort(x, kind="stable"), kind="stable").astype(np.float64)
+
+
+def progress_ranking(prior: ValuePrior, episodes_by_task: dict[int, list]) -> dict:
+    """How well `prior` orders states by task progress, per task, on successful episodes cut at
+    their first success (`collect_episodes`; progress = the step index): `spearman`, the mean
+    over episodes of Spearman's rho between V(o_t) and t (1: V rises monotonically to the goal,
+    0: unrelated); `end_above_start`, the fraction of episodes whose last state scores above
+    their first; `rises`, the fraction of consecutive steps where V goes up."""
+    value = jax.jit(lambda o, tid: priors_value(prior, _input(o, tid, prior.reads)))
+    out = {}
+    for tid, eps in episodes_by_task.items():
+        rho, end, rises = [], [], []
+        for e in eps:
+            v = np.asarray(value(jnp.asarray(e), tid), np.float64)
+            r, t = _ranks(v), np.arange(len(v), dtype=np.float64)
+            rho.append(float(np.corrcoef(r, t)[0, 1]) if np.std(r) > 0 else 0.0)
+            end.append(float(v[-1] > v[0]))
+            rises.append(float(np.mean(np.diff(v) > 0)))
+        out[mjx_envs.TASK_IDS[tid]] = {
+            "episodes": len(eps), "spearman": float(np.mean(rho)) if eps else None,
+            "end_above_start": float(np.mean(end)) if eps else None,
+            "rises": float(np.mean(rises)) if eps else None}
+    return out
+
+
+def _input(o, tid, reads: str) -> PriorInput:
+    if reads == "pixels":  # the state is unused by a pixel prior
+        return prior_input(jnp.zeros(o.shape[:1] + (mjx_envs.OBS_SIZE,)), tid, pixels=o)
+    return prior_input(o, tid)
+
+
 def load(path: str, task: str | None = None) -> ValuePrior:
     """The VIP value prior at `path`; with `task`, refused unless it was trained on it (other
     tasks' goal rows are zeros: a meaningless potential)."""
@@ -156,25 +190,44 @@ def load(path: str, task: str | None = None) -> ValuePrior:
 
 
 def main(argv=None) -> None:
-    p = argparse.ArgumentParser(description="Train the VIP value prior on prior rollouts.")
+    p = argparse.ArgumentParser(description="Train the VIP value prior on prior rollouts; "
+                                "writes the weights to --out and its record (training data, "
+                                "loss, held-out progress ranking per task) beside them as .json.")
     p.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
     p.add_argument("--source", default="expert+uniform(0.2)")
     p.add_argument("--obs", choices=("state", "pixels"), default="state")
     p.add_argument("--episodes", type=int, default=32, help="rollouts per task")
+    p.add_argument("--eval-episodes", type=int, default=16,
+                   help="held-out rollouts per task (another seed) for the ranking report")
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)
     a = p.parse_args(argv)
+    try:
+        tids = [mjx_envs.task_id(t) for t in a.tasks]
+        for t in a.tasks:
+            make_policy(a.source, t)
+    except ValueError as e:
+        p.error(str(e))
+    if min(a.episodes, a.eval_episodes, a.steps) < 1:
+        p.error("--episodes, --eval-episodes and --steps must be >= 1")
     pixels = a.obs == "pixels"
-    data = {mjx_envs.task_id(t): collect_episodes(t, a.source, a.episodes, pixels, a.seed)
-            for t in a.tasks}
+    data = {tid: collect_episodes(t, a.source, a.episodes, pixels, a.seed)
+            for tid, t in zip(tids, a.tasks)}
     params, goals, loss = fit_phi(data, pixels, steps=a.steps, seed=a.seed)
+    held_out = {tid: collect_episodes(t, a.source, a.eval_episodes, pixels, a.seed + 1000)
+                for tid, t in zip(tids, a.tasks)}
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "wb") as f:
         f.write(serialization.msgpack_serialize({"phi": serialization.to_state_dict(params),
                                                  "goals": np.asarray(goals), "pixels": pixels}))
-    print(json.dumps({"out": a.out, "obs": a.obs, "episodes": {str(k): len(v) for k, v in data.items()},
-                      "final_loss": loss}))
+    record = {"out": a.out, "obs": a.obs, "tasks": a.tasks, "source": a.source,
+              "steps": a.steps, "seed": a.seed, "final_loss": loss,
+              "episodes": {mjx_envs.TASK_IDS[k]: len(v) for k, v in data.items()},
+              "held_out_ranking": progress_ranking(vip_value(params, goals, pixels), held_out)}
+    with open(os.path.splitext(a.out)[0] + ".json", "w") as f:
+        json.dump(record, f, indent=2)
+    print(json.dumps(record))
 
 
 if __name__ == "__main__":

@@ -215,11 +215,26 @@ def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
     ep = episodes[0]
     v = np.asarray(priors.value(prior, priors.prior_input(ep, "drawer-open")))
     assert np.corrcoef(np.arange(20), v)[0, 1] > 0.9  # closer to the goal, higher value
+    tid = mjx_envs.task_id("drawer-open")
+    rank = vip.progress_ranking(prior, {tid: episodes[:4]})["drawer-open"]
+    assert rank["episodes"] == 4 and rank["spearman"] > 0.9 and rank["end_above_start"] == 1.0
+    backwards = vip.progress_ranking(prior, {tid: [e[::-1] for e in episodes[:4]]})
+    assert backwards["drawer-open"]["spearman"] < -0.9 and backwards["drawer-open"]["rises"] < 0.5
     with pytest.raises(ValueError, match="no weights"):
         priors.make_value(f"vip:{tmp_path / 'nope'}")
     assert priors.make_value(f"vip:{path}", "drawer-open-v3").name == "vip"
     with pytest.raises(ValueError, match="no goal for door-open .trained on drawer-open"):
         priors.make_value(f"vip:{path}", "door-open")
+
+
+def test_vip_cli_refuses_bad_input_before_collecting(tmp_path, capsys):
+    from priors import vip
+    for argv, msg in ((["--tasks", "nope"], "unknown task"), (["--source", "nope"], "nope"),
+                      (["--steps", "0"], ">= 1")):
+        with pytest.raises(SystemExit):
+            vip.main(argv + ["--out", str(tmp_path / "v.msgpack")])
+        assert msg in capsys.readouterr().err
+    assert not (tmp_path / "v.msgpack").exists()
 
 
 def test_host_callable_priors_jit_and_vmap():

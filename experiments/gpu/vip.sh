@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# The VIP value prior trained on prior rollouts of the paper's eight tasks, for any machine with
+# an NVIDIA GPU (or a CPU, slowly: the pixel fit is ~1 s per step on a 2-core CPU):
+#
+#   bash experiments/gpu/vip.sh RESULTS_DIR
+#
+# Writes RESULTS_DIR/vip-{pixels,state}.msgpack and, beside each, its record (.json: training
+# episodes per task, final loss, and the held-out progress ranking per task: Spearman's rho of
+# V against the step index on 16 unseen successful episodes). Each fit under its own timeout;
+# one JSON line each in RESULTS_DIR/vip.jsonl. Ship a fit with
+#   cp RESULTS_DIR/vip-pixels.* priors/weights/
+# Environment: OBS (default: pixels state), STEPS (2000), EPISODES (32).
+set -u -o pipefail
+dir=${1:?usage: vip.sh RESULTS_DIR}
+here=$(cd "$(dirname "$0")/../.." && pwd)
+mkdir -p "$dir"; dir=$(cd "$dir" && pwd)
+export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
+tasks="drawer-open drawer-close button-press-topdown window-close door-open door-unlock bin-picking hammer"
+for obs in ${OBS:-pixels state}; do
+  echo "== vip $obs start $(date -u +%T)" | tee -a "$dir/log.txt"
+  (cd "$here" && timeout 280 python -m priors.vip --obs "$obs" --tasks $tasks \
+     --episodes "${EPISODES:-32}" --steps "${STEPS:-2000}" --out "$dir/vip-$obs.msgpack") \
+    2>> "$dir/stderr.txt" | grep --line-buffered '^{' | tee -a "$dir/vip.jsonl"
+  echo "== vip $obs end rc=${PIPESTATUS[0]} $(date -u +%T)" | tee -a "$dir/log.txt"
+done
