@@ -31,7 +31,7 @@ import mjx_envs
 from priors.base import PriorInput, ValuePrior, prior_input
 from priors.base import value as priors_value
 from priors.rollouts import rollout
-from priors.specs import make_policy
+from priors.specs import make_policy, make_value
 
 EMBED = 32
 
@@ -80,24 +80,29 @@ def vip_loss(phi_apply, params, o0, o, o_next, g, is_goal, gamma: float = 0.98):
     return (1 - gamma) * jnp.mean(-v0) + jnp.log(jnp.mean(jnp.exp(-(r + gamma * vn - v))) + 1e-8)
 
 
-def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: int):
+def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: int,
+                     with_state: bool = False):
     """Observations [n_success, T, ...] of the successful episodes of `source`'s rollouts,
-    cut at the first success (so the last frame shows the task done)."""
+    cut at the first success (so the last frame shows the task done); with `with_state`,
+    (those, the same episodes' 39-float states)."""
     prior = make_policy(source, task)
     venv = mjx_envs.make_vec(task, episodes, action_repeat=1, frame_stack=1,
                              obs="pixels" if pixels else "state")
 
     def run(key):  # reset and actions from the one key; one step short of the horizon
         return rollout(venv, prior, (key, key), steps=venv.episode_steps - 1,
-                       record=lambda s, a, s2: (s.obs, s2.metrics["success"])).records
+                       record=lambda s, a, s2: (s.obs, venv.state_obs(s),
+                                                s2.metrics["success"])).records
 
-    obs, succ = jax.device_get(jax.jit(run)(jax.random.key(seed)))
-    obs, succ = np.swapaxes(obs, 0, 1), np.swapaxes(succ, 0, 1)  # [E, T, ...]
-    out = []
-    for o, s in zip(obs, succ):
+    obs, state, succ = (np.swapaxes(x, 0, 1)  # [E, T, ...]
+                        for x in jax.device_get(jax.jit(run)(jax.random.key(seed))))
+    out, states = [], []
+    for o, st, s in zip(obs, state, succ):
         if s.any():
-            out.append(o[: int(np.argmax(s > 0)) + 2])  # through the first success step
-    return out
+            end = int(np.argmax(s > 0)) + 2  # through the first success step
+            out.append(o[:end])
+            states.append(st[:end])
+    return (out, states) if with_state else out
 
 
 def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
@@ -215,7 +220,7 @@ def main(argv=None) -> None:
     data = {tid: collect_episodes(t, a.source, a.episodes, pixels, a.seed)
             for tid, t in zip(tids, a.tasks)}
     params, goals, loss = fit_phi(data, pixels, steps=a.steps, seed=a.seed)
-    held_out = {tid: collect_episodes(t, a.source, a.eval_episodes, pixels, a.seed + 1000)
+    held_out = {tid: collect_episodes(t, a.source, a.eval_episodes, pixels, a.seed + 1000, True)
                 for tid, t in zip(tids, a.tasks)}
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "wb") as f:
@@ -224,7 +229,11 @@ def main(argv=None) -> None:
     record = {"out": a.out, "obs": a.obs, "tasks": a.tasks, "source": a.source,
               "steps": a.steps, "seed": a.seed, "final_loss": loss,
               "episodes": {mjx_envs.TASK_IDS[k]: len(v) for k, v in data.items()},
-              "held_out_ranking": progress_ranking(vip_value(params, goals, pixels), held_out)}
+              "held_out_ranking": progress_ranking(vip_value(params, goals, pixels),
+                                                   {k: o for k, (o, _) in held_out.items()}),
+              # the hand-made potential on the same episodes, for reference
+              "oracle_ranking": progress_ranking(make_value("oracle"),
+                                                 {k: st for k, (_, st) in held_out.items()})}
     with open(os.path.splitext(a.out)[0] + ".json", "w") as f:
         json.dump(record, f, indent=2)
     print(json.dumps(record))

@@ -227,6 +227,17 @@ def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
         priors.make_value(f"vip:{path}", "door-open")
 
 
+def test_vip_held_out_episodes_carry_their_states_and_the_oracle_ranks_them_by_progress():
+    from priors import vip
+    obs, states = vip.collect_episodes("drawer-close", "expert", 3, False, 0, with_state=True)
+    assert len(obs) == len(states) >= 2
+    for o, st in zip(obs, states):
+        np.testing.assert_array_equal(o, st)  # state obs: the observation is the state
+    rank = vip.progress_ranking(priors.make_value("oracle"), {mjx_envs.task_id("drawer-close"):
+                                                               states})["drawer-close"]
+    assert rank["episodes"] == len(states) and rank["spearman"] > 0.8, rank
+
+
 def test_vip_cli_refuses_bad_input_before_collecting(tmp_path, capsys):
     from priors import vip
     for argv, msg in ((["--tasks", "nope"], "unknown task"), (["--source", "nope"], "nope"),
