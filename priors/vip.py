@@ -106,37 +106,47 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
 
 
 def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
-            batch: int = 256, lr: float = 1e-4, seed: int = 0):
-    """-> (phi params, goal embeddings [len(TASK_IDS), EMBED], final loss)."""
-    eps = [(tid, e) for tid, es in episodes_by_task.items() for e in es]
+            batch: int = 256, lr: float = 1e-4, seed: int = 0, chunk: int = 200):
+    """-> (phi params, goal embeddings [len(TASK_IDS), EMBED], final loss). The episodes go to
+    the device once, as one array of frames; each step samples its batch there (episode, then
+    a consecutive pair in it), `chunk` steps per compiled call."""
+    eps = [e for es in episodes_by_task.values() for e in es]
     if not eps:
         raise ValueError("vip: no successful episodes to learn from; use a stronger --source")
+    if min(len(e) for e in eps) < 2:
+        raise ValueError("vip: every episode needs >= 2 observations")
+    frames = jnp.asarray(np.concatenate(eps))
+    lens = jnp.asarray([len(e) for e in eps], jnp.int32)
+    starts = jnp.concatenate([jnp.zeros(1, jnp.int32), jnp.cumsum(lens)[:-1]])
     net = Phi(pixels)
-    rng = np.random.default_rng(seed)
-    params = net.init(jax.random.key(seed), jnp.asarray(eps[0][1][:1]))
+    params = net.init(jax.random.key(seed), frames[:1])
     opt = optax.adam(lr)
-    state = opt.init(params)
 
-    @jax.jit
-    def step(p, s, b):
-        loss, g = jax.value_and_grad(lambda q: vip_loss(net.apply, q, *b))(p)
+    def sample(key):
+        ki, kt = jax.random.split(key)
+        i = jax.random.randint(ki, (batch,), 0, len(eps))
+        n = lens[i]
+        t = jnp.minimum((jax.random.uniform(kt, (batch,)) * (n - 1)).astype(jnp.int32), n - 2)
+        first, last = starts[i], starts[i] + n - 1
+        return (frames[first], frames[first + t], frames[first + t + 1], frames[last],
+                t + 1 == n - 1)
+
+    def step(carry, key):
+        p, s = carry
+        loss, g = jax.value_and_grad(lambda q: vip_loss(net.apply, q, *sample(key)))(p)
         upd, s = opt.update(g, s, p)
-        return optax.apply_updates(p, upd), s, loss
+        return (optax.apply_updates(p, upd), s), loss
 
-    loss = jnp.nan
-    for _ in range(steps):
-        pick = rng.integers(0, len(eps), batch)
-        cols = []
-        for i in pick:
-            e = eps[i][1]
-            t = rng.integers(0, len(e) - 1)
-            cols.append((e[0], e[t], e[t + 1], e[-1], t + 1 == len(e) - 1))
-        b = tuple(jnp.asarray(np.stack(c)) for c in zip(*cols))
-        params, state, loss = step(params, state, b)
+    run = jax.jit(lambda c, keys: jax.lax.scan(step, c, keys))
+    carry, loss = (params, opt.init(params)), jnp.full(1, jnp.nan)
+    keys = jax.random.split(jax.random.key(seed + 1), steps)
+    for k in range(0, steps, chunk):
+        carry, loss = run(carry, keys[k:k + chunk])
+    params = carry[0]
     goals = np.zeros((len(mjx_envs.TASK_IDS), EMBED), np.float32)
     for tid, es in episodes_by_task.items():
         goals[tid] = np.asarray(net.apply(params, jnp.asarray(np.stack([e[-1] for e in es])))).mean(0)
-    return params, jnp.asarray(goals), float(loss)
+    return params, jnp.asarray(goals), float(loss[-1])
 
 
 def _ranks(x: np.ndarray) -> np.ndarray:

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The VIP value prior trained on prior rollouts of the paper's eight tasks, for any machine with
-# an NVIDIA GPU (or a CPU, slowly: the pixel fit is ~1 s per step on a 2-core CPU):
+# an NVIDIA GPU (a CPU runs it too, the pixel fit slowly):
 #
 #   bash experiments/gpu/vip.sh RESULTS_DIR
 #
