@@ -9,7 +9,7 @@
 # V against the step index on 16 unseen successful episodes). Each fit under its own timeout;
 # one JSON line each in RESULTS_DIR/vip.jsonl. Ship a fit with
 #   cp RESULTS_DIR/vip-pixels.* priors/weights/
-# Environment: OBS (default: pixels state), STEPS (16000: one phi for eight tasks needs ~8x
+# Environment: OBS (default: pixels state), TIMEOUT (540 s per fit), STEPS (16000: one phi for eight tasks needs ~8x
 # the one-task 2000), EPISODES (32).
 set -u -o pipefail
 dir=${1:?usage: vip.sh RESULTS_DIR}
@@ -19,7 +19,7 @@ export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
 tasks="drawer-open drawer-close button-press-topdown window-close door-open door-unlock bin-picking hammer"
 for obs in ${OBS:-pixels state}; do
   echo "== vip $obs start $(date -u +%T)" | tee -a "$dir/log.txt"
-  (cd "$here" && timeout 280 python -m priors.vip --obs "$obs" --tasks $tasks \
+  (cd "$here" && timeout "${TIMEOUT:-540}" python -m priors.vip --obs "$obs" --tasks $tasks \
      --episodes "${EPISODES:-32}" --steps "${STEPS:-16000}" --out "$dir/vip-$obs.msgpack") \
     2>> "$dir/stderr.txt" | grep --line-buffered '^{' | tee -a "$dir/vip.jsonl"
   echo "== vip $obs end rc=${PIPESTATUS[0]} $(date -u +%T)" | tee -a "$dir/log.txt"
