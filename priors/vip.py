@@ -58,7 +58,8 @@ def _dist(a, b):
 
 
 def vip_value(params, goals, pixels: bool) -> ValuePrior:
-    """goals: [len(TASK_IDS), EMBED] per-task goal embeddings (8 rows in older files) (rows of tasks without data unused)."""
+    """goals: [len(TASK_IDS), EMBED] per-task goal embeddings (8 rows in older files; rows of
+    tasks without data unused)."""
     net = Phi(pixels)
 
     def value_fn(p, inp):
@@ -81,12 +82,13 @@ def vip_loss(phi_apply, params, o0, o, o_next, g, is_goal, gamma: float = 0.98):
 
 
 def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: int,
-                     with_state: bool = False):
-    """Observations [n_success, T, ...] of the successful episodes of `source`'s rollouts,
-    cut at the first success (so the last frame shows the task done); with `with_state`,
-    (those, the same episodes' 39-float states)."""
+                     held_out: int = 0):
+    """The successful episodes among `episodes` rollouts of `source`, each cut at its first
+    success (so the last frame shows the task done), as (observations [T, ...], 39-float states
+    [T, 39]) pairs; with `held_out` > 0, also those among `held_out` more rollouts of the same
+    compiled program (other resets and noise): (train pairs, held-out pairs)."""
     prior = make_policy(source, task)
-    venv = mjx_envs.make_vec(task, episodes, action_repeat=1, frame_stack=1,
+    venv = mjx_envs.make_vec(task, episodes + held_out, action_repeat=1, frame_stack=1,
                              obs="pixels" if pixels else "state")
 
     def run(key):  # reset and actions from the one key; one step short of the horizon
@@ -96,13 +98,12 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
 
     obs, state, succ = (np.swapaxes(x, 0, 1)  # [E, T, ...]
                         for x in jax.device_get(jax.jit(run)(jax.random.key(seed))))
-    out, states = [], []
-    for o, st, s in zip(obs, state, succ):
+    train, held = [], []
+    for k, (o, st, s) in enumerate(zip(obs, state, succ)):
         if s.any():
             end = int(np.argmax(s > 0)) + 2  # through the first success step
-            out.append(o[:end])
-            states.append(st[:end])
-    return (out, states) if with_state else out
+            (train if k < episodes else held).append((o[:end], st[:end]))
+    return (train, held) if held_out else train
 
 
 def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
@@ -145,7 +146,8 @@ def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 200
     params = carry[0]
     goals = np.zeros((len(mjx_envs.TASK_IDS), EMBED), np.float32)
     for tid, es in episodes_by_task.items():
-        goals[tid] = np.asarray(net.apply(params, jnp.asarray(np.stack([e[-1] for e in es])))).mean(0)
+        last = jnp.asarray(np.stack([e[-1] for e in es]))
+        goals[tid] = np.asarray(net.apply(params, last)).mean(0)
     return params, jnp.asarray(goals), float(loss[-1])
 
 
@@ -227,11 +229,14 @@ def main(argv=None) -> None:
     if min(a.episodes, a.eval_episodes, a.steps) < 1:
         p.error("--episodes, --eval-episodes and --steps must be >= 1")
     pixels = a.obs == "pixels"
-    data = {tid: collect_episodes(t, a.source, a.episodes, pixels, a.seed)
-            for tid, t in zip(tids, a.tasks)}
-    params, goals, loss = fit_phi(data, pixels, steps=a.steps, seed=a.seed)
-    held_out = {tid: collect_episodes(t, a.source, a.eval_episodes, pixels, a.seed + 1000, True)
-                for tid, t in zip(tids, a.tasks)}
+    data, held_out = {}, {}
+    for tid, t in zip(tids, a.tasks):
+        data[tid], held_out[tid] = collect_episodes(t, a.source, a.episodes, pixels, a.seed,
+                                                    held_out=a.eval_episodes)
+    params, goals, loss = fit_phi({k: [o for o, _ in v] for k, v in data.items()}, pixels,
+                                  steps=a.steps, seed=a.seed)
+    obs_of = {k: [o for o, _ in v] for k, v in held_out.items()}
+    states_of = {k: [st for _, st in v] for k, v in held_out.items()}
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
     with open(a.out, "wb") as f:
         f.write(serialization.msgpack_serialize({"phi": serialization.to_state_dict(params),
@@ -239,11 +244,9 @@ def main(argv=None) -> None:
     record = {"out": a.out, "obs": a.obs, "tasks": a.tasks, "source": a.source,
               "steps": a.steps, "seed": a.seed, "final_loss": loss,
               "episodes": {mjx_envs.TASK_IDS[k]: len(v) for k, v in data.items()},
-              "held_out_ranking": progress_ranking(vip_value(params, goals, pixels),
-                                                   {k: o for k, (o, _) in held_out.items()}),
+              "held_out_ranking": progress_ranking(vip_value(params, goals, pixels), obs_of),
               # the hand-made potential on the same episodes, for reference
-              "oracle_ranking": progress_ranking(make_value("oracle"),
-                                                 {k: st for k, (_, st) in held_out.items()})}
+              "oracle_ranking": progress_ranking(make_value("oracle"), states_of)}
     with open(os.path.splitext(a.out)[0] + ".json", "w") as f:
         json.dump(record, f, indent=2)
     print(json.dumps(record))

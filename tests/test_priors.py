@@ -229,10 +229,12 @@ def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
 
 def test_vip_held_out_episodes_carry_their_states_and_the_oracle_ranks_them_by_progress():
     from priors import vip
-    obs, states = vip.collect_episodes("drawer-close", "expert", 3, False, 0, with_state=True)
-    assert len(obs) == len(states) >= 2
-    for o, st in zip(obs, states):
+    train, held = vip.collect_episodes("drawer-close", "expert", 2, False, 0, held_out=3)
+    assert len(train) == 2 and len(held) == 3  # the expert solves every reset
+    for o, st in train + held:
         np.testing.assert_array_equal(o, st)  # state obs: the observation is the state
+    assert not any(np.array_equal(a[0][0], b[0][0]) for a in train for b in held)
+    states = [st for _, st in held]
     rank = vip.progress_ranking(priors.make_value("oracle"), {mjx_envs.task_id("drawer-close"):
                                                                states})["drawer-close"]
     assert rank["episodes"] == len(states) and rank["spearman"] > 0.8, rank
