@@ -9,14 +9,15 @@
 # V against the step index on 16 unseen successful episodes). Each fit under its own timeout;
 # one JSON line each in RESULTS_DIR/vip.jsonl. Ship a fit with
 #   cp RESULTS_DIR/vip-pixels.* priors/weights/
-# Environment: OBS (default: pixels state), TIMEOUT (540 s per fit), STEPS (16000: one phi for eight tasks needs ~8x
-# the one-task 2000), EPISODES (32).
+# Environment: OBS (default: pixels state), TIMEOUT (540 s per fit), EPISODES (32), STEPS
+# (16000: with 2000 the eight-task state VIP ranks worse on six of the eight, docs/results.md).
 set -u -o pipefail
 dir=${1:?usage: vip.sh RESULTS_DIR}
 here=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$dir"; dir=$(cd "$dir" && pwd)
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
-tasks="drawer-open drawer-close button-press-topdown window-close door-open door-unlock bin-picking hammer"
+tasks="drawer-open drawer-close button-press-topdown window-close door-open door-unlock
+  bin-picking hammer"
 for obs in ${OBS:-pixels state}; do
   echo "== vip $obs start $(date -u +%T)" | tee -a "$dir/log.txt"
   (cd "$here" && timeout "${TIMEOUT:-540}" python -m priors.vip --obs "$obs" --tasks $tasks \
