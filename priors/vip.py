@@ -85,8 +85,8 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
                      held_out: int = 0):
     """The successful episodes among `episodes` rollouts of `source`, each cut at its first
     success (so the last frame shows the task done), as (observations [T, ...], 39-float states
-    [T, 39]) pairs; with `held_out` > 0, also those among `held_out` more rollouts of the same
-    compiled program (other resets and noise): (train pairs, held-out pairs)."""
+    [T, 39]) pairs, and those among `held_out` more rollouts of the same compiled program
+    (other resets and noise): (train pairs, held-out pairs)."""
     prior = make_policy(source, task)
     venv = mjx_envs.make_vec(task, episodes + held_out, action_repeat=1, frame_stack=1,
                              obs="pixels" if pixels else "state")
@@ -103,7 +103,7 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
         if s.any():
             end = int(np.argmax(s > 0)) + 2  # through the first success step
             (train if k < episodes else held).append((o[:end], st[:end]))
-    return (train, held) if held_out else train
+    return train, held
 
 
 def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 2000,
@@ -155,26 +155,40 @@ def _ranks(x: np.ndarray) -> np.ndarray:
     return np.argsort(np.argsort(x, kind="stable"), kind="stable").astype(np.float64)
 
 
-def progress_ranking(prior: ValuePrior, episodes_by_task: dict[int, list]) -> dict:
+def progress_ranking(prior: ValuePrior, episodes_by_task: dict[int, list],
+                     batch: int = 1024) -> dict:
     """How well `prior` orders states by task progress, per task, on successful episodes cut at
     their first success (`collect_episodes`; progress = the step index): `spearman`, the mean
     over episodes of Spearman's rho between V(o_t) and t (1: V rises monotonically to the goal,
     0: unrelated); `end_above_start`, the fraction of episodes whose last state scores above
-    their first; `rises`, the fraction of consecutive steps where V goes up."""
+    their first; `rises`, the fraction of consecutive steps where V goes up. V is computed for
+    all frames at once, in fixed-size batches (one compile)."""
+    eps = [(tid, e) for tid, es in episodes_by_task.items() for e in es]
+    out = {mjx_envs.TASK_IDS[tid]: {"episodes": 0, "spearman": None, "end_above_start": None,
+                                    "rises": None} for tid in episodes_by_task}
+    if not eps:
+        return out
+    frames = np.concatenate([e for _, e in eps])
+    tids = np.concatenate([np.full(len(e), tid, np.int32) for tid, e in eps])
+    pad = -len(frames) % batch
+    frames = np.concatenate([frames, np.repeat(frames[-1:], pad, 0)])
+    tids = np.concatenate([tids, np.repeat(tids[-1:], pad)])
     value = jax.jit(lambda o, tid: priors_value(prior, _input(o, tid, prior.reads)))
-    out = {}
-    for tid, eps in episodes_by_task.items():
-        rho, end, rises = [], [], []
-        for e in eps:
-            v = np.asarray(value(jnp.asarray(e), tid), np.float64)
-            r, t = _ranks(v), np.arange(len(v), dtype=np.float64)
-            rho.append(float(np.corrcoef(r, t)[0, 1]) if np.std(r) > 0 else 0.0)
-            end.append(float(v[-1] > v[0]))
-            rises.append(float(np.mean(np.diff(v) > 0)))
-        out[mjx_envs.TASK_IDS[tid]] = {
-            "episodes": len(eps), "spearman": float(np.mean(rho)) if eps else None,
-            "end_above_start": float(np.mean(end)) if eps else None,
-            "rises": float(np.mean(rises)) if eps else None}
+    v_all = np.concatenate([np.asarray(value(frames[i:i + batch], tids[i:i + batch]), np.float64)
+                            for i in range(0, len(frames), batch)])
+    per_task: dict[int, list] = {}
+    start = 0
+    for tid, e in eps:
+        v = v_all[start:start + len(e)]
+        start += len(e)
+        r, t = _ranks(v), np.arange(len(v), dtype=np.float64)
+        rho = float(np.corrcoef(r, t)[0, 1]) if np.std(r) > 0 else 0.0
+        per_task.setdefault(tid, []).append((rho, float(v[-1] > v[0]),
+                                             float(np.mean(np.diff(v) > 0))))
+    for tid, rows in per_task.items():
+        rho, end, rises = np.mean(rows, axis=0)
+        out[mjx_envs.TASK_IDS[tid]] = {"episodes": len(rows), "spearman": float(rho),
+                                       "end_above_start": float(end), "rises": float(rises)}
     return out
 
 
@@ -215,7 +229,8 @@ def main(argv=None) -> None:
     p.add_argument("--obs", choices=("state", "pixels"), default="state")
     p.add_argument("--episodes", type=int, default=32, help="rollouts per task")
     p.add_argument("--eval-episodes", type=int, default=16,
-                   help="held-out rollouts per task (another seed) for the ranking report")
+                   help="more rollouts per task (other resets and noise), held out for the "
+                   "ranking report")
     p.add_argument("--steps", type=int, default=2000)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--out", required=True)

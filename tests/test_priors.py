@@ -220,6 +220,11 @@ def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
     assert rank["episodes"] == 4 and rank["spearman"] > 0.9 and rank["end_above_start"] == 1.0
     backwards = vip.progress_ranking(prior, {tid: [e[::-1] for e in episodes[:4]]})
     assert backwards["drawer-open"]["spearman"] < -0.9 and backwards["drawer-open"]["rises"] < 0.5
+    # batches that split episodes and pad the last one give the same numbers
+    for b in (32, 7):
+        again = vip.progress_ranking(prior, {tid: [e[::-1] for e in episodes[:4]]}, batch=b)
+        for k in ("spearman", "end_above_start", "rises"):
+            assert again["drawer-open"][k] == pytest.approx(backwards["drawer-open"][k], abs=1e-6)
     with pytest.raises(ValueError, match="no weights"):
         priors.make_value(f"vip:{tmp_path / 'nope'}")
     assert priors.make_value(f"vip:{path}", "drawer-open-v3").name == "vip"

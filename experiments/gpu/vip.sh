@@ -6,7 +6,7 @@
 #
 # Writes RESULTS_DIR/vip-{pixels,state}.msgpack and, beside each, its record (.json: training
 # episodes per task, final loss, and the held-out progress ranking per task: Spearman's rho of
-# V against the step index on 16 unseen successful episodes). Each fit under its own timeout;
+# V against the step index on the successful ones of 16 held-out rollouts). Each fit under its own timeout;
 # one JSON line each in RESULTS_DIR/vip.jsonl. Ship a fit with
 #   cp RESULTS_DIR/vip-pixels.* priors/weights/
 # Environment: OBS (default: pixels state), TIMEOUT (540 s per fit), EPISODES (32), STEPS
