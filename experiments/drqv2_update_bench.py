@@ -10,7 +10,11 @@ and vmapped over `--runs` runs (each its own agent and batches); updates/s count
 
     python experiments/drqv2_update_bench.py --drqv2-dir ~/src/drqv2 [--runs 1 16] [--updates 200]
 
-Prints one JSON line per measurement (median of `--repeats` timings).
+Prints one JSON line per measurement (median of `--repeats` timings). The official agent runs
+with `torch.backends.cudnn.benchmark = True`, as its `train.py` sets. Ours also reports XLA's
+FLOP count of one update (`flops_per_update`, of the traced program before fusion) and the
+FLOP rate it implies. The official file's commit is `DRQV2_COMMIT`, else a `COMMIT` file in
+`--drqv2-dir`, else `git rev-parse HEAD` where that folder is a checkout of its own.
 """
 
 from __future__ import annotations
@@ -22,6 +26,8 @@ import subprocess
 import sys
 import time
 import types
+
+sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # fac_jax
 
 OBS = (84, 84, 9)  # NHWC for ours; the official agent takes (9, 84, 84)
 ACTION, BATCH = 4, 256
@@ -49,6 +55,7 @@ def official(drqv2_dir: str, updates: int, batches: int, repeats: int,
     sys.path.insert(0, drqv2_dir)
     import drqv2  # noqa: E402
 
+    torch.backends.cudnn.benchmark = True  # as drqv2's train.py
     dev = torch.device(device)
     sync = torch.cuda.synchronize if dev.type == "cuda" else (lambda: None)
     agent = drqv2.DrQV2Agent(obs_shape=(OBS[2], OBS[0], OBS[1]), action_shape=(ACTION,),
@@ -85,6 +92,7 @@ def official(drqv2_dir: str, updates: int, batches: int, repeats: int,
     t = _median(times)
     return {"impl": "official-drqv2", "runs": 1, "updates_per_s": updates / t,
             "s_per_update": t / updates, "torch": torch.__version__,
+            "cudnn_benchmark": torch.backends.cudnn.benchmark,
             "cudnn_allow_tf32": torch.backends.cudnn.allow_tf32,
             "matmul_allow_tf32": torch.backends.cuda.matmul.allow_tf32,
             "device": torch.cuda.get_device_name(0) if dev.type == "cuda" else "cpu",
@@ -150,18 +158,44 @@ def ours(runs: int, updates: int, batches: int, repeats: int, encoder_dtype: str
         jax.block_until_ready(loss)
         times.append(time.perf_counter() - t0)
     t = _median(times)
+
+    def one(agent, data, key):  # one update, for XLA's FLOP count
+        batch, succ = jax.tree.map(lambda x: x[0], data)
+        return update(nets, agent, hp, batch, succ, key, 0.5, 0.0)[0]
+
+    one = jax.jit(jax.vmap(one) if runs > 1 else one)
+    flops = _flops(one.lower(agent, data, keys))
+    flops = flops / runs if flops else None
     return {"impl": "fac-jax", "runs": runs, "encoder_dtype": encoder_dtype,
             "updates_per_s": runs * updates / t, "s_per_update": t / (runs * updates),
+            "flops_per_update": flops,
+            "tflop_per_s": flops * runs * updates / t / 1e12 if flops else None,
             "compile_s": compile_s, "finite": bool(jnp.isfinite(loss).all()),
             "jax": jax.__version__, "device": str(jax.devices()[0].device_kind)}
 
 
+def _flops(lowered) -> float | None:
+    """XLA's FLOP count of a lowered program (None where the backend gives none)."""
+    ca = lowered.cost_analysis()
+    ca = ca[0] if isinstance(ca, (list, tuple)) and ca else ca
+    return float(ca["flops"]) if isinstance(ca, dict) and ca.get("flops") else None
+
+
 def _commit(path: str) -> str | None:
+    """The official file's commit: DRQV2_COMMIT, a COMMIT file beside it, or the HEAD of `path`
+    where `path` is a git checkout's top (not a folder inside another repository)."""
+    if os.environ.get("DRQV2_COMMIT"):
+        return os.environ["DRQV2_COMMIT"]
+    marker = os.path.join(path, "COMMIT")
+    if os.path.isfile(marker):
+        return open(marker).read().strip() or None
     try:
-        return subprocess.run(["git", "-C", path, "rev-parse", "HEAD"], capture_output=True,
-                              text=True, check=True).stdout.strip()
+        git = lambda *a: subprocess.run(["git", "-C", path, *a], capture_output=True,  # noqa: E731
+                                        text=True, check=True).stdout.strip()
+        top = git("rev-parse", "--show-toplevel")
+        return git("rev-parse", "HEAD") if os.path.samefile(top, path) else None
     except (OSError, subprocess.CalledProcessError):
-        return os.environ.get("DRQV2_COMMIT")
+        return None
 
 
 def main(argv=None) -> int:

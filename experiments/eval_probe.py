@@ -122,6 +122,7 @@ def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--task", default="drawer-close")
     ap.add_argument("--seeds", type=int, default=2)
+    ap.add_argument("--first-seed", type=int, default=1, help="seeds first-seed .. +seeds-1")
     ap.add_argument("--frames", type=int, default=50_000)
     ap.add_argument("--eval-every", type=int, default=5000)
     ap.add_argument("--noise", type=float, nargs="*", default=[0.1, 0.3])
@@ -134,12 +135,14 @@ def main(argv=None) -> None:
     cfg = replace_paths(cfg, parse_sets(args.set))
     validate(cfg)
     n = args.seeds
+    if n < 1 or args.first_seed < 0:
+        ap.error("--seeds must be >= 1 and --first-seed >= 0")
     trainer = make_train(cfg, num_runs=n, vmapped=n > 1)
     chunk, total = run_files.eval_schedule(trainer.setup.cfg, trainer.frames_per_iteration)
     init = jax.jit(jax.vmap(trainer.init))
     run = jax.jit(jax.vmap(lambda ts: trainer.run(ts, chunk)))
     probe = jax.jit(jax.vmap(make_probe(trainer, args.noise, args.prior_p)))
-    seeds = list(range(1, n + 1))
+    seeds = list(range(args.first_seed, args.first_seed + n))
     ts, t0 = init(jnp.stack([jax.random.key(s) for s in seeds])), time.perf_counter()
     for it in range(chunk, total + 1, chunk):
         ts, m = run(ts)

@@ -97,20 +97,23 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
     t0 = time.perf_counter()
     compiled = run_j.lower(ts).compile()
     compile_s = time.perf_counter() - t0
-    ts, _ = compiled(ts)  # warm: fills the replay past the n-step minimum
-    jax.block_until_ready(ts)
+    for _ in range(1 + cfg.agent.nstep + cfg.frame_stack):  # warm: replay past the n-step minimum
+        ts, m = compiled(ts)
+        if bool(jnp.all(m["updated"][..., -1] > 0)):
+            break
     t0 = time.perf_counter()
     ts, m = compiled(ts)
     jax.block_until_ready(m)
     run_s = time.perf_counter() - t0
     frames = runs * iterations * trainer.frames_per_iteration
-    updates = runs * iterations * trainer.setup.sizes.updates_per_iteration
+    # counted, not assumed: an iteration before the replay's minimum does none
+    updates = int(jnp.sum(m["updated"])) * trainer.setup.sizes.updates_per_iteration
     per_run_fps = frames / runs / run_s
     return {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs, "runs": runs,
             "hidden_dim": cfg.agent.hidden_dim, "batch_size": cfg.agent.batch_size,
             "frames_per_s": frames / run_s, "updates_per_s": updates / run_s,
             "runs_of_100k_frames_per_hour": 3600 * per_run_fps * runs / 100_000,
-            "compile_s": compile_s, "timed_iterations": iterations,
+            "compile_s": compile_s, "timed_iterations": iterations, "timed_updates": updates,
             "device": str(jax.devices()[0].device_kind), "backend": jax.default_backend()}
 
 

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
+from typing import Callable
+
 import flax.linen as nn
 import jax
 from jax.custom_batching import custom_vmap
 import jax.numpy as jnp
+
+from fac_jax.conv import conv_general_dilated
 
 
 def orthogonal(scale: float):
@@ -29,11 +33,14 @@ def orthogonal(scale: float):
 
 
 class Encoder(nn.Module):
-    """4 conv 3x3, 32 channels, first stride 2, on obs/255 - 0.5 (NHWC uint8 in).
+    """4 conv 3x3, 32 channels, first stride 2, on obs/255 - 0.5 (NHWC uint8 in); the
+    convolutions' gradient is `fac_jax.conv`'s (fast on the CPU inside training's loops;
+    `conv=jax.lax.conv_general_dilated` gives autodiff's, for comparison).
     `dtype`: compute dtype of the convolutions (float32 parameters either way); the features
     come out float32."""
 
     dtype: str = "float32"
+    conv: Callable = conv_general_dilated
 
     @nn.compact
     def __call__(self, pixels: jax.Array) -> jax.Array:
@@ -41,7 +48,8 @@ class Encoder(nn.Module):
         for i in range(4):
             x = nn.relu(nn.Conv(32, (3, 3), strides=2 if i == 0 else 1, padding="VALID",
                                 kernel_init=orthogonal(jnp.sqrt(2.0)), dtype=self.dtype,
-                                param_dtype=jnp.float32)(x))
+                                param_dtype=jnp.float32,
+                                conv_general_dilated=self.conv)(x))
         return x.reshape(x.shape[:-3] + (-1,)).astype(jnp.float32)
 
 

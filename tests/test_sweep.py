@@ -224,6 +224,20 @@ def test_orthogonal_init_under_vmap_matches_one_at_a_time():
     np.testing.assert_allclose(batched[0].T @ batched[0], np.eye(5), atol=1e-5)
 
 
+def test_bench_train_times_iterations_that_update():
+    """Fewer iterations than the replay's minimum: the warm-up repeats until updates run, and
+    the updates timed are counted from the metrics."""
+    from fac_jax import config as C
+    from fac_jax.bench import bench_train
+
+    cfg = C.TrainConfig(task="drawer-close", num_envs=2, eval_episodes=2, frames=2000,
+                        success_buffer_episodes=2,
+                        agent=C.AgentConfig(hidden_dim=16, feature_dim=8, batch_size=8))
+    out = bench_train(cfg, runs=1, iterations=2)
+    assert out["timed_updates"] == 2 * round(cfg.agent.utd * cfg.num_envs) > 0
+    assert out["updates_per_s"] > 0
+
+
 def test_bench_train_rejects_bad_input_before_compiling():
     assert cli.main(["bench", "train", "--task", "drawer-opn"]) == 2
     assert cli.main(["bench", "train", "--set", "agent.utd=0.3"]) == 2

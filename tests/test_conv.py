@@ -1,0 +1,66 @@
+"""fac_jax.conv: the encoder's convolution gradient, equal to autodiff's and, on the CPU,
+compiled to canonical convolutions inside a loop body."""
+
+import re
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from jax import lax
+
+from fac_jax.conv import _grads_canonical, conv_general_dilated
+from fac_jax.networks import Encoder
+
+NHWC = ("NHWC", "HWIO", "NHWC")
+
+
+@pytest.mark.parametrize("shape,cin,stride", [((9, 11), 5, 1), ((17, 14), 3, 2),
+                                              ((84, 84), 9, 2), ((41, 41), 32, 1)])
+def test_gradient_equals_autodiff(shape, cin, stride):
+    k = jax.random.split(jax.random.key(0), 3)
+    x = jax.random.normal(k[0], (2, *shape, cin))
+    w = jax.random.normal(k[1], (3, 3, cin, 4))
+    s = (stride, stride)
+    ref = lambda x, w: lax.conv_general_dilated(  # noqa: E731
+        x, w, s, "VALID", dimension_numbers=NHWC)
+    ours = lambda x, w: conv_general_dilated(x, w, s, "VALID", dimension_numbers=NHWC)  # noqa: E731
+    g = jax.random.normal(k[2], ref(x, w).shape)
+    np.testing.assert_array_equal(np.asarray(ours(x, w)), np.asarray(ref(x, w)))
+    want = jax.vjp(ref, x, w)[1](g)
+    for got in (jax.vjp(ours, x, w)[1](g), _grads_canonical(s, x, w, g)):
+        for a, b in zip(got, want):
+            assert a.shape == b.shape
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-4)
+
+
+def test_other_convolutions_pass_through_to_lax():
+    x = jax.random.normal(jax.random.key(0), (1, 8, 8, 3))
+    w = jax.random.normal(jax.random.key(1), (3, 3, 3, 2))
+    for kw in ({"padding": "SAME"}, {"padding": "VALID", "rhs_dilation": (2, 2)}):
+        np.testing.assert_array_equal(
+            np.asarray(conv_general_dilated(x, w, (1, 1), dimension_numbers=NHWC, **kw)),
+            np.asarray(lax.conv_general_dilated(x, w, (1, 1), dimension_numbers=NHWC, **kw)))
+
+
+def _labels_in_loop(conv) -> set[str]:
+    enc = Encoder(conv=conv)
+    obs = jnp.zeros((2, 4, 84, 84, 9), jnp.uint8)
+    params = enc.init(jax.random.key(0), obs[0])
+
+    def run(p):
+        def step(p, x):
+            g = jax.grad(lambda q: jnp.sum(enc.apply(q, x) ** 2))(p)
+            return jax.tree.map(lambda a, b: a - b, p, g), None
+        return jax.lax.scan(step, p, obs)[0]
+
+    hlo = jax.jit(run).lower(params).compile().as_text()
+    return set(re.findall(r"dim_labels=([\w>-]+)", hlo))
+
+
+@pytest.mark.skipif(jax.default_backend() != "cpu", reason="the CPU compiler's behaviour")
+def test_cpu_loop_body_keeps_every_convolution_canonical():
+    assert _labels_in_loop(conv_general_dilated) == {"b01f_01io->b01f"}
+    # what it avoids: autodiff's gradient stays non-canonical inside the loop (if XLA ever
+    # canonicalises it there too, fac_jax.conv is no longer needed)
+    assert _labels_in_loop(lax.conv_general_dilated) != {"b01f_01io->b01f"}
