@@ -2,11 +2,13 @@
 success and return), and its stall terms mark an actor that never moves."""
 
 import dataclasses
+import json
 
 import jax
 import numpy as np
+import pytest
 
-from experiments.eval_probe import make_probe
+from experiments.eval_probe import main, make_probe
 from fac_jax import AgentConfig, TrainConfig, make_train, run_files
 
 TINY = TrainConfig(task="drawer-close", num_envs=2, seed_frames=8, replay_size=400,
@@ -42,3 +44,23 @@ def test_an_actor_whose_mean_is_zero_stalls_in_every_episode():
     assert float(p["success"]) == 0.0 and float(p["stall"]) == 1.0
     assert float(p["states_stalled"]) == quarter * TINY.eval_episodes
     assert float(p["mu_xyz_all"]) == 0.0 and float(p["expert_xyz_stalled"]) > 0.5
+
+
+def test_bad_seed_counts_are_refused_before_anything_compiles(capsys):
+    for argv in (["--seeds", "0"], ["--first-seed", "-1"]):
+        with pytest.raises(SystemExit):
+            main(argv)
+        assert "--first-seed >= 0" in capsys.readouterr().err
+
+
+def test_first_seed_names_the_rows_and_seeds_the_run(capsys):
+    tiny = ["--frames", "48", "--eval-every", "24", "--noise", "--set", "num_envs=2",
+            "seed_frames=8", "replay_size=400", "eval_episodes=3", "success_buffer_episodes=4",
+            "agent.batch_size=8", "agent.hidden_dim=32", "agent.feature_dim=8"]
+    rows = {}
+    for first in (1, 4):
+        main(["--seeds", "1", "--first-seed", str(first)] + tiny)
+        out = [json.loads(line) for line in capsys.readouterr().out.splitlines()]
+        assert [r["seed"] for r in out] == [first, first] and [r["frames"] for r in out] == [24, 48]
+        rows[first] = out[-1]
+    assert rows[1]["q_mean"] != rows[4]["q_mean"]  # another seed, another run
