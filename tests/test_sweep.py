@@ -47,6 +47,21 @@ def test_bad_grids_fail_before_compile(tmp_path):
     assert cli._parse_set(["agent.lam=10", "obs=pixels"]) == {"agent.lam": 10, "obs": "pixels"}
 
 
+@pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(ROOT, "experiments", "grids",
+                                                           "*.py"))), ids=os.path.basename)
+def test_shipped_grid_files_expand_to_valid_configs(path):
+    grid = load_grid(path)
+    runs = expand(grid)
+    assert len(runs) == len(grid.variants) * len(grid.tasks) * grid.seeds
+    for r in runs:  # every variant's overrides reached its config
+        v = next(v for v in grid.variants if v.name == r.variant)
+        for k, want in (grid.base | v.overrides).items():
+            got = r.cfg
+            for part in k.split("."):
+                got = getattr(got, part)
+            assert got == want, (r.variant, k)
+
+
 def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     runs = expand(BUILTIN["policy-noise"], tasks=["drawer-close", "door-open"], seeds=3)
     assert len(runs) == 2 * 6 * 3 and len({r.name for r in runs}) == len(runs)
