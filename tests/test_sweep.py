@@ -3,6 +3,7 @@ a diverging run kept apart, resume (between and inside programs), and sharding o
 CPU devices in each of two jax.distributed processes giving the results of one device."""
 
 import csv
+import functools
 import glob
 import json
 import os
@@ -56,10 +57,7 @@ def test_shipped_grid_files_expand_to_valid_configs(path):
     for r in runs:  # every variant's overrides reached its config
         v = next(v for v in grid.variants if v.name == r.variant)
         for k, want in (grid.base | v.overrides).items():
-            got = r.cfg
-            for part in k.split("."):
-                got = getattr(got, part)
-            assert got == want, (r.variant, k)
+            assert functools.reduce(getattr, k.split("."), r.cfg) == want, (r.variant, k)
 
 
 def test_runs_share_a_program_only_when_seed_and_hparams_differ():
