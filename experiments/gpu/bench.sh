@@ -9,6 +9,8 @@
 #   pix1     `fac bench train` pixels, 1 run            pixR    16 vmapped pixel runs
 #   drqv2    experiments/drqv2_update_bench.py: the official DrQ-v2 update (from DRQV2_DIR, a
 #            copy of facebookresearch/drqv2) beside ours, 1 and 16 runs, float32 and bf16
+#   official the official DrQ-v2 update alone (one run, float32), to re-time it beside an
+#            earlier `drqv2` step's numbers of ours
 #   state    `fac bench train` state: 1, 16, 64 vmapped runs
 #   pix1bf / pixRbf   pix1 / pixR with the bf16 encoder
 #   prof     `--profile` of one pixel run: update share, bound, top kernels
@@ -61,6 +63,10 @@ for s in $steps; do case $s in
           export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
           run 200 drqv2 python \
             experiments/drqv2_update_bench.py $d --runs 1 16 --encoder-dtype float32 bfloat16 ;;
-  *) echo "unknown step $s (known: warmup pix1 pixR pix1bf pixRbf prof state drqv2)" >&2; exit 2 ;;
+  official) export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
+          run 150 official python experiments/drqv2_update_bench.py --drqv2-dir "$drqv2" \
+            --runs 1 --official-only ;;
+  *) echo "unknown step $s (known: warmup pix1 pixR pix1bf pixRbf prof state drqv2 official)" >&2
+     exit 2 ;;
 esac; done
 ls -la "$results" >> "$results/log.txt"
