@@ -77,16 +77,12 @@ def _steady(cfg: C.TrainConfig | C.Resolved, **agent) -> C.Resolved:
     return dataclasses.replace(res, cfg=c)
 
 
-def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int = 50) -> dict:
-    """Times `iterations` iterations of all envs (after the seed frames, so every iteration
-    does its gradient updates) for `runs` vmapped runs."""
-    if runs < 1 or iterations < 1:
-        raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
-    res = _steady(cfg)
-    cfg = res.cfg
+def _compiled(res: C.Resolved, runs: int, iterations: int):
+    """(trainer, `run` of `iterations` iterations compiled for `runs` vmapped runs, its
+    initial state, compile seconds)."""
     trainer = make_train(res, num_runs=runs)
     init, run, _ = trainer
-    keys = jax.random.split(jax.random.key(cfg.seed), runs)
+    keys = jax.random.split(jax.random.key(res.cfg.seed), runs)
     if runs > 1:
         init_j = jax.jit(jax.vmap(init))
         run_j = jax.jit(jax.vmap(lambda ts: run(ts, iterations)))
@@ -96,11 +92,28 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
     ts = init_j(keys)
     t0 = time.perf_counter()
     compiled = run_j.lower(ts).compile()
-    compile_s = time.perf_counter() - t0
-    for _ in range(1 + cfg.agent.nstep + cfg.frame_stack):  # warm: replay past the n-step minimum
+    return trainer, compiled, ts, time.perf_counter() - t0
+
+
+def _warm(compiled, ts, cfg: C.TrainConfig):
+    """`ts` after calls of `compiled` until every run's last iteration updates (the replay
+    past its n-step minimum)."""
+    for _ in range(1 + cfg.agent.nstep + cfg.frame_stack):
         ts, m = compiled(ts)
         if bool(jnp.all(m["updated"][..., -1] > 0)):
             break
+    return ts
+
+
+def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int = 50) -> dict:
+    """Times `iterations` iterations of all envs (after the seed frames, so every iteration
+    does its gradient updates) for `runs` vmapped runs."""
+    if runs < 1 or iterations < 1:
+        raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
+    res = _steady(cfg)
+    cfg = res.cfg
+    trainer, compiled, ts, compile_s = _compiled(res, runs, iterations)
+    ts = _warm(compiled, ts, cfg)
     t0 = time.perf_counter()
     ts, m = compiled(ts)
     jax.block_until_ready(m)
@@ -201,20 +214,22 @@ def update_cost(cfg: C.TrainConfig | C.Resolved) -> dict:
     return out
 
 
-def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: str) -> dict:
-    """One traced `run` of `iterations` iterations (compiled and warmed first), summarised by
-    `summarize_trace`; plus the same config with one gradient update per iteration, so the
-    cost of one update and of everything else per iteration follow from the two timings."""
+def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: str,
+                  runs: int = 1) -> dict:
+    """One traced call of `run` (`iterations` iterations of `runs` vmapped runs, compiled and
+    warmed first), summarised by `summarize_trace`; plus the same config with one gradient
+    update per iteration, so the cost of one update and of everything else per iteration
+    (all runs together) follow from the two timings."""
+    if runs < 1 or iterations < 1:
+        raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
     res = _steady(cfg)
     cfg = res.cfg
-    out = {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs,
+    out = {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs, "runs": runs,
            "device": str(jax.devices()[0].device_kind)}
     times = {}
     for utd in (cfg.agent.utd, 1.0 / cfg.num_envs):
-        init, run, _ = make_train(_steady(res, utd=utd))
-        ts = jax.jit(init)(jax.random.key(cfg.seed))
-        compiled = jax.jit(lambda t: run(t, iterations)).lower(ts).compile()
-        ts, _ = compiled(ts)
+        _, compiled, ts, _ = _compiled(_steady(res, utd=utd), runs, iterations)
+        ts = _warm(compiled, ts, cfg)
         jax.block_until_ready(ts)
         t0 = time.perf_counter()
         if utd == cfg.agent.utd:
@@ -237,7 +252,8 @@ def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: s
             "s_per_update": per_update, "update_fraction": u_hi * per_update / per_iter,
             "s_per_iteration_without_updates": per_iter - u_hi * per_update,
             "s_for_100k_frames": per_iter * 100_000 / (cfg.num_envs * cfg.action_repeat)}
-    out |= update_cost(res)
+    out["runs_of_100k_frames_per_hour"] = runs * 3600 / out["s_for_100k_frames"]
+    out |= update_cost(res)  # one run's update: `runs` of them share each update step
     if "bound_s_per_update" in out:
-        out["update_fraction_of_bound"] = out["bound_s_per_update"] / per_update
+        out["update_fraction_of_bound"] = runs * out["bound_s_per_update"] / per_update
     return out

@@ -52,6 +52,9 @@ def _bench_train(args) -> int:
             if value is not None and path in over and over[path] != value:
                 raise ValueError(f"--{path.replace('_', '-')} {value} and {path}={over[path]!r} "
                                  "(--set or a config flag) disagree; give one")
+        bad = [n for n in [*args.runs, args.profile_runs, args.iterations] if n < 1]
+        if bad:
+            raise ValueError(f"--runs, --profile-runs and --iterations must be >= 1, got {bad[0]}")
         defaults = {"task": "drawer-close", "num_envs": 16}  # the benchmarks' usual setting
         cfg = C.replace_paths(C.preset(args.preset), {
             **defaults, **{k: v for k, v in given.items() if v is not None}, **over})
@@ -67,7 +70,8 @@ def _bench_train(args) -> int:
         print(json.dumps(bench_train(cfg, runs=r, iterations=args.iterations)), flush=True)
     if args.profile:
         from fac_jax.bench import profile_train
-        print(json.dumps(profile_train(cfg, args.iterations, args.profile)), flush=True)
+        print(json.dumps(profile_train(cfg, args.iterations, args.profile,
+                                       runs=args.profile_runs)), flush=True)
     return 0
 
 
@@ -233,8 +237,9 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--iterations", type=int, default=50, help="timed iterations of all envs")
     bt.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE", help=FIELDS_HELP)
     bt.add_argument("--profile", default=None, metavar="DIR",
-                    help="also trace one run (jax.profiler, into DIR) and print GPU time per "
-                         "kernel category, and the cost per gradient update")
+                    help="also trace --profile-runs vmapped runs (jax.profiler, into DIR) and "
+                         "print GPU time per kernel category, and the cost per gradient update")
+    bt.add_argument("--profile-runs", type=int, default=1, help="vmapped runs --profile traces")
     bt.set_defaults(fn=_bench_train)
     demo = sub.add_parser("demo", help="Meta-World's scripted policy on our envs")
     demo.add_argument("--task", default="drawer-close")

@@ -251,6 +251,24 @@ def test_bench_train_times_iterations_that_update():
     assert out["updates_per_s"] > 0
 
 
+def test_profile_train_of_vmapped_runs(tmp_path):
+    """--profile of 2 vmapped runs: traced, and the per-update split counts both runs."""
+    from fac_jax import config as C
+    from fac_jax.bench import profile_train
+
+    cfg = C.TrainConfig(task="drawer-close", num_envs=2, eval_episodes=2, frames=2000,
+                        success_buffer_episodes=2,
+                        agent=C.AgentConfig(hidden_dim=16, feature_dim=8, batch_size=8))
+    out = profile_train(cfg, iterations=2, trace_dir=str(tmp_path), runs=2)
+    assert out["runs"] == 2 and out["updates_per_iteration"] == round(cfg.agent.utd * 2)
+    assert "trace" in out and out["s_per_iteration"] > 0
+    assert out["runs_of_100k_frames_per_hour"] == pytest.approx(
+        2 * 3600 / out["s_for_100k_frames"])
+    assert any(tmp_path.rglob("*.xplane.pb"))  # the trace was written
+
+
 def test_bench_train_rejects_bad_input_before_compiling():
     assert cli.main(["bench", "train", "--task", "drawer-opn"]) == 2
     assert cli.main(["bench", "train", "--set", "agent.utd=0.3"]) == 2
+    assert cli.main(["bench", "train", "--profile", "/tmp/x", "--profile-runs", "0"]) == 2
+    assert cli.main(["bench", "train", "--runs", "1", "0"]) == 2

@@ -14,6 +14,7 @@
 #   state    `fac bench train` state: 1, 16, 64 vmapped runs
 #   pix1bf / pixRbf   pix1 / pixR with the bf16 encoder
 #   prof     `--profile` of one pixel run: update share, bound, top kernels
+#   profR    the same of 16 vmapped pixel runs (what costs more per run than one run alone)
 # Results: RESULTS_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
 # RESULTS_DIR/log.txt (step times), RESULTS_DIR/stderr.txt, RESULTS_DIR/nvidia-smi.txt.
 # Environment: BENCH_SECONDS (whole budget, default 3600; a step that would pass it is cut to
@@ -22,7 +23,7 @@
 # commit measured, where this is no git checkout).
 set -u -o pipefail
 results=${1:?usage: bench.sh RESULTS_DIR [STEP...]}; shift
-steps=${*:-warmup pix1 drqv2 pixR state pix1bf pixRbf prof}
+steps=${*:-warmup pix1 drqv2 pixR state pix1bf pixRbf prof profR official}
 here=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$results"; results=$(cd "$results" && pwd)
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
@@ -56,6 +57,8 @@ for s in $steps; do case $s in
   pix1bf) run 150 pix1bf $(fac $px --runs 1 --iterations 100 $bf) ;;
   pixRbf) run 240 pixRbf $(fac $px --runs 16 --iterations 30 $bf) ;;
   prof)   run 200 prof $(fac $px --runs --iterations 20 --profile /tmp/fac-trace) ;;
+  profR)  run 300 profR $(fac $px --runs --profile-runs 16 --iterations 6 \
+            --profile /tmp/fac-trace-16) ;;
   state)  run 240 state $(fac bench train --task drawer-close --obs state --runs 1 16 64 \
             --iterations 100) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
@@ -66,7 +69,7 @@ for s in $steps; do case $s in
   official) export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
           run 150 official python experiments/drqv2_update_bench.py --drqv2-dir "$drqv2" \
             --runs 1 --official-only ;;
-  *) echo "unknown step $s (known: warmup pix1 pixR pix1bf pixRbf prof state drqv2 official)" >&2
+  *) echo "unknown step $s (known: warmup pix1 pixR pix1bf pixRbf prof profR state drqv2 official)" >&2
      exit 2 ;;
 esac; done
 ls -la "$results" >> "$results/log.txt"
