@@ -6,7 +6,7 @@
 
 Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `distilled:PATH`
 (BC network, `python -m priors.distilled`), `none`; followed by
-`+`-joined corruptions `discretize`, `uniform(p)`, `invert(p)`. Value priors: `oracle`,
+`+`-joined corruptions `discretize` (or `discretize(p)`: per step with probability p), `uniform(p)`, `invert(p)`. Value priors: `oracle`,
 `oracle(scale)`, `vip:PATH` (`python -m priors.vip`), `none`. Success priors: `ground_truth`,
 `noisy(fp,fn)`, `learned:PATH` (classifier, `python -m priors.learned_success`), `none`.
 `rollout(venv, prior, key)`: a policy prior acting alone in a batched env (`priors.rollouts`).

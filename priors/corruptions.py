@@ -4,6 +4,8 @@
   Sign, not rounding: rounding zeroes every |a| < 0.5, which stalls a P-controlled expert
   0.5/gain short of its target (measured: expert+round 0.00 on drawer-open, 50 resets); the
   paper finds discretized priors about as good as clean ones.
+  `discretize(p)`: per step, with probability p (`discretize(1)` computes what `discretize`
+  does; the rate is a param, so a sweep batches discretized and clean priors in one program).
 - `uniform(p)`: per step, with probability p the whole 4-d action is replaced by U[-1, 1]^4.
 - `invert(p)`:  per step, with probability p the whole action's sign is flipped (-1 -> +1).
 p applies per step (one draw per env per step, all dimensions together): that is how a noisy
@@ -22,6 +24,11 @@ from priors.base import PolicyPrior
 
 def discretize_action(a: jax.Array) -> jax.Array:
     return jnp.sign(a)
+
+
+def discretize_some(a: jax.Array, p: float, key: jax.Array) -> jax.Array:
+    hit = jax.random.bernoulli(key, p, a.shape[:-1])[..., None]
+    return jnp.where(hit, discretize_action(a), a)
 
 
 def uniform_action(a: jax.Array, p: float, key: jax.Array) -> jax.Array:
@@ -60,8 +67,12 @@ def _prob(p, what: str) -> float:
     return p
 
 
-def discretize(prior: PolicyPrior) -> PolicyPrior:
-    return _wrap(prior, "discretize", lambda a, p, k: discretize_action(a))
+def discretize(prior: PolicyPrior, p: float | None = None) -> PolicyPrior:
+    """Every action discretized, or with `p` each step's with probability p."""
+    if p is None:
+        return _wrap(prior, "discretize", lambda a, p, k: discretize_action(a))
+    p = _prob(p, "discretize")
+    return _wrap(prior, f"discretize({p:g})", discretize_some, p)
 
 
 def uniform(prior: PolicyPrior, p: float) -> PolicyPrior:
@@ -83,13 +94,11 @@ def apply_corruptions(prior: PolicyPrior, terms: list[str]) -> PolicyPrior:
     for term in terms:
         m = _TERM.match(term.strip())
         if not m or m.group(1) not in CORRUPTIONS:
-            raise ValueError(f"unknown corruption {term!r}; known: discretize, uniform(p), "
-                             "invert(p)")
+            raise ValueError(f"unknown corruption {term!r}; known: discretize, discretize(p), "
+                             "uniform(p), invert(p)")
         name, arg = m.group(1), m.group(2)
         if name == "discretize":
-            if arg:
-                raise ValueError("discretize takes no argument")
-            prior = discretize(prior)
+            prior = discretize(prior, arg if arg else None)
         else:
             if not arg:
                 raise ValueError(f"{name} needs a probability, e.g. {name}(0.2)")

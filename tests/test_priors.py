@@ -47,6 +47,30 @@ def test_corruption_rates_per_step():
         assert abs(replaced.mean() - p) < 0.02
 
 
+def test_discretize_with_a_rate():
+    """discretize(1) acts as discretize, discretize(0) as the clean prior, discretize(p) on
+    a fraction p of the steps (whole actions); all three share one param structure."""
+    inp = _inp()
+    act = lambda spec, k=3: np.asarray(priors.act(priors.make_policy(spec), inp, (),  # noqa: E731
+                                                  jax.random.key(k))[0])
+    clean, disc = act("expert"), act("expert+discretize")
+    np.testing.assert_array_equal(act("expert+discretize(1)"), disc)
+    np.testing.assert_array_equal(act("expert+discretize(0)"), clean)
+    # the policy-noise grid's shared form (fac_jax.sweep.grids.policy_prior) at rates 0 / 1
+    np.testing.assert_array_equal(act("expert+discretize(0)+uniform(0)+invert(0)"), clean)
+    np.testing.assert_array_equal(act("expert+discretize(1)+uniform(0)+invert(0)"), disc)
+    some = act("expert+discretize(0.5)")
+    moved = np.any(disc != clean, -1)  # steps where discretizing changes the action
+    hit = np.all(some == disc, -1) & moved
+    assert (hit | np.all(some == clean, -1)).all()
+    assert abs(hit[moved].mean() - 0.5) < 0.03
+    trees = {str(jax.tree.structure(priors.make_policy(f"expert+discretize({p})").params))
+             for p in (0, 0.3, 1)}
+    assert len(trees) == 1
+    with pytest.raises(ValueError, match="0 <= p <= 1"):
+        priors.make_policy("expert+discretize(2)")
+
+
 def test_corruptions_compose_and_reject_bad_specs():
     p = priors.make_policy("expert+discretize+uniform(0.2)+invert(0.5)")
     assert p.name == "expert+discretize+uniform(0.2)+invert(0.5)"

@@ -64,10 +64,10 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     runs = expand(BUILTIN["policy-noise"], tasks=["drawer-close", "door-open"], seeds=3)
     assert len(runs) == 2 * 6 * 3 and len({r.name for r in runs}) == len(runs)
     progs = group(runs, max_runs=64)
-    # rates are prior params: {clean, invert(.2), invert(.5)} and the discretized three
-    assert len(progs) == 2 * 2 and all(len(p.runs) == 9 for p in progs)
+    # the corruption rates (discretize's too) are prior params: one program per task
+    assert len(progs) == 2 and all(len(p.runs) == 18 for p in progs)
     assert all(len({r.seed for r in p.runs}) == 3 for p in progs)
-    assert all(len({r.cfg.prior.policy for r in p.runs}) == 3 for p in progs)
+    assert all(len({r.cfg.prior.policy for r in p.runs}) == 6 for p in progs)
     ablation = group(expand(BUILTIN["prior-ablation"], tasks=["drawer-close"]), max_runs=64)
     assert [len(p.runs) for p in ablation] == [15]
     assert len(group(expand(BUILTIN["success-noise"], tasks=["drawer-close"]), 64)) == 2
@@ -76,6 +76,11 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     vip = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "prior_ablation_vip.py")))
     assert {r.cfg.prior.value.split(":")[0] for r in vip} == {"vip", "oracle(0)"}
     assert sorted(len(p.runs) for p in group(vip, max_runs=64)) == [3, 12]
+    paper = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "paper_state.py")),
+                   tasks=["drawer-close", "door-open"])
+    progs = group(paper, max_runs=64)  # per task: the 8 batched FAC variants, learned, DrQ-v2
+    assert sorted(len(p.runs) for p in progs) == [3, 3, 3, 3, 24, 24]
+    assert all(len({r.task for r in p.runs}) == 1 for p in progs)
     stab = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "stability.py")))
     progs = group(stab, max_runs=64)  # sigma-hat vmaps; LayerNorm and the prior's form do not
     assert len(stab) == 72 and sorted(len(p.runs) for p in progs) == [6] * 12

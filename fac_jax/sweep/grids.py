@@ -44,8 +44,8 @@ V = Variant
 # The built-in ablations are written in their batched form: each setting as the numbers that
 # remove or corrupt a term, computing exactly what the preset does, so that a task's whole
 # grid shares one compiled program (plan.prior_signature) instead of one per setting:
-#   clean           = expert+invert(0)           (a flip with probability 0 never happens)
-#   discretized     = expert+discretize+uniform(0)
+#   policy priors   = expert+discretize(d)+uniform(u)+invert(i) (`policy_prior`): a rate 0
+#                     never acts, discretize(1) is discretize; clean = (0, 0, 0)
 #   w/o policy prior  = agent.beta 0             (as prior.policy none: L_reg weighted 0)
 #   w/o value prior   = prior.value oracle(0)    (as none: M_V = 0)
 #   w/o success prior = agent.lam 0, agent.alpha 0  (as none: no lambda*M_R, no L_succ)
@@ -53,13 +53,21 @@ V = Variant
 #   ground truth    = noisy(0,0); w/o success prior = noisy(0,1) (M_R never 1)
 # with the defaults q_filter False and warmup_prior_episodes 0 (they read the policy prior).
 # tests/test_sweep.py checks the equivalences; the presets stay for `fac train`.
+
+
+def policy_prior(discretize: float = 0.0, uniform: float = 0.0, invert: float = 0.0) -> str:
+    """The expert with the paper's corruptions at these rates, in the one form every
+    policy-noise variant shares (one compiled program per task)."""
+    return f"expert+discretize({discretize:g})+uniform({uniform:g})+invert({invert:g})"
+
+
 POLICY_NOISE = (
-    V("clean", overrides={"prior.policy": "expert+invert(0)"}),
-    V("discretized", overrides={"prior.policy": "expert+discretize+uniform(0)"}),
-    V("disc+uniform(0.2)", overrides={"prior.policy": "expert+discretize+uniform(0.2)"}),
-    V("disc+uniform(0.5)", overrides={"prior.policy": "expert+discretize+uniform(0.5)"}),
-    V("invert(0.2)", overrides={"prior.policy": "expert+invert(0.2)"}),
-    V("invert(0.5)", overrides={"prior.policy": "expert+invert(0.5)"}),
+    V("clean", overrides={"prior.policy": policy_prior()}),
+    V("discretized", overrides={"prior.policy": policy_prior(discretize=1)}),
+    V("disc+uniform(0.2)", overrides={"prior.policy": policy_prior(discretize=1, uniform=0.2)}),
+    V("disc+uniform(0.5)", overrides={"prior.policy": policy_prior(discretize=1, uniform=0.5)}),
+    V("invert(0.2)", overrides={"prior.policy": policy_prior(invert=0.2)}),
+    V("invert(0.5)", overrides={"prior.policy": policy_prior(invert=0.5)}),
 )
 # our distilled success classifier (python -m priors.learned_success; its training record and
 # held-out error rates: priors/weights/success.json)
