@@ -129,18 +129,21 @@ def write_rows(path, rows):
     os.replace(tmp, path)
 
 
-def plot_success(rows, path, task):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+def _figure(**kw):
+    """A matplotlib Figure outside pyplot's global state (safe in a worker thread)."""
+    from matplotlib.figure import Figure
 
-    fig, ax = plt.subplots(figsize=(4, 3), dpi=120)
+    return Figure(**kw)
+
+
+def plot_success(rows, path, task):
+    fig = _figure(figsize=(4, 3), dpi=120)
+    ax = fig.subplots()
     ax.plot([r["frames"] for r in rows], [r["eval_success_rate"] for r in rows], marker="o")
     ax.set(xlabel="frames", ylabel="success rate", title=task, ylim=(-0.05, 1.05))
     ax.grid(alpha=0.3)
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
 
 
 TERM_PANELS = (("reward terms (per step)", ("r_success", "r_shaping", "env_reward"), False),
@@ -160,12 +163,9 @@ def plot_terms(rows, path, task) -> bool:
 
     if not rows or not np.isfinite(col("critic_loss")).any():
         return False
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
     x = col("frames")
-    fig, axes = plt.subplots(1, len(TERM_PANELS), figsize=(3.2 * len(TERM_PANELS), 2.8), dpi=110)
+    fig = _figure(figsize=(3.2 * len(TERM_PANELS), 2.8), dpi=110)
+    axes = fig.subplots(1, len(TERM_PANELS))
     for ax, (title, keys, log) in zip(axes, TERM_PANELS):
         for k in keys:
             ax.plot(x, col(k), marker=".", label=k)
@@ -177,5 +177,4 @@ def plot_terms(rows, path, task) -> bool:
     fig.suptitle(task, fontsize=9)
     fig.tight_layout()
     fig.savefig(path)
-    plt.close(fig)
     return True

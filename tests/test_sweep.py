@@ -142,6 +142,26 @@ def test_sweep_outputs_exist_and_parse(tiny_sweep):
     assert "| clean |" in report and "runs per device-hour" in report and "nan_lr" in report
 
 
+def test_plot_runs_draws_from_metrics_and_only_warns_on_failure(tiny_sweep, tmp_path, capsys):
+    from fac_jax.sweep.execute import plot_runs
+
+    runs = [r for r in expand(load_grid(GRID)) if r.name == "drawer-open--clean--s1"]
+    out = str(tmp_path)
+    d = os.path.join(out, "runs", runs[0].name)
+    os.makedirs(d)
+    with open(os.path.join(tiny_sweep, "runs", runs[0].name, "metrics.csv")) as f:
+        good = f.read()
+    with open(os.path.join(d, "metrics.csv"), "w") as f:
+        f.write(good)
+    plot_runs(out, runs)
+    assert os.path.getsize(os.path.join(d, "success.png")) > 1000
+    assert os.path.getsize(os.path.join(d, "terms.png")) > 1000
+    with open(os.path.join(d, "metrics.csv"), "w") as f:  # rows without the columns plotted
+        f.write("frames,what\n1,2\n")
+    plot_runs(out, runs)  # warns, does not raise
+    assert "no plots for drawer-open--clean--s1" in capsys.readouterr().err
+
+
 def test_seeds_differ_identical_configs_agree_divergence_stays_apart(tiny_sweep):
     by = _by_run(_summary(tiny_sweep))
     a, b = by["drawer-open--clean--s1"], by["drawer-open--clean_copy--s1"]

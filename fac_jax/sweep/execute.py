@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import os
+import sys
 import time
 
 import jax
@@ -195,11 +196,23 @@ def _programs(prog, run0, mesh, local, padded, put):
                                                           per_iter=per_iter)
 
 
+def plot_runs(out: str, runs) -> None:
+    """success.png and terms.png of each run from its metrics.csv (a run without one is
+    skipped). A failed plot warns and does not stop the sweep: plots are derived files."""
+    for r in runs:
+        d = run_dir(out, r)
+        try:
+            rows = run_files.read_rows(os.path.join(d, "metrics.csv"))
+            if rows:
+                run_files.plot_success(rows, os.path.join(d, "success.png"), r.task)
+                run_files.plot_terms(rows, os.path.join(d, "terms.png"), r.task)
+        except Exception as e:  # noqa: BLE001 (a worker thread's side output: warn, go on)
+            print(f"fac sweep: warning: no plots for {r.name}: {e!r}", file=sys.stderr)
+
+
 def _finish(prog, out, runs, rows, ok, wall, mesh):
+    """Each run's status.json (done or failed); `plot_runs` draws their plots."""
     for i, r in enumerate(runs):
-        if rows[r.name]:
-            run_files.plot_success(rows[r.name], os.path.join(run_dir(out, r), "success.png"), r.task)
-            run_files.plot_terms(rows[r.name], os.path.join(run_dir(out, r), "terms.png"), r.task)
         status = {"status": "done" if ok[i] else "failed", "program": prog.id,
                   "runs_in_program": len(runs), "program_wall_time_s": wall,
                   "wall_time_s_per_run": wall / len(runs), "devices": mesh.devices.size,

@@ -6,11 +6,12 @@ from __future__ import annotations
 import json
 import os
 import time
+from concurrent.futures import ThreadPoolExecutor
 
 import jax
 
 from fac_jax.sweep import processes
-from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, run_program,
+from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, plot_runs, run_program,
                                    runs_that_fit)
 from fac_jax.sweep.grids import Grid, load_grid
 from fac_jax.sweep.programs import Run, expand, group, share
@@ -58,15 +59,20 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     t0 = time.perf_counter()
     deadline = None if time_limit_s is None else t0 + time_limit_s
     finished = 0
-    for prog in programs:  # every process walks every program, so they stop alike
-        if stop_after_programs is not None and finished >= stop_after_programs:
-            break
-        mine = share(prog, index, count)
-        if mine is not None and not run_program(
-                mine, out, mesh, progress=progress, stop_after_chunks=stop_after_chunks,
-                deadline=deadline, checkpoint_every_s=checkpoint_every_s):
-            break
-        finished += 1
+    # a finished program's plots are drawn by one worker thread while the next program runs
+    # (matplotlib takes ~1 s per run: device time otherwise idle); waited for below
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="fac-plots") as plots:
+        for prog in programs:  # every process walks every program, so they stop alike
+            if stop_after_programs is not None and finished >= stop_after_programs:
+                break
+            mine = share(prog, index, count)
+            if mine is not None and not run_program(
+                    mine, out, mesh, progress=progress, stop_after_chunks=stop_after_chunks,
+                    deadline=deadline, checkpoint_every_s=checkpoint_every_s):
+                break
+            if mine is not None:
+                plots.submit(plot_runs, out, mine.runs)
+            finished += 1
     processes.barrier("fac-sweep-done")
     outputs = {"programs_run": finished, "programs": len(programs),
                "complete": finished == len(programs), "wall_time_s": time.perf_counter() - t0}
