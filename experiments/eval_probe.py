@@ -24,6 +24,7 @@ At each point, on the same reset states as the evaluation (`run_files.eval_key`)
 from __future__ import annotations
 
 import argparse
+import functools
 import json
 import os
 import time
@@ -33,7 +34,7 @@ import jax.numpy as jnp
 
 from fac_jax import losses, run_files
 from fac_jax.config import TrainConfig, parse_sets, replace_paths, validate
-from fac_jax.train import make_train
+from fac_jax.train import RUNS_AXIS, make_train
 from priors.experts import expert_action
 
 
@@ -137,11 +138,12 @@ def main(argv=None) -> None:
     n = args.seeds
     if n < 1 or args.first_seed < 0:
         ap.error("--seeds must be >= 1 and --first-seed >= 0")
-    trainer = make_train(cfg, num_runs=n, vmapped=n > 1)
+    trainer = make_train(cfg, num_runs=n, vmapped=True, vmap_axis=RUNS_AXIS)
     chunk, total = run_files.eval_schedule(trainer.setup.cfg, trainer.frames_per_iteration)
-    init = jax.jit(jax.vmap(trainer.init))
-    run = jax.jit(jax.vmap(lambda ts: trainer.run(ts, chunk)))
-    probe = jax.jit(jax.vmap(make_probe(trainer, args.noise, args.prior_p)))
+    vmap = functools.partial(jax.vmap, axis_name=RUNS_AXIS)
+    init = jax.jit(vmap(trainer.init))
+    run = jax.jit(vmap(lambda ts: trainer.run(ts, chunk)))
+    probe = jax.jit(vmap(make_probe(trainer, args.noise, args.prior_p)))
     seeds = list(range(args.first_seed, args.first_seed + n))
     ts, t0 = init(jnp.stack([jax.random.key(s) for s in seeds])), time.perf_counter()
     for it in range(chunk, total + 1, chunk):

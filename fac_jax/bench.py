@@ -18,7 +18,7 @@ import mjx_envs
 
 from fac_jax import config as C
 from fac_jax.agent import Networks, update
-from fac_jax.train import make_train
+from fac_jax.train import RUNS_AXIS, make_train
 
 # Dense peak rates per card (NVIDIA's data sheets, SXM parts): FLOP/s for float32 matmuls and
 # convolutions on tensor cores (TF32, XLA's default on these cards), for bfloat16, and HBM
@@ -80,12 +80,13 @@ def _steady(cfg: C.TrainConfig | C.Resolved, **agent) -> C.Resolved:
 def _compiled(res: C.Resolved, runs: int, iterations: int):
     """(trainer, `run` of `iterations` iterations compiled for `runs` vmapped runs, its
     initial state, compile seconds)."""
-    trainer = make_train(res, num_runs=runs)
+    axis = RUNS_AXIS if runs > 1 else None
+    trainer = make_train(res, num_runs=runs, vmap_axis=axis)
     init, run, _ = trainer
     keys = jax.random.split(jax.random.key(res.cfg.seed), runs)
     if runs > 1:
-        init_j = jax.jit(jax.vmap(init))
-        run_j = jax.jit(jax.vmap(lambda ts: run(ts, iterations)))
+        init_j = jax.jit(jax.vmap(init, axis_name=axis))
+        run_j = jax.jit(jax.vmap(lambda ts: run(ts, iterations), axis_name=axis))
     else:
         init_j = jax.jit(lambda k: init(k[0]))
         run_j = jax.jit(lambda ts: run(ts, iterations))

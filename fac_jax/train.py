@@ -29,7 +29,7 @@ from fac_jax.agent import AgentState, HParams, Networks, update
 from fac_jax.config import Resolved, TrainConfig, build_priors, resolve
 from fac_jax.warmup import collect_prior_demos, pretrain_actor
 
-__all__ = ["Setup", "Sizes", "TrainState", "Trainer", "build_priors", "make_train",
+__all__ = ["RUNS_AXIS", "Setup", "Sizes", "TrainState", "Trainer", "build_priors", "make_train",
            "run_memory_bytes"]
 
 
@@ -112,8 +112,11 @@ class Trainer:
         return iter((self.init, self.run, self.evaluate))
 
 
+RUNS_AXIS = "fac_runs"  # the axis_name fac's own vmaps over runs use (`vmap_axis`)
+
+
 def make_train(cfg: TrainConfig | Resolved, num_runs: int = 1, vmapped: bool | None = None,
-               envs=None) -> Trainer:
+               envs=None, vmap_axis: str | None = None) -> Trainer:
     """The run of `cfg` (a TrainConfig, or one `fac_jax.config.resolve` returned) as pure
     functions: see `Trainer`.
 
@@ -123,14 +126,21 @@ def make_train(cfg: TrainConfig | Resolved, num_runs: int = 1, vmapped: bool | N
     `num_runs`: how many runs you will vmap `init`/`run`/`evaluate` over (seeds x float
     hyper-parameters) on one device. It sizes the Warp contact buffer, which all worlds of a
     program share, and for pixels the render context, which draws all runs' envs in one
-    call. `vmapped` (default: num_runs > 1) makes env resets unconditional: lax.cond under
-    vmap becomes a select, which Warp's batching rejects."""
+    call. `vmapped` (default: num_runs > 1): the functions will be vmapped over runs. Env
+    resets then run on every step (lax.cond under vmap becomes a select, which Warp's
+    batching rejects), unless `vmap_axis` names the vmap's axis_name
+    (`jax.vmap(run, axis_name=vmap_axis)`): the reset condition is then taken across runs and
+    resets (and, with pixels, the final frames' render) run only on steps where an env of some
+    run finished, computing the same."""
     res = resolve(cfg)
     cfg = res.cfg
     if num_runs < 1:
         raise ValueError(f"num_runs must be >= 1, got {num_runs}")
     vmapped = num_runs > 1 if vmapped is None else vmapped
-    venv, eval_env = _envs(res, num_runs, vmapped) if envs is None else _check_envs(cfg, envs)
+    if vmap_axis is not None and not vmapped:
+        raise ValueError("vmap_axis names the axis of a vmap over runs; it needs vmapped=True")
+    venv, eval_env = (_envs(res, num_runs, vmapped, vmap_axis) if envs is None
+                      else _check_envs(cfg, envs))
     su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs == "pixels", vmapped_runs=vmapped),
                venv=venv, eval_env=eval_env, priors=res.priors, sizes=Sizes.of(cfg, venv),
                task_id=venv.task_id)
@@ -148,10 +158,11 @@ def make_train(cfg: TrainConfig | Resolved, num_runs: int = 1, vmapped: bool | N
     return Trainer(init=init, run=run, evaluate=evaluate_, setup=su)
 
 
-def _envs(res: Resolved, num_runs: int, vmapped: bool):
+def _envs(res: Resolved, num_runs: int, vmapped: bool, vmap_axis: str | None):
     cfg = res.cfg
     kw = dict(obs=cfg.obs, impl=res.impl, action_repeat=cfg.action_repeat,
-              frame_stack=cfg.frame_stack, lazy_reset=not vmapped, num_runs=num_runs)
+              frame_stack=cfg.frame_stack, lazy_reset=not vmapped or vmap_axis is not None,
+              num_runs=num_runs, vmap_axis=vmap_axis)
     return tuple(mjx_envs.make_vec(res.task, n, max_worlds=n * num_runs, **kw)
                  for n in (cfg.num_envs, cfg.eval_episodes))
 

@@ -53,11 +53,14 @@ def make(task: str, *, obs: str = "state", impl: str | None = None, **overrides)
 
 def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int = 2,
              frame_stack: int = 3, horizon: int | None = None, impl: str | None = None,
-             lazy_reset: bool = True, num_runs: int = 1, **overrides):
+             lazy_reset: bool = True, num_runs: int = 1, vmap_axis: str | None = None,
+             **overrides):
     """`num_envs` envs of `task` in the paper's training setting (action repeat 2, 3 stacked
     84x84 frames for pixels, the task's horizon in env steps: 125, or 175 for bin-picking and
     button-press-topdown), auto-reset. frame_stack only applies to pixels. Pass
-    lazy_reset=False to vmap the VecEnv itself (e.g. over seeds): see VecEnv. With pixels,
+    lazy_reset=False to vmap the VecEnv itself (e.g. over seeds), or keep it and pass
+    `vmap_axis`, the axis_name of that `jax.vmap`: resets then run only on steps where an env
+    of some copy finished (see VecEnv). With pixels,
     `num_runs=R` sizes the renderer for R vmapped copies (runs) of the batch; the VecEnv must
     then be vmapped over exactly R."""
     from mjx_envs.tasks import TASK_CLASSES
@@ -74,7 +77,7 @@ def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int
     env = cls(impl=impl, **overrides)
     return VecEnv(env, num_envs, obs=obs, action_repeat=action_repeat, frame_stack=frame_stack,
                   horizon=env.horizon if horizon is None else horizon, lazy_reset=lazy_reset,
-                  num_runs=num_runs)
+                  num_runs=num_runs, vmap_axis=vmap_axis)
 
 
 def _check_overrides(cls, overrides: dict) -> None:

@@ -40,7 +40,8 @@ class VecEnv(EpisodeSizes):
     """The batched env of `make_vec` (module docstring); a `mjx_envs.BatchedEnv`."""
 
     def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
-                 horizon: int, lazy_reset: bool = True, num_runs: int = 1):
+                 horizon: int, lazy_reset: bool = True, num_runs: int = 1,
+                 vmap_axis: str | None = None):
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         if frame_stack < 1:
@@ -52,9 +53,15 @@ class VecEnv(EpisodeSizes):
         self.frame_stack = int(frame_stack)
         self.horizon = int(horizon)
         # lazy: resets computed (lax.cond) only on steps where an env finished. Under an outer
-        # vmap (seeds) that cond turns into a select whose constants Warp's custom_vmap
-        # rejects, so batched runs pass lazy_reset=False and reset every step instead.
+        # vmap (seeds) that cond turns into a select (both branches, every step) whose
+        # constants Warp's custom_vmap rejects. `vmap_axis`, the outer vmap's axis_name, takes
+        # the condition across the copies (pmax): unbatched, the cond stays a cond. Without
+        # it, vmapped copies pass lazy_reset=False and reset (and render twice) every step.
         self.lazy_reset = bool(lazy_reset)
+        self.vmap_axis = vmap_axis
+        if vmap_axis is not None and not self.lazy_reset:
+            raise ValueError("vmap_axis takes the lazy reset's condition across an outer vmap; "
+                             "it needs lazy_reset=True")
         self._inner = ActionRepeat(EpisodeLimit(env, horizon), action_repeat)
         self._auto = AutoReset(self._inner)
         self.num_runs = int(num_runs)
@@ -107,6 +114,8 @@ class VecEnv(EpisodeSizes):
         stepped = jax.vmap(self._inner.step)(_strip(inner), action)
         keys = jax.vmap(jax.random.split)(inner.info["rng"])
         any_done = jnp.any(stepped.done > 0)
+        if self.vmap_axis is not None:  # some env of some vmapped copy finished
+            any_done = jax.lax.pmax(any_done.astype(jnp.int32), self.vmap_axis) > 0
         reset = lambda: jax.vmap(self._inner.reset)(keys[:, 1])  # noqa: E731
         fresh = jax.lax.cond(any_done, reset, lambda: stepped) if self.lazy_reset else reset()
         merged = jax.vmap(AutoReset.merge)(

@@ -56,6 +56,27 @@ def tiny_vmapped():
     return ts, jax.device_get(m)
 
 
+def test_vmapped_runs_reset_lazily_across_runs():
+    """With `vmap_axis`, vmapped runs reset under a real lax.cond whose condition is taken
+    across runs (pmax), and train exactly as with resets on every step, across episode ends."""
+    from fac_jax.train import RUNS_AXIS
+
+    keys = jax.random.split(jax.random.key(3), 2)
+    out = {}
+    for axis in (None, RUNS_AXIS):
+        init, run, _ = make_train(TINY, num_runs=2, vmap_axis=axis)
+        vmap = lambda f: jax.vmap(f, axis_name=axis)  # noqa: E731
+        ts = jax.jit(vmap(init))(keys)
+        step = vmap(lambda t: run(t, 70))  # past one episode (62 agent steps)
+        out[axis] = jax.device_get(jax.jit(step)(ts)[1]), str(jax.make_jaxpr(step)(ts))
+    (m0, jaxpr0), (m1, jaxpr1) = out[None], out[RUNS_AXIS]
+    assert "pmax" in jaxpr1 and "pmax" not in jaxpr0
+    assert jaxpr1.count("cond[") > jaxpr0.count("cond[")
+    assert (m1["episodes_done"].sum(axis=1) >= 2).all()  # every run finished its first episodes
+    for k in m0:
+        np.testing.assert_array_equal(m1[k], m0[k], err_msg=k)
+
+
 def test_loop_runs_updates_and_fills_buffers(tiny_vmapped):
     ts, m = tiny_vmapped
     assert (m["updated"][:, -1] == 1).all() and (m["updated"][:, 0] == 0).all()  # seed frames

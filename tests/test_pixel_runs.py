@@ -44,3 +44,59 @@ def test_a_pixel_renderer_made_for_two_runs_refuses_another_count():
     v = mjx_envs.make_vec("drawer-close", 2, obs="pixels", num_runs=2, lazy_reset=False)
     with pytest.raises(ValueError, match="num_runs=3"):
         jax.eval_shape(jax.vmap(v.reset), jax.random.split(jax.random.key(0), 3))
+
+
+@pytest.mark.slow
+def test_vmapped_pixel_envs_reset_lazily_across_copies():
+    """Two vmapped copies of a pixel VecEnv through an episode's end: resets and final frames
+    under one cond taken across copies (`vmap_axis`) equal those computed every step."""
+    import mjx_envs
+
+    keys = jax.random.split(jax.random.key(1), 2)
+    actions = jax.random.uniform(jax.random.key(2), (64, 2, 2, 4), minval=-1, maxval=1)
+
+    def rollout(v, axis):
+        def body(s, a):
+            s = v.step(s, a)
+            return s, (s.obs, s.info["final_obs"], s.done, s.reward)
+
+        one = lambda k, acts: jax.lax.scan(body, v.reset(k), acts)[1]  # noqa: E731
+        return jax.jit(jax.vmap(one, axis_name=axis, in_axes=(0, 1)))(keys, actions)
+
+    every = rollout(mjx_envs.make_vec("drawer-close", 2, obs="pixels", num_runs=2,
+                                      lazy_reset=False), None)
+    lazy = rollout(mjx_envs.make_vec("drawer-close", 2, obs="pixels", num_runs=2,
+                                     vmap_axis="copies"), "copies")
+    assert np.asarray(every[2]).sum() >= 4  # both copies' envs finished an episode
+    for name, a, b in zip(("obs", "final_obs", "done", "reward"), every, lazy):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)
+
+
+@pytest.mark.slow
+def test_vmapped_warp_envs_reset_lazily_only_across_copies():
+    """Warp's physics (here on the CPU) under a vmap over copies: a lax.cond reset whose
+    condition is batched becomes a select that Warp's batching rejects; taken across the
+    copies (`vmap_axis`) it stays a cond and equals resets on every step through an
+    episode's end."""
+    import mjx_envs
+
+    keys = jax.random.split(jax.random.key(1), 2)
+    actions = jax.random.uniform(jax.random.key(2), (64, 2, 2, 4), minval=-1, maxval=1)
+
+    def rollout(axis, **kw):
+        v = mjx_envs.make_vec("drawer-close", 2, impl="warp", num_runs=2, max_worlds=4, **kw)
+
+        def body(s, a):
+            s = v.step(s, a)
+            return s, (s.obs, s.done, s.reward)
+
+        one = lambda k, acts: jax.lax.scan(body, v.reset(k), acts)[1]  # noqa: E731
+        return jax.jit(jax.vmap(one, axis_name=axis, in_axes=(0, 1)))(keys, actions)
+
+    every = rollout(None, lazy_reset=False)
+    lazy = rollout("copies", vmap_axis="copies")
+    assert np.asarray(every[1]).sum() >= 4  # both copies' envs finished an episode
+    for name, a, b in zip(("obs", "done", "reward"), every, lazy):
+        np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)
+    with pytest.raises(Exception):  # the batched condition: what vmap_axis avoids
+        rollout(None)

@@ -13,6 +13,8 @@
 #            earlier `drqv2` step's numbers of ours
 #   state    `fac bench train` state: 1, 16, 64 vmapped runs
 #   pix1bf / pixRbf   pix1 / pixR with the bf16 encoder
+#   lazy     experiments/lazy_reset_bench.py: vmapped runs with resets every step beside resets
+#            taken across runs (pixels 16 runs, state 64), side by side
 #   prof     `--profile` of one pixel run: update share, bound, top kernels
 #   profR    the same of 16 vmapped pixel runs (what costs more per run than one run alone)
 # Results: RESULTS_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
@@ -23,7 +25,7 @@
 # commit measured, where this is no git checkout).
 set -u -o pipefail
 results=${1:?usage: bench.sh RESULTS_DIR [STEP...]}; shift
-steps=${*:-warmup pix1 drqv2 pixR state pix1bf pixRbf prof profR official}
+steps=${*:-warmup lazy pix1 pixR drqv2 state pix1bf pixRbf prof profR official}
 here=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$results"; results=$(cd "$results" && pwd)
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
@@ -56,6 +58,9 @@ for s in $steps; do case $s in
   pixR)   run 240 pixR $(fac $px --runs 16 --iterations 30) ;;
   pix1bf) run 150 pix1bf $(fac $px --runs 1 --iterations 100 $bf) ;;
   pixRbf) run 240 pixRbf $(fac $px --runs 16 --iterations 30 $bf) ;;
+  lazy)   run 300 lazy bash -c "python experiments/lazy_reset_bench.py --obs pixels --runs 16 \
+            --iterations 20 --repeats 1 && python experiments/lazy_reset_bench.py --runs 64 \
+            --iterations 63 --repeats 1" ;;
   prof)   run 200 prof $(fac $px --runs --iterations 20 --profile /tmp/fac-trace) ;;
   profR)  run 300 profR $(fac $px --runs --profile-runs 16 --iterations 6 \
             --profile /tmp/fac-trace-16) ;;
@@ -69,7 +74,7 @@ for s in $steps; do case $s in
   official) export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
           run 150 official python experiments/drqv2_update_bench.py --drqv2-dir "$drqv2" \
             --runs 1 --official-only ;;
-  *) echo "unknown step $s (known: warmup pix1 pixR pix1bf pixRbf prof profR state drqv2 official)" >&2
+  *) echo "unknown step $s (known: warmup lazy pix1 pixR pix1bf pixRbf prof profR state drqv2 official)" >&2
      exit 2 ;;
 esac; done
 ls -la "$results" >> "$results/log.txt"

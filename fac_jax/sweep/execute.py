@@ -27,7 +27,7 @@ from fac_jax import loop, run_files
 from fac_jax.agent import HParams
 from fac_jax.progress import Progress, sub_chunk
 from fac_jax.config import resolve
-from fac_jax.train import make_train, run_memory_bytes
+from fac_jax.train import RUNS_AXIS, make_train, run_memory_bytes
 
 AXIS = "runs"
 
@@ -68,7 +68,8 @@ def make_mesh(devices=None) -> Mesh:
 def _sharded(mesh: Mesh, fn, n_in: int):
     spec = P(AXIS)
     # check_vma off: scan carries inside the envs start unvarying and become per-run
-    return jax.jit(jax.shard_map(jax.vmap(fn), mesh=mesh, in_specs=(spec,) * n_in,
+    return jax.jit(jax.shard_map(jax.vmap(fn, axis_name=RUNS_AXIS), mesh=mesh,
+                                 in_specs=(spec,) * n_in,
                                  out_specs=spec, check_vma=False))
 
 
@@ -179,7 +180,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
 
 def _programs(prog, run0, mesh, local, padded, put):
     """-> (init, `loop.Chunks`), each sharded over the mesh (BC: evaluated only)."""
-    trainer = make_train(run0.resolved, num_runs=local, vmapped=True)
+    trainer = make_train(run0.resolved, num_runs=local, vmapped=True, vmap_axis=RUNS_AXIS)
     per_iter = trainer.frames_per_iteration
     chunk, total = run_files.eval_schedule(run0.cfg, per_iter)
     if prog.kind == "bc":
