@@ -28,24 +28,34 @@ PEAKS = {"H100": {"tf32": 494.7e12, "bf16": 989.4e12, "hbm": 3.35e12},
 
 
 def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "state",
-              steps: int = 20, action_repeat: int = 1, profile: str | None = None) -> dict:
+              steps: int = 20, action_repeat: int = 1, profile: str | None = None,
+              runs: int = 1, lazy_resets: bool = True) -> dict:
     """One env step = one Meta-World step (5 physics substeps). With action_repeat=1 every env
     step of a pixel env renders a frame (the worst case; training renders every 2nd).
     `profile`: a directory; one more timed rollout is traced there (jax.profiler) and the
-    result gains `trace`: GPU time per kernel category (sim, render, xla)."""
-    if steps < 1:
-        raise ValueError(f"steps must be >= 1, got {steps}")
-    env = mjx_envs.make_vec(task, num_envs, obs=obs, impl=impl, action_repeat=action_repeat)
-    reset, step, batch = env.reset, env.step, (num_envs,)
+    result gains `trace`: GPU time per kernel category (sim, render, xla). `runs` > 1: that
+    many copies of the batch vmapped, as a sweep's runs are; `lazy_resets` False resets them
+    on every step (what a vmap without `vmap_axis` does)."""
+    if steps < 1 or runs < 1:
+        raise ValueError(f"steps and runs must be >= 1, got {steps}, {runs}")
+    axis = RUNS_AXIS if runs > 1 and lazy_resets else None
+    env = mjx_envs.make_vec(task, num_envs, obs=obs, impl=impl, action_repeat=action_repeat,
+                            num_runs=runs, max_worlds=num_envs * runs,
+                            lazy_reset=runs == 1 or lazy_resets, vmap_axis=axis)
 
     def rollout(state, key):
         def body(s, k):
-            a = jax.random.uniform(k, batch + (mjx_envs.ACTION_SIZE,), minval=-1.0, maxval=1.0)
-            return step(s, a), s.metrics["success"].mean()
+            a = jax.random.uniform(k, (num_envs, mjx_envs.ACTION_SIZE), minval=-1.0, maxval=1.0)
+            return env.step(s, a), s.metrics["success"].mean()
         return jax.lax.scan(body, state, jax.random.split(key, steps))
 
-    run = jax.jit(rollout)
-    state = jax.jit(reset)(jax.random.key(0))
+    if runs > 1:  # each copy its own keys
+        vmapped = jax.vmap(rollout, axis_name=axis)
+        run = jax.jit(lambda s, k: vmapped(s, jax.random.split(k, runs)))
+        state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.key(0), runs))
+    else:
+        run = jax.jit(rollout)
+        state = jax.jit(env.reset)(jax.random.key(0))
     t0 = time.perf_counter()
     compiled = run.lower(state, jax.random.key(1)).compile()
     compile_s = time.perf_counter() - t0
@@ -55,7 +65,7 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "
     out = compiled(out[0], jax.random.key(2))
     jax.block_until_ready(out)
     run_s = time.perf_counter() - t0
-    n = num_envs * action_repeat
+    n = runs * num_envs * action_repeat
     extra = {}
     if profile:
         t0 = time.perf_counter()
@@ -63,7 +73,8 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "
             jax.block_until_ready(compiled(out[0], jax.random.key(3)))
         extra["trace"] = summarize_trace(profile, time.perf_counter() - t0)
     return extra | {"task": mjx_envs.canonical_task(task), "num_envs": num_envs, "obs": obs,
-            "impl": env.task_env.impl, "action_repeat": action_repeat,
+            "impl": env.task_env.impl, "action_repeat": action_repeat, "runs": runs,
+            "resets": "lazy" if lazy_resets or runs == 1 else "every step",
             "env_steps_per_s": n * steps / run_s, "compile_s": compile_s, "timed_steps": steps,
             "device": str(jax.devices()[0]), "backend": jax.default_backend()}
 
@@ -77,10 +88,10 @@ def _steady(cfg: C.TrainConfig | C.Resolved, **agent) -> C.Resolved:
     return dataclasses.replace(res, cfg=c)
 
 
-def _compiled(res: C.Resolved, runs: int, iterations: int):
+def _compiled(res: C.Resolved, runs: int, iterations: int, lazy_resets: bool = True):
     """(trainer, `run` of `iterations` iterations compiled for `runs` vmapped runs, its
-    initial state, compile seconds)."""
-    axis = RUNS_AXIS if runs > 1 else None
+    initial state, compile seconds). `lazy_resets` False: vmapped runs reset every step."""
+    axis = RUNS_AXIS if runs > 1 and lazy_resets else None
     trainer = make_train(res, num_runs=runs, vmap_axis=axis)
     init, run, _ = trainer
     keys = jax.random.split(jax.random.key(res.cfg.seed), runs)
@@ -106,14 +117,16 @@ def _warm(compiled, ts, cfg: C.TrainConfig):
     return ts
 
 
-def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int = 50) -> dict:
+def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int = 50,
+                lazy_resets: bool = True) -> dict:
     """Times `iterations` iterations of all envs (after the seed frames, so every iteration
-    does its gradient updates) for `runs` vmapped runs."""
+    does its gradient updates) for `runs` vmapped runs (`lazy_resets` False: their envs reset
+    on every step, as a vmap without `vmap_axis` does)."""
     if runs < 1 or iterations < 1:
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
     res = _steady(cfg)
     cfg = res.cfg
-    trainer, compiled, ts, compile_s = _compiled(res, runs, iterations)
+    trainer, compiled, ts, compile_s = _compiled(res, runs, iterations, lazy_resets)
     ts = _warm(compiled, ts, cfg)
     t0 = time.perf_counter()
     ts, m = compiled(ts)
@@ -128,6 +141,7 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
             "frames_per_s": frames / run_s, "updates_per_s": updates / run_s,
             "runs_of_100k_frames_per_hour": 3600 * per_run_fps * runs / 100_000,
             "compile_s": compile_s, "timed_iterations": iterations, "timed_updates": updates,
+            "resets": "lazy" if lazy_resets or runs == 1 else "every step",
             "device": str(jax.devices()[0].device_kind), "backend": jax.default_backend()}
 
 
