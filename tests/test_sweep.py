@@ -276,6 +276,17 @@ def test_bench_train_times_iterations_that_update():
     assert out["updates_per_s"] > 0
 
 
+def test_bench_env_of_vmapped_copies_both_reset_modes():
+    from fac_jax.bench import bench_env
+
+    outs = [bench_env("drawer-close", 2, impl="cpu", steps=3, runs=2, lazy_resets=lazy)
+            for lazy in (False, True)]
+    assert [o["resets"] for o in outs] == ["every step", "lazy"]
+    assert all(o["runs"] == 2 and o["env_steps_per_s"] > 0 for o in outs)
+    with pytest.raises(ValueError, match="runs must be >= 1"):
+        bench_env("drawer-close", 2, impl="cpu", runs=0)
+
+
 def test_profile_train_of_vmapped_runs(tmp_path):
     """--profile of 2 vmapped runs: traced, and the per-update split counts both runs."""
     from fac_jax import config as C
