@@ -8,9 +8,20 @@ call (the context then holds R x num_worlds worlds; a `jax.vmap` over exactly R 
 `fac_jax.make_train(cfg, num_runs=R)` does, flattens runs and envs for the renderer).
 `Renderer(env, 1)` renders one env (what `mjx_envs.make(..., obs="pixels")` uses). A batch of
 another size raises a ValueError before anything is compiled.
+
+Render contexts outlive their renderers: a compiled program names its context by a key and
+holds no reference to it, and Warp looks the context up again whenever it re-captures a
+render (new buffer addresses, e.g. the first call after a trace). A context whose renderer
+is collected goes back to a pool (`_ContextPool`) instead of being freed, so a program that
+outlives its env keeps rendering, and a later renderer of the same model and size reuses it.
 """
 
 from __future__ import annotations
+
+import hashlib
+import pickle
+import threading
+import weakref
 
 import jax
 import jax.numpy as jnp
@@ -32,6 +43,38 @@ def poses(data) -> dict[str, jax.Array]:
             "geom_xmat": data.geom_xmat.reshape(lead + (-1, 3, 3)),
             "cam_xpos": data.cam_xpos, "cam_xmat": data.cam_xmat.reshape(lead + (-1, 3, 3)),
             "light_xpos": light.light_xpos, "light_xdir": light.light_xdir}
+
+
+class _ContextPool:
+    """MJX-Warp render contexts by (model, worlds, size, camera): never freed, each held by
+    at most one live Renderer, handed to the next Renderer of that spec once its holder is
+    collected. Peak memory is the most renderers of one spec alive at once."""
+
+    def __init__(self):
+        self._free: dict[tuple, list] = {}
+        self._lock = threading.Lock()
+        self.created = 0
+
+    def take(self, owner: object, m, nworld: int, size: int, cam_id: int):
+        spec = (hashlib.sha1(pickle.dumps(m)).hexdigest(), nworld, size, cam_id)
+        with self._lock:
+            free = self._free.setdefault(spec, [])
+            rc = free.pop() if free else None
+        if rc is None:  # one camera rendered: contexts hold buffers for every camera flagged
+            rc = mjx.create_render_context(
+                mjm=m, nworld=nworld, cam_res=(size, size), use_textures=False,
+                use_shadows=False, render_rgb=[i == cam_id for i in range(m.ncam)],
+                render_depth=[False] * m.ncam, enabled_geom_groups=[0, 1, 2])
+            self.created += 1
+        weakref.finalize(owner, self._give_back, spec, rc)
+        return rc
+
+    def _give_back(self, spec, rc):
+        with self._lock:
+            self._free[spec].append(rc)
+
+
+CONTEXTS = _ContextPool()
 
 
 class Renderer:
@@ -56,11 +99,7 @@ class Renderer:
         self.size = size
         self._mx = env.physics.mx if env.impl == "warp" else mjx.put_model(m, impl="warp")
         self._pose_data = mjx.make_data(m, impl="warp", naconmax=1, njmax=1)
-        # One camera rendered: contexts hold buffers for every camera flagged here.
-        self._rc = mjx.create_render_context(
-            mjm=m, nworld=num_worlds * num_runs, cam_res=(size, size), use_textures=False,
-            use_shadows=False, render_rgb=[i == cam_id for i in range(m.ncam)],
-            render_depth=[False] * m.ncam, enabled_geom_groups=[0, 1, 2])
+        self._rc = CONTEXTS.take(self, m, num_worlds * num_runs, size, cam_id)
         from mujoco.mjx.warp import render_context  # only importable with Warp installed
 
         self._rgb_adr = int(render_context.get(self._rc.pytree()).rgb_adr.numpy()[cam_id])

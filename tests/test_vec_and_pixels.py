@@ -79,3 +79,25 @@ def test_vec_pixels_frame_stack():
     o1 = np.asarray(s1.obs)
     np.testing.assert_array_equal(o1[..., :6], first[..., 3:])  # rolled by one frame
     assert np.abs(o1[..., 6:].astype(int) - first[..., 6:]).sum() > 0  # the hand moved
+
+
+def test_compiled_pixel_program_outlives_its_env():
+    """A compiled program holds its render context by key only; once its env is collected it
+    must still render (Warp looks the context up at every call on the CPU and at every
+    re-capture on a GPU), and a later env of the same spec reuses the context."""
+    import gc
+
+    from mjx_envs.pixels import CONTEXTS
+
+    v = mjx_envs.make_vec("drawer-close", 2, obs="pixels", impl="cpu", horizon=4)
+    s = jax.jit(v.reset)(jax.random.key(0))
+    step = jax.jit(v.step).lower(s, jnp.zeros((2, mjx_envs.ACTION_SIZE))).compile()
+    first = step(s, jnp.zeros((2, mjx_envs.ACTION_SIZE)))
+    del v
+    gc.collect()
+    again = step(s, jnp.zeros((2, mjx_envs.ACTION_SIZE)))  # KeyError if the context was freed
+    np.testing.assert_array_equal(np.asarray(first.obs), np.asarray(again.obs))
+    assert int(np.asarray(again.obs).max()) > 0
+    made = CONTEXTS.created
+    mjx_envs.make_vec("drawer-close", 2, obs="pixels", impl="cpu", horizon=4)
+    assert CONTEXTS.created == made  # the freed context was handed on
