@@ -95,42 +95,74 @@ class Networks:
 
 def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: dict,
            key: jax.Array, std, use_prior) -> tuple[AgentState, dict]:
-    """One DrQ-v2 step: the critic (and encoder) on n-step targets, then the actor on
-    -min Q + alpha L_succ + beta L_reg with features detached, then the target EMA."""
-    cfg = nets.cfg
-    k_aug1, k_aug2, k_aug3, k_next, k_pi = jax.random.split(key, 5)
-    obs, next_obs, succ_obs = batch["obs"], batch["next_obs"], succ["obs"]
-    if nets.pixels:
-        obs, next_obs = random_shift(k_aug1, obs), random_shift(k_aug2, next_obs)
-        succ_obs = random_shift(k_aug3, succ_obs)
+    """One DrQ-v2 step: the critic (and encoder) on n-step targets (`update_critic`), then the
+    actor on -min Q + alpha L_succ + beta L_reg with features detached (`update_actor`),
+    then the target EMA. Named scopes (augment, encoder, critic, actor, optimizer, target)
+    let a profile split the update's kernels (`fac_jax.bench.summarize_trace`)."""
+    *k_aug, k_next, k_pi = jax.random.split(key, 5)
+    obs, next_obs, succ_obs = augment(nets, k_aug, batch["obs"], batch["next_obs"], succ["obs"])
+    agent, h, h_succ, c_metrics = update_critic(nets, agent, hp, batch, obs, next_obs, succ_obs,
+                                                k_next, std)
+    agent, a_metrics = update_actor(nets, agent, hp, batch, succ, h, h_succ, k_pi, std,
+                                    use_prior)
+    with jax.named_scope("target"):
+        agent = agent.replace(critic_target=optax.incremental_update(
+            agent.critic, agent.critic_target, hp.tau))
+    return agent, c_metrics | a_metrics
 
+
+def augment(nets: Networks, keys, obs, next_obs, succ_obs):
+    """DrQ's random shift of each pixel batch, one key each (identity on state)."""
+    if not nets.pixels:
+        return obs, next_obs, succ_obs
+    k1, k2, k3 = keys
+    with jax.named_scope("augment"):
+        return random_shift(k1, obs), random_shift(k2, next_obs), random_shift(k3, succ_obs)
+
+
+def update_critic(nets: Networks, agent: AgentState, hp: HParams, batch: dict, obs, next_obs,
+                  succ_obs, key, std):
+    """The critic and encoder step on the n-step target (Eq. 5's critic, DrQ-v2's loss).
+    -> (agent, features of `obs` (detached), of the success samples (or None), metrics)."""
+    cfg = nets.cfg
     # next and success-buffer observations pass the (pre-update) encoder without gradient,
     # in one batch: one conv pass instead of two; without a success buffer (DrQ-v2) only
     # the next observations do, and L_succ is 0
     n = next_obs.shape[0]
     rest = [next_obs, succ_obs.astype(next_obs.dtype)] if cfg.use_success_buffer else [next_obs]
-    h_rest = jax.lax.stop_gradient(nets.encode(agent.encoder, jnp.concatenate(rest)))
+    with jax.named_scope("encoder"):
+        h_rest = jax.lax.stop_gradient(nets.encode(agent.encoder, jnp.concatenate(rest)))
     h_next, h_succ = h_rest[:n], (h_rest[n:] if cfg.use_success_buffer else None)
 
     def critic_loss_fn(params):
         enc, critic = params
-        h = nets.encode(enc, obs)
-        mu_next = nets.actor.apply(agent.actor, h_next)
-        t_std = std if cfg.target_std is None else cfg.target_std
-        a_next = losses.sample_clipped(k_next, mu_next, t_std, cfg.std_clip)
-        tq1, tq2 = nets.critic.apply(agent.critic_target, h_next, a_next)
-        y = jax.lax.stop_gradient(losses.nstep_target(batch["return"], batch["discount"], tq1, tq2))
-        q1, q2 = nets.critic.apply(critic, h, batch["action"])
-        loss = losses.critic_loss(q1, q2, y, batch["valid"])
+        with jax.named_scope("encoder"):
+            h = nets.encode(enc, obs)
+        with jax.named_scope("critic"):
+            mu_next = nets.actor.apply(agent.actor, h_next)
+            t_std = std if cfg.target_std is None else cfg.target_std
+            a_next = losses.sample_clipped(key, mu_next, t_std, cfg.std_clip)
+            tq1, tq2 = nets.critic.apply(agent.critic_target, h_next, a_next)
+            y = jax.lax.stop_gradient(
+                losses.nstep_target(batch["return"], batch["discount"], tq1, tq2))
+            q1, q2 = nets.critic.apply(critic, h, batch["action"])
+            loss = losses.critic_loss(q1, q2, y, batch["valid"])
         return loss, (h, {"critic_loss": loss, "q": q1.mean(), "q_max": jnp.maximum(q1, q2).max(),
                           "target_q": y.mean(), "target_q_max": y.max()})
 
-    (_, (h, c_metrics)), (g_enc, g_critic) = jax.value_and_grad(critic_loss_fn, has_aux=True)(
+    (_, (h, metrics)), (g_enc, g_critic) = jax.value_and_grad(critic_loss_fn, has_aux=True)(
         (agent.encoder, agent.critic))
     critic, critic_opt = _apply(nets, agent.critic, agent.critic_opt, g_critic, hp.lr)
     enc, enc_opt = _apply(nets, agent.encoder, agent.encoder_opt, g_enc, hp.lr)
-    h = jax.lax.stop_gradient(h)
+    agent = agent.replace(encoder=enc, critic=critic, encoder_opt=enc_opt, critic_opt=critic_opt)
+    return agent, jax.lax.stop_gradient(h), h_succ, metrics
 
+
+def update_actor(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: dict, h,
+                 h_succ, key, std, use_prior):
+    """The actor step on -min Q + alpha L_succ + beta L_reg (Eq. 1 with Eqs. 6-7), on detached
+    features `h` (replay) and `h_succ` (success buffer; None: no L_succ). -> (agent, metrics)."""
+    cfg = nets.cfg
     kl_std = jnp.where(hp.kl_std > 0, hp.kl_std, std)
 
     def actor_means(actor):  # the actor's mean on replay and on success-buffer samples
@@ -139,26 +171,25 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
 
     def actor_loss_fn(means):
         mu, succ_mu = means
-        a = losses.sample_clipped(k_pi, mu, std, cfg.std_clip)
-        q1, q2 = nets.critic.apply(critic, h, a)
+        a = losses.sample_clipped(key, mu, std, cfg.std_clip)
+        q1, q2 = nets.critic.apply(agent.critic, h, a)
         succ_valid = jnp.zeros(mu.shape[0]) if h_succ is None else succ["valid"]
         return losses.actor_loss(jnp.minimum(q1, q2), mu, kl_std, batch["prior_action"], succ_mu,
                                  succ["action"], succ_valid, hp.alpha, hp.beta, use_prior)
 
-    # the loss is differentiated w.r.t. the means, then pulled back to the parameters: the
-    # same gradient, and the terms' pulls on the action are read off for the metrics
-    means, pull_back = jax.vjp(actor_means, agent.actor)
-    (a_loss, a_metrics), g_means = jax.value_and_grad(actor_loss_fn, has_aux=True)(means)
-    (g_actor,) = pull_back(g_means)
-    a_metrics |= _action_pulls(means, g_means, batch["prior_action"], succ, h_succ is None,
-                               kl_std, hp.beta * use_prior)
+    with jax.named_scope("actor"):
+        # the loss is differentiated w.r.t. the means, then pulled back to the parameters: the
+        # same gradient, and the terms' pulls on the action are read off for the metrics
+        means, pull_back = jax.vjp(actor_means, agent.actor)
+        (a_loss, metrics), g_means = jax.value_and_grad(actor_loss_fn, has_aux=True)(means)
+        (g_actor,) = pull_back(g_means)
+        metrics |= _action_pulls(means, g_means, batch["prior_action"], succ, h_succ is None,
+                                 kl_std, hp.beta * use_prior)
     actor, actor_opt = _apply(nets, agent.actor, agent.actor_opt, g_actor, hp.lr)
-    target = optax.incremental_update(critic, agent.critic_target, hp.tau)
-    agent = AgentState(encoder=enc, actor=actor, critic=critic, critic_target=target,
-                       encoder_opt=enc_opt, actor_opt=actor_opt, critic_opt=critic_opt)
-    weighted = {"alpha_l_succ": hp.alpha * a_metrics["l_succ"],
-                "beta_l_reg": hp.beta * a_metrics["l_reg"]}
-    return agent, c_metrics | a_metrics | weighted | {"actor_loss": a_loss}
+    weighted = {"alpha_l_succ": hp.alpha * metrics["l_succ"],
+                "beta_l_reg": hp.beta * metrics["l_reg"]}
+    return (agent.replace(actor=actor, actor_opt=actor_opt),
+            metrics | weighted | {"actor_loss": a_loss})
 
 
 def _action_pulls(means, g_means, prior_action, succ, no_succ, std, beta) -> dict:
@@ -184,5 +215,6 @@ def _with_lr(opt_state, lr):
 
 
 def _apply(nets, params, opt_state, grads, lr):
-    updates, opt_state = nets.optimizer.update(grads, _with_lr(opt_state, lr), params)
-    return optax.apply_updates(params, updates), opt_state
+    with jax.named_scope("optimizer"):
+        updates, opt_state = nets.optimizer.update(grads, _with_lr(opt_state, lr), params)
+        return optax.apply_updates(params, updates), opt_state

@@ -3,8 +3,9 @@
 - `bench_env`: env steps/s of a jitted `lax.scan` over a vectorized env (random actions).
 - `bench_train`: `make_train`'s jitted `run` (env steps, priors, replay, gradient updates),
   vmapped over `runs` seeds as a sweep would run them.
-- `profile_train`: one traced run, GPU time per kernel category, the cost of one update and
-  the card's bound for it (`update_cost`, `PEAKS`)."""
+- `profile_train`: one traced run, GPU time per kernel category and per part of an iteration
+  (`fac_jax.trace`), the cost of one update and its roofline on the card (`update_cost`,
+  `PEAKS`)."""
 
 from __future__ import annotations
 
@@ -18,6 +19,7 @@ import mjx_envs
 
 from fac_jax import config as C
 from fac_jax.agent import Networks, update
+from fac_jax.trace import summarize_trace
 from fac_jax.train import RUNS_AXIS, make_train
 
 # Dense peak rates per card (NVIDIA's data sheets, SXM parts): FLOP/s for float32 matmuls and
@@ -145,65 +147,11 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
             "device": str(jax.devices()[0].device_kind), "backend": jax.default_backend()}
 
 
-# Warp kernels are named `<function>_<hash>_cuda_kernel_forward`; the batch renderer's are the
-# ray-casting ones. Everything else on the GPU is XLA's (network updates, replay, glue).
-RENDER_WORDS = ("render", "ray", "bvh", "pixel", "image", "camera", "light", "shade")
-
-
-def kernel_category(name: str) -> str:
-    low = name.lower()
-    if "cuda_kernel" in low or low.startswith("wp_"):
-        return "render" if any(w in low for w in RENDER_WORDS) else "sim"
-    if "memcpy" in low or "memset" in low:
-        return "memcpy"
-    return "xla"
-
-
-def summarize_trace(trace_dir: str, wall_s: float, top: int = 30) -> dict:
-    """GPU time per kernel category from a `jax.profiler` perfetto trace: where the time of a
-    traced run goes (sim, render, XLA), and how busy the GPU was over `wall_s`."""
-    import glob
-    import gzip
-    import json
-
-    import os
-
-    paths = glob.glob(f"{trace_dir}/**/*trace.json.gz", recursive=True)
-    if not paths:
-        return {"error": f"no trace under {trace_dir}"}
-    with gzip.open(max(paths, key=os.path.getmtime)) as f:  # this run's, not an older one
-        events = json.load(f)["traceEvents"]
-    procs = {e["pid"]: e["args"].get("name", "") for e in events
-             if e.get("ph") == "M" and e.get("name") == "process_name"}
-    gpu = {pid for pid, n in procs.items() if "gpu" in n.lower() or "/device:" in n.lower()}
-    by_kernel: dict[str, float] = {}
-    spans = []
-    for e in events:
-        if e.get("ph") == "X" and e.get("pid") in gpu and "dur" in e:
-            by_kernel[e["name"]] = by_kernel.get(e["name"], 0.0) + e["dur"] * 1e-6
-            spans.append((e["ts"], e["ts"] + e["dur"]))
-    busy, end = 0.0, -1.0  # union of kernel intervals (several streams overlap)
-    for a, b in sorted(spans):
-        if b > end:
-            busy += (b - max(a, end)) * 1e-6
-            end = b
-    cats: dict[str, float] = {}
-    for name, t in by_kernel.items():
-        cats[kernel_category(name)] = cats.get(kernel_category(name), 0.0) + t
-    total = sum(cats.values()) or 1.0
-    return {"gpu_busy_s": busy, "wall_s": wall_s, "busy_fraction": busy / wall_s,
-            "kernel_s_by_category": cats,
-            "fraction_by_category": {k: v / total for k, v in cats.items()},
-            "kernels": len(by_kernel), "launches": len(spans),
-            "top_kernels": sorted(([n[:120], round(t, 4), kernel_category(n)]
-                                   for n, t in by_kernel.items()), key=lambda x: -x[1])[:top]}
-
-
 def update_cost(cfg: C.TrainConfig | C.Resolved) -> dict:
     """One gradient update as XLA compiles it for this device: its floating-point operations
-    and bytes accessed (XLA's cost analysis), and, on a card in PEAKS, the shortest time those
-    allow (`bound_s_per_update`: the larger of FLOPs over the peak rate of the encoder's dtype
-    and bytes over the memory bandwidth)."""
+    and bytes accessed (XLA's cost analysis), and, on a card in PEAKS, its roofline: the
+    shortest time those allow (`bound_s_per_update`: the larger of FLOPs over the peak rate
+    of the encoder's dtype and bytes over the memory bandwidth) and which of the two binds."""
     trainer = make_train(cfg)
     cfg = trainer.setup.cfg
     ts = jax.eval_shape(trainer.init, jax.random.key(0))
@@ -220,55 +168,73 @@ def update_cost(cfg: C.TrainConfig | C.Resolved) -> dict:
     cost = cost[0] if isinstance(cost, (list, tuple)) else cost
     out = {"update_gflop": cost.get("flops", 0.0) / 1e9,
            "update_gbytes": cost.get("bytes accessed", 0.0) / 1e9}
+    out["update_flop_per_byte"] = out["update_gflop"] / max(out["update_gbytes"], 1e-12)
     kind = str(jax.devices()[0].device_kind)
     peak = next((v for k, v in PEAKS.items() if k in kind), None)
     if peak:
         rate = peak["bf16" if cfg.agent.encoder_dtype == "bfloat16" else "tf32"]
-        out["bound_s_per_update"] = max(out["update_gflop"] * 1e9 / rate,
-                                        out["update_gbytes"] * 1e9 / peak["hbm"])
+        t_flop, t_byte = out["update_gflop"] * 1e9 / rate, out["update_gbytes"] * 1e9 / peak["hbm"]
+        out |= {"bound_s_per_update": max(t_flop, t_byte),
+                "bound_by": "compute" if t_flop >= t_byte else "memory",
+                "peak_tflop_s": rate / 1e12, "peak_hbm_gb_s": peak["hbm"] / 1e9}
     return out
+
+
+def _time_call(compiled, ts, iterations: int):
+    """(ts, seconds per iteration) of one call of `compiled`."""
+    t0 = time.perf_counter()
+    ts, m = compiled(ts)
+    jax.block_until_ready(m)
+    return ts, (time.perf_counter() - t0) / iterations
 
 
 def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: str,
                   runs: int = 1) -> dict:
     """One traced call of `run` (`iterations` iterations of `runs` vmapped runs, compiled and
-    warmed first), summarised by `summarize_trace`; plus the same config with one gradient
-    update per iteration, so the cost of one update and of everything else per iteration
-    (all runs together) follow from the two timings."""
+    warmed first), summarised by `fac_jax.trace.summarize_trace` with the program's HLO (GPU
+    seconds per part of an iteration; the HLO is kept in `trace_dir` as program.hlo.txt.gz);
+    plus the same config with one gradient update per iteration, so the cost of one update
+    and of everything else per iteration (all runs together) follow from the two timings;
+    and the update's roofline (`update_cost`) against the measured time."""
+    import gzip
+    import os
+
     if runs < 1 or iterations < 1:
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
     res = _steady(cfg)
     cfg = res.cfg
     out = {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs, "runs": runs,
-           "device": str(jax.devices()[0].device_kind)}
-    times = {}
-    for utd in (cfg.agent.utd, 1.0 / cfg.num_envs):
-        _, compiled, ts, _ = _compiled(_steady(res, utd=utd), runs, iterations)
-        ts = _warm(compiled, ts, cfg)
-        jax.block_until_ready(ts)
-        t0 = time.perf_counter()
-        if utd == cfg.agent.utd:
-            with jax.profiler.trace(trace_dir, create_perfetto_trace=True):
-                ts, m = compiled(ts)
-                jax.block_until_ready(m)
-            wall = time.perf_counter() - t0
-            out["trace"] = summarize_trace(trace_dir, wall)
-            t0 = time.perf_counter()
-            ts, m = compiled(ts)  # untraced timing
-            jax.block_until_ready(m)
-        else:
-            ts, m = compiled(ts)
-            jax.block_until_ready(m)
-        times[utd] = (time.perf_counter() - t0) / iterations
-    u_hi = round(cfg.agent.utd * cfg.num_envs)
-    per_update = (times[cfg.agent.utd] - times[1.0 / cfg.num_envs]) / max(u_hi - 1, 1)
-    per_iter = times[cfg.agent.utd]
-    out |= {"s_per_iteration": per_iter, "updates_per_iteration": u_hi,
-            "s_per_update": per_update, "update_fraction": u_hi * per_update / per_iter,
-            "s_per_iteration_without_updates": per_iter - u_hi * per_update,
-            "s_for_100k_frames": per_iter * 100_000 / (cfg.num_envs * cfg.action_repeat)}
+           "iterations": iterations, "device": str(jax.devices()[0].device_kind)}
+    hi, lo = cfg.agent.utd, 1.0 / cfg.num_envs
+    _, compiled, ts, _ = _compiled(_steady(res, utd=hi), runs, iterations)
+    ts = _warm(compiled, ts, cfg)
+    jax.block_until_ready(ts)
+    hlo = compiled.as_text()
+    os.makedirs(trace_dir, exist_ok=True)
+    with gzip.open(os.path.join(trace_dir, "program.hlo.txt.gz"), "wt") as f:
+        f.write(hlo)
+    t0 = time.perf_counter()
+    with jax.profiler.trace(trace_dir, create_perfetto_trace=True):
+        ts, m = compiled(ts)
+        jax.block_until_ready(m)
+    out["trace"] = summarize_trace(trace_dir, time.perf_counter() - t0, hlo_text=hlo)
+    _, t_hi = _time_call(compiled, ts, iterations)  # untraced
+    _, compiled, ts, _ = _compiled(_steady(res, utd=lo), runs, iterations)
+    _, t_lo = _time_call(compiled, _warm(compiled, ts, cfg), iterations)
+    u_hi = round(hi * cfg.num_envs)
+    per_update = (t_hi - t_lo) / max(u_hi - 1, 1)
+    out |= {"s_per_iteration": t_hi, "updates_per_iteration": u_hi,
+            "s_per_update": per_update, "update_fraction": u_hi * per_update / t_hi,
+            "s_per_iteration_without_updates": t_hi - u_hi * per_update,
+            "s_for_100k_frames": t_hi * 100_000 / (cfg.num_envs * cfg.action_repeat)}
     out["runs_of_100k_frames_per_hour"] = runs * 3600 / out["s_for_100k_frames"]
+    if "s_by_part" in out["trace"]:
+        out["gpu_s_per_iteration_by_part"] = {k: v / iterations
+                                              for k, v in out["trace"]["s_by_part"].items()}
     out |= update_cost(res)  # one run's update: `runs` of them share each update step
+    work = runs * out["update_gflop"] * 1e9 / max(per_update, 1e-12)
+    out |= {"update_tflop_s": work / 1e12,
+            "update_gb_s": runs * out["update_gbytes"] / max(per_update, 1e-12)}
     if "bound_s_per_update" in out:
         out["update_fraction_of_bound"] = runs * out["bound_s_per_update"] / per_update
     return out

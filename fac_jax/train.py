@@ -226,7 +226,8 @@ def act(su: Setup, ts: TrainState, inp, std, keys):
     the prior during warm-up episodes. -> (action, prior action, new prior carry)."""
     cfg, a, s = su.cfg, su.cfg.agent, ts.env_state
     k_prior, k_act, k_rand = keys
-    prior_a, carry = priors.act(ts.policy_prior, inp, ts.prior_carry, k_prior)
+    with jax.named_scope("priors"):
+        prior_a, carry = priors.act(ts.policy_prior, inp, ts.prior_carry, k_prior)
     h = su.nets.features(ts.agent, s.obs)  # encoded once for the actor and the Q-filter
     # behaviour noise unclipped, as DrQ-v2 acts, unless the option asks the update's clip
     clip = a.std_clip if a.clip_behaviour_noise else None
@@ -250,13 +251,15 @@ def reward(su: Setup, ts: TrainState, inp, ns, key):
     reward, for reference whichever reward is stored)."""
     hp = ts.hparams
     next39 = su.venv.final_state_obs(ns)
-    m_r = priors.success(ts.success_prior, su.prior_in(next39, ns.metrics["success"]), key)
+    with jax.named_scope("priors"):
+        m_r = priors.success(ts.success_prior, su.prior_in(next39, ns.metrics["success"]), key)
     zero = jnp.zeros_like(ns.reward)
     terms = {"r_success": zero, "r_shaping": zero, "env_reward": ns.reward}
     if su.cfg.agent.reward == "fac":
-        v_s = priors.value(ts.value_prior, inp)
-        v_next = priors.value(ts.value_prior,
-                              su.prior_in(next39, frames=ns.info["final_obs"]))
+        with jax.named_scope("priors"):
+            v_s = priors.value(ts.value_prior, inp)
+            v_next = priors.value(ts.value_prior,
+                                  su.prior_in(next39, frames=ns.info["final_obs"]))
         terms |= {"r_success": hp.lam * m_r, "r_shaping": hp.gamma * v_next - v_s}
         return losses.shaped_reward(m_r, v_s, v_next, hp.lam, hp.gamma), m_r, terms
     if su.cfg.agent.reward == "success":
@@ -291,10 +294,11 @@ def learn(su: Setup, ts: TrainState, ready, std, key):
     def one(i, carry):
         agent, _ = carry
         k1, k2, k3 = jax.random.split(jax.random.fold_in(key, i), 3)
-        batch = buffers.replay_sample(ts.replay, k1, a.batch_size, a.nstep, ts.hparams.gamma,
-                                      su.cfg.frame_stack, su.pixels)
-        succ = buffers.success_sample(ts.success_buffer, k2, a.batch_size,
-                                      su.sizes.success_stack)
+        with jax.named_scope("sample"):
+            batch = buffers.replay_sample(ts.replay, k1, a.batch_size, a.nstep,
+                                          ts.hparams.gamma, su.cfg.frame_stack, su.pixels)
+            succ = buffers.success_sample(ts.success_buffer, k2, a.batch_size,
+                                          su.sizes.success_stack)
         if not a.use_success_buffer:
             succ = succ | {"valid": jnp.zeros(a.batch_size)}
         return update(su.nets, agent, ts.hparams, batch, succ, k3, std, use_prior)
@@ -323,13 +327,19 @@ def iteration(su: Setup, ts: TrainState):
     frames = ts.agent_steps * su.sizes.frames_per_iteration
     std = exploration_std(cfg.agent, ts.agent_steps * cfg.num_envs)
     inp = su.prior_in(su.venv.state_obs(s), frames=s.obs)
-    action, prior_a, carry = act(su, ts, inp, std, (k_prior, k_act, k_rand))
-    ns = su.venv.step(s, action)
-    r, m_r, terms = reward(su, ts, inp, ns, k_succ)
-    ts = store(su, ts, ns, action, r, prior_a, m_r, carry, key)
+    # named scopes: a profile's split of an iteration (fac_jax.bench.summarize_trace)
+    with jax.named_scope("act"):
+        action, prior_a, carry = act(su, ts, inp, std, (k_prior, k_act, k_rand))
+    with jax.named_scope("env"):
+        ns = su.venv.step(s, action)
+    with jax.named_scope("reward"):
+        r, m_r, terms = reward(su, ts, inp, ns, k_succ)
+    with jax.named_scope("store"):
+        ts = store(su, ts, ns, action, r, prior_a, m_r, carry, key)
     ready = ((frames + su.sizes.frames_per_iteration >= cfg.seed_frames)
              & (ts.replay.size > cfg.agent.nstep + cfg.frame_stack))
-    ts, upd_metrics = learn(su, ts, ready, std, k_upd)
+    with jax.named_scope("learn"):
+        ts, upd_metrics = learn(su, ts, ready, std, k_upd)
     last = ns.done > 0
     return ts, upd_metrics | jax.tree.map(jnp.mean, terms) | {
         "reward": r.mean(), "prior_success": m_r.mean(), "std": std,

@@ -15,8 +15,15 @@
 #   pix1bf / pixRbf   pix1 / pixR with the bf16 encoder
 #   lazy     experiments/lazy_reset_bench.py: vmapped runs with resets every step beside resets
 #            taken across runs (pixels 16 runs, state 64), side by side
-#   prof     `--profile` of one pixel run: update share, bound, top kernels
+#   prof     `--profile` of one pixel run: GPU seconds per part of an iteration (encoder
+#            forward / backward, MLPs, optimizer, replay gather and augmentation, Warp physics,
+#            rendering, priors, ...), host gaps, the update's roofline; the trace and the
+#            program's HLO are kept as RESULTS_DIR/prof-N.trace.json.gz, prof-N.hlo.txt.gz
 #   profR    the same of 16 vmapped pixel runs (what costs more per run than one run alone)
+#   determinism  experiments/determinism.py: the same short state and pixel run twice with one
+#            seed (and the env batch alone twice), then again with XLA's deterministic ops
+#   prec     our pixel update alone (1 run, float32) under jax_default_matmul_precision
+#            default / tensorfloat32 / highest: is TF32 on, and what it is worth
 # Results: RESULTS_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
 # RESULTS_DIR/log.txt (step times), RESULTS_DIR/stderr.txt, RESULTS_DIR/nvidia-smi.txt.
 # Environment: BENCH_SECONDS (whole budget, default 3600; a step that would pass it is cut to
@@ -25,7 +32,7 @@
 # commit measured, where this is no git checkout).
 set -u -o pipefail
 results=${1:?usage: bench.sh RESULTS_DIR [STEP...]}; shift
-steps=${*:-warmup lazy pix1 pixR drqv2 state pix1bf pixRbf prof profR official}
+steps=${*:-warmup lazy pix1 pixR drqv2 state pix1bf pixRbf prof profR official determinism prec}
 here=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$results"; results=$(cd "$results" && pwd)
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
@@ -48,6 +55,11 @@ run() {  # run MAX_SECONDS NAME COMMAND...: JSON lines tagged, the rest to stder
   echo "== $name end rc=${PIPESTATUS[0]} $(( $(date +%s) - t0 )) s" | tee -a "$results/log.txt"
 }
 fac() { echo python -m fac_jax.cli "$@"; }
+keep_trace() {  # keep_trace TRACE_DIR NAME: the newest trace and the program's HLO, for reading later
+  local t; t=$(ls -t $(find "$1" -name '*trace.json.gz' 2>/dev/null) 2>/dev/null | head -1)
+  [[ -n $t ]] && cp "$t" "$results/$2.trace.json.gz"
+  [[ -f $1/program.hlo.txt.gz ]] && cp "$1/program.hlo.txt.gz" "$results/$2.hlo.txt.gz"; true
+}
 px="bench train --task drawer-close --obs pixels"
 bf="--set agent.encoder_dtype=bfloat16"
 for s in $steps; do case $s in
@@ -61,9 +73,19 @@ for s in $steps; do case $s in
   lazy)   run 300 lazy bash -c "python experiments/lazy_reset_bench.py --obs pixels --runs 16 \
             --iterations 20 --repeats 1 && python experiments/lazy_reset_bench.py --runs 64 \
             --iterations 63 --repeats 1" ;;
-  prof)   run 200 prof $(fac $px --runs --iterations 20 --profile /tmp/fac-trace) ;;
-  profR)  run 300 profR $(fac $px --runs --profile-runs 16 --iterations 6 \
-            --profile /tmp/fac-trace-16) ;;
+  prof)   rm -rf /tmp/fac-trace; run 200 prof $(fac $px --runs --iterations 10 --profile /tmp/fac-trace)
+          keep_trace /tmp/fac-trace prof-1 ;;
+  profR)  rm -rf /tmp/fac-trace-16; run 300 profR $(fac $px --runs --profile-runs 16 --iterations 4 \
+            --profile /tmp/fac-trace-16)
+          keep_trace /tmp/fac-trace-16 prof-16 ;;
+  determinism) run 300 determinism python experiments/determinism.py --obs state pixels \
+            --iterations 300
+          XLA_FLAGS="${XLA_FLAGS:-} --xla_gpu_deterministic_ops=true" run 300 determinism-xla \
+            python experiments/determinism.py --obs state pixels --iterations 300 ;;
+  prec)   for p in default tensorfloat32 highest; do
+            JAX_DEFAULT_MATMUL_PRECISION=$p run 120 prec-$p python \
+              experiments/drqv2_update_bench.py --runs 1 --encoder-dtype float32 --repeats 2
+          done ;;
   state)  run 240 state $(fac bench train --task drawer-close --obs state --runs 1 16 64 \
             --iterations 100) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
@@ -74,7 +96,7 @@ for s in $steps; do case $s in
   official) export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
           run 150 official python experiments/drqv2_update_bench.py --drqv2-dir "$drqv2" \
             --runs 1 --official-only ;;
-  *) echo "unknown step $s (known: warmup lazy pix1 pixR pix1bf pixRbf prof profR state drqv2 official)" >&2
+  *) echo "unknown step $s (known: warmup lazy pix1 pixR pix1bf pixRbf prof profR state drqv2 official determinism prec)" >&2
      exit 2 ;;
 esac; done
 ls -la "$results" >> "$results/log.txt"
