@@ -130,7 +130,8 @@ def replay_sample(buf: Replay, key: jax.Array, batch: int, nstep: int, gamma,
 @struct.dataclass
 class SuccessBuffer:
     """Whole episodes judged successful by M_R, in a ring of `capacity` episodes; episodes are
-    staged per env while they run. Stacked pixel observations are stored as their newest
+    staged per env while they run, with whether M_R flagged any of their steps so far
+    (`stage_flag`). Stacked pixel observations are stored as their newest
     frame per step (a third of the memory) and re-stacked at sampling, as the env stacks
     them: step t holds frames max(t - k + 1, 0) .. t of its episode."""
 
@@ -141,6 +142,7 @@ class SuccessBuffer:
     count: jax.Array    # episodes ever added
     stage_obs: jax.Array     # [E, H, ...]
     stage_action: jax.Array  # [E, H, 4]
+    stage_flag: jax.Array    # [E] bool: M_R flagged a step of the running episode
 
 
 def success_fill(sb: SuccessBuffer) -> jax.Array:
@@ -157,18 +159,29 @@ def success_init(capacity: int, num_envs: int, horizon: int, obs_example: jax.Ar
                          length=jnp.zeros((capacity,), jnp.int32), ptr=jnp.int32(0),
                          count=jnp.int32(0),
                          stage_obs=jnp.zeros((num_envs, horizon) + o.shape, o.dtype),
-                         stage_action=jnp.zeros((num_envs, horizon, ACTION_SIZE), jnp.float32))
+                         stage_action=jnp.zeros((num_envs, horizon, ACTION_SIZE), jnp.float32),
+                         stage_flag=jnp.zeros((num_envs,), bool))
 
 
-def success_stage(sb: SuccessBuffer, obs, action, t_in_ep, last, judged_success) -> SuccessBuffer:
+SUCCESS_RULES = ("any_step", "final_step")
+
+
+def success_stage(sb: SuccessBuffer, obs, action, t_in_ep, last, judged_success,
+                  rule: str = "any_step") -> SuccessBuffer:
     """Write this step into each env's staging row (a stacked observation: its newest frame);
-    episodes that end judged successful are copied into the ring (all in one scatter)."""
+    episodes that end are copied into the ring (all in one scatter) if M_R judged them
+    successful: at any of their steps (`rule="any_step"`, the paper's "successful
+    trajectories identified by M_R", and how evaluation counts success), or at their last
+    step (`"final_step"`)."""
+    if rule not in SUCCESS_RULES:
+        raise ValueError(f"success buffer rule must be one of {SUCCESS_RULES}, got {rule!r}")
     e = jnp.arange(obs.shape[0])
     t = jnp.minimum(t_in_ep, sb.stage_obs.shape[1] - 1)
     stored = obs[..., -sb.stage_obs.shape[-1]:]
     stage_obs = sb.stage_obs.at[e, t].set(stored.astype(sb.stage_obs.dtype))
     stage_action = sb.stage_action.at[e, t].set(action)
-    keep = last & (judged_success > 0)
+    flag = (t_in_ep > 0) & sb.stage_flag | (judged_success > 0)  # a new episode starts clear
+    keep = last & (flag if rule == "any_step" else judged_success > 0)
     order = jnp.cumsum(keep) - 1
     cap = sb.obs.shape[0]
     slot = jnp.where(keep, (sb.ptr + order) % cap, cap)  # cap = dropped
@@ -177,7 +190,7 @@ def success_stage(sb: SuccessBuffer, obs, action, t_in_ep, last, judged_success)
                       action=sb.action.at[slot].set(stage_action, mode="drop"),
                       length=sb.length.at[slot].set(t + 1, mode="drop"),
                       ptr=(sb.ptr + n) % cap, count=sb.count + n,
-                      stage_obs=stage_obs, stage_action=stage_action)
+                      stage_obs=stage_obs, stage_action=stage_action, stage_flag=flag & ~last)
 
 
 def success_sample(sb: SuccessBuffer, key: jax.Array, batch: int, frame_stack: int = 1) -> dict:

@@ -48,6 +48,9 @@ class AgentConfig:
     kl_std: float = 0.0
     reward: str = "fac"  # "fac": lam*M_R + gamma*M_V(s') - M_V(s); "env": dense reward; "success": M_R
     use_success_buffer: bool = True
+    # which ended episodes enter the success buffer: "any_step" (M_R flagged any of its steps,
+    # the paper's "successful trajectories identified by M_R") or "final_step" (its last step)
+    success_buffer_rule: str = "any_step"
     q_filter: bool = False  # real-robot option: act with the prior when its min-Q is larger
     utd: float = 0.5  # gradient updates per agent step (DrQ-v2 updates every 2nd step)
     pretrain_demos: int = 0  # drqv2-warmup: BC the actor on this many successful prior episodes
@@ -181,6 +184,9 @@ def validate(cfg: TrainConfig) -> None:
     if a.encoder_dtype not in ("float32", "bfloat16"):
         raise ValueError(f"agent.encoder_dtype must be float32 or bfloat16, got "
                          f"{a.encoder_dtype!r}")
+    if a.success_buffer_rule not in ("any_step", "final_step"):
+        raise ValueError(f"agent.success_buffer_rule must be any_step or final_step, got "
+                         f"{a.success_buffer_rule!r}")
     if a.batch_size < 1 or a.nstep < 1:
         raise ValueError("batch_size and nstep must be >= 1")
     if a.kl_std < 0:

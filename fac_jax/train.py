@@ -276,7 +276,8 @@ def store(su: Setup, ts: TrainState, ns, action, r, prior_a, m_r, carry, key) ->
                                 ns.info["final_obs"], su.pixels)
     sbuf = ts.success_buffer
     if su.cfg.agent.use_success_buffer:
-        sbuf = buffers.success_stage(sbuf, s.obs, action, ts.t_in_ep, last, m_r)
+        sbuf = buffers.success_stage(sbuf, s.obs, action, ts.t_in_ep, last, m_r,
+                                     su.cfg.agent.success_buffer_rule)
     carry = priors.reset_carry(ts.policy_prior, carry, su.prior_in(su.venv.state_obs(ns)),
                                ns.done)
     return ts.replace(env_state=ns, prior_carry=carry, replay=replay, success_buffer=sbuf,

@@ -1,3 +1,4 @@
+import pytest
 """Replay and success buffers on synthetic data (no env, fast)."""
 
 import jax
@@ -109,3 +110,21 @@ def test_success_buffer_restacks_pixel_frames_as_the_env_stacked_them():
         expect = [max(t - 2, 0)] * 3 + [max(t - 1, 0)] * 3 + [t] * 3
         np.testing.assert_array_equal(o[0, 0], expect)
     assert len({int(a[0]) for a in np.asarray(s["action"])}) > 2
+
+
+def test_success_buffer_rule_any_step_keeps_an_episode_whose_success_passed():
+    """Two episodes of 4 steps per env: env 0 is judged successful only at step 1 (a button
+    pressed that springs back), env 1 only at its last step; then a second episode of env 0
+    with no success must not inherit the first one's flag."""
+    def fill(rule):
+        sb = buffers.success_init(4, 2, 4, jnp.zeros(39))
+        for ep in range(2):
+            for t in range(4):
+                judged = jnp.array([float(ep == 0 and t == 1), float(t == 3)])
+                sb = buffers.success_stage(sb, jnp.zeros((2, 39)), jnp.zeros((2, 4)),
+                                           jnp.full(2, t), jnp.full(2, t == 3), judged, rule)
+        return int(sb.count)
+    assert fill("any_step") == 3  # env 0's first episode, env 1's two
+    assert fill("final_step") == 2  # env 1's two only
+    with pytest.raises(ValueError, match="success buffer rule"):
+        fill("sometimes")
