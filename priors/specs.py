@@ -1,6 +1,7 @@
 """Priors by name: `make_policy/make_value/make_success(spec)` parse a spec string
 ("expert+invert(0.2)", "oracle(0.5)", "noisy(0.017,0.099)", "learned:PATH") into a prior;
-`register` adds names."""
+`register` adds names. The shipped weights (`priors/weights/`) go by name: the `distilled`
+policy, the `learned` success classifier, the `vip` value (once `vip.msgpack` is there)."""
 
 from __future__ import annotations
 
@@ -57,12 +58,31 @@ def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list
         raise ValueError(f"{what} prior {spec!r}: arguments must be numbers") from None
 
 
+# names of shipped weights: spec name -> file in priors/weights/
+SHIPPED = {"distilled": "distilled.msgpack", "vip": "vip.msgpack", "learned": "success.msgpack"}
+
+
+def _shipped(name: str) -> str:
+    """The shipped weights file of `name`, or a ValueError saying how to make it."""
+    import os
+
+    from priors import weights_path
+
+    path = weights_path(SHIPPED[name])
+    if not os.path.isfile(path):
+        raise ValueError(f"no shipped {name!r} weights ({path} is missing); train them "
+                         f"(docs/design.md, 'Priors') and pass {name}:PATH")
+    return path
+
+
 def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
-    """`task` (optional) checks that the prior covers it. `distilled:PATH` loads weights
-    trained by `python -m priors.distilled`."""
+    """`task` (optional) checks that the prior covers it. `distilled` loads the shipped
+    distilled policy, `distilled:PATH` weights trained by `python -m priors.distilled`."""
     base, *corruptions = spec.split("+")
     if base in _REGISTERED["policy"]:
         return apply_corruptions(_REGISTERED["policy"][base](), corruptions)
+    if base == "distilled":
+        base = "distilled:" + _shipped("distilled")
     if base.startswith("distilled:"):
         from priors.distilled import load
         return apply_corruptions(load(base.split(":", 1)[1], task), corruptions)
@@ -78,9 +98,11 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
 
 def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
     """`vip:PATH` loads a phi trained by `python -m priors.vip` (refused for a `task` it has
-    no goal for)."""
+    no goal for); `vip` the shipped one."""
     if spec in _REGISTERED["value"]:
         return _REGISTERED["value"][spec]()
+    if spec == "vip":
+        spec = "vip:" + _shipped("vip")
     if spec.startswith("vip:"):
         from priors.vip import load
         return load(spec.split(":", 1)[1], task)
@@ -92,9 +114,11 @@ def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
 
 def make_success(spec: str = "ground_truth", task: str | None = None) -> SuccessPrior:
     """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`
-    (refused for a `task` it was not trained on)."""
+    (refused for a `task` it was not trained on); `learned` the shipped one."""
     if spec in _REGISTERED["success"]:
         return _REGISTERED["success"][spec]()
+    if spec == "learned":
+        spec = "learned:" + _shipped("learned")
     if spec.startswith("learned:"):
         from priors.learned_success import load
         return load(spec[len("learned:"):], task)

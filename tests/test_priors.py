@@ -323,3 +323,21 @@ def test_a_new_prior_in_a_few_lines():
     priors.register("policy", "still", lambda: priors.PolicyPrior(
         params=(), act_fn=lambda p, inp, c, k: (jnp.zeros(inp.batch_shape + (4,)), c)))
     assert priors.make_policy("still+invert(0.5)").name.endswith("invert(0.5)")
+
+
+def test_shipped_weights_go_by_name():
+    import os
+
+    import jax
+
+    from priors import make_policy, make_success, make_value, weights_path
+
+    by_name = make_policy("distilled", "drawer-close")
+    by_path = make_policy("distilled:" + weights_path("distilled.msgpack"), "drawer-close")
+    for a, b in zip(jax.tree.leaves(by_name.params), jax.tree.leaves(by_path.params)):
+        assert (a == b).all()
+    assert make_success("learned", "drawer-close").name == make_success(
+        "learned:" + weights_path("success.msgpack"), "drawer-close").name
+    if not os.path.isfile(weights_path("vip.msgpack")):
+        with pytest.raises(ValueError, match="no shipped 'vip' weights"):
+            make_value("vip", "drawer-close")
