@@ -112,12 +112,17 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
 
 
 def augment(nets: Networks, keys, obs, next_obs, succ_obs):
-    """DrQ's random shift of each pixel batch, one key each (identity on state)."""
+    """DrQ's random shift of each pixel batch, one key each (identity on state). The shifted
+    uint8 batches are materialized (an optimization barrier): fused into the encoder's
+    float conversion, the replay's frame-stack gather and the shift's index arithmetic ran
+    once per float element, 20-90x the cost of a copy (docs/performance.md, "Where a pixel
+    iteration's time goes")."""
     if not nets.pixels:
         return obs, next_obs, succ_obs
     k1, k2, k3 = keys
     with jax.named_scope("augment"):
-        return random_shift(k1, obs), random_shift(k2, next_obs), random_shift(k3, succ_obs)
+        return jax.lax.optimization_barrier(
+            (random_shift(k1, obs), random_shift(k2, next_obs), random_shift(k3, succ_obs)))
 
 
 def update_critic(nets: Networks, agent: AgentState, hp: HParams, batch: dict, obs, next_obs,

@@ -58,3 +58,19 @@ def test_per_run_encoder_matches_vmap_without_grouped_convolutions():
     hlo = mapped.lower(params, x).as_text()
     assert "convolution" in hlo and f"feature_group_count = {runs}" not in hlo
     assert f"feature_group_count = {runs}" in plain.lower(params, x).as_text()  # what it avoids
+
+
+def test_the_shifted_pixel_batches_are_materialized_before_the_encoder():
+    """The augmented uint8 batches pass an optimization barrier, so XLA cannot fuse the
+    replay gather and the shift's indexing into the encoder's float conversion."""
+    hp = HParams.from_config(CFG)
+    batch, succ = _batch(jax.random.key(1))
+    for pixels in (True, False):
+        nets = Networks(CFG, pixels=pixels)
+        if not pixels:
+            batch = {**batch, "obs": jnp.zeros((4, 39)), "next_obs": jnp.zeros((4, 39))}
+            succ = {**succ, "obs": jnp.zeros((4, 39))}
+        agent = nets.init(jax.random.key(0), batch["obs"][0], hp)
+        jaxpr = str(jax.make_jaxpr(lambda ag: update(nets, ag, hp, batch, succ,
+                                                     jax.random.key(2), 0.2, 1.0))(agent))
+        assert ("optimization_barrier" in jaxpr) == pixels
