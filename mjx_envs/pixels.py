@@ -18,9 +18,9 @@ outlives its env keeps rendering, and a later renderer of the same model and siz
 
 from __future__ import annotations
 
+import collections
 import hashlib
 import pickle
-import threading
 import weakref
 
 import jax
@@ -51,15 +51,18 @@ class _ContextPool:
     collected. Peak memory is the most renderers of one spec alive at once."""
 
     def __init__(self):
-        self._free: dict[tuple, list] = {}
-        self._lock = threading.Lock()
+        # deques, no lock: a renderer's finalizer can run inside `take` (a garbage collection
+        # there), and deque append / pop are atomic
+        self._free: dict[tuple, collections.deque] = {}
         self.created = 0
 
     def take(self, owner: object, m, nworld: int, size: int, cam_id: int):
         spec = (hashlib.sha1(pickle.dumps(m)).hexdigest(), nworld, size, cam_id)
-        with self._lock:
-            free = self._free.setdefault(spec, [])
-            rc = free.pop() if free else None
+        free = self._free.setdefault(spec, collections.deque())
+        try:
+            rc = free.pop()
+        except IndexError:
+            rc = None
         if rc is None:  # one camera rendered: contexts hold buffers for every camera flagged
             rc = mjx.create_render_context(
                 mjm=m, nworld=nworld, cam_res=(size, size), use_textures=False,
@@ -70,8 +73,7 @@ class _ContextPool:
         return rc
 
     def _give_back(self, spec, rc):
-        with self._lock:
-            self._free[spec].append(rc)
+        self._free[spec].append(rc)
 
 
 CONTEXTS = _ContextPool()
