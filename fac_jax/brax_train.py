@@ -26,6 +26,8 @@ from dataclasses import dataclass, field
 import jax
 import jax.numpy as jnp
 
+from mjx_envs.names import DEFAULT_TASK
+
 ALGOS = ("ppo", "sac")
 
 
@@ -62,7 +64,7 @@ class SACConfig:
 @dataclass(frozen=True)
 class BraxConfig:
     algo: str = "ppo"  # "ppo" or "sac"
-    task: str = "drawer-close"
+    task: str = DEFAULT_TASK
     impl: str | None = None  # physics backend (default: mjx_envs.default_impl())
     action_repeat: int = 2
     frames: int = 1_000_000  # env steps, action repeat included

@@ -13,6 +13,8 @@ import json
 import os
 import sys
 
+from mjx_envs.names import DEFAULT_TASK
+
 
 def _env_info(args) -> int:
     import jax
@@ -55,7 +57,7 @@ def _bench_train(args) -> int:
         bad = [n for n in [*args.runs, args.profile_runs, args.iterations] if n < 1]
         if bad:
             raise ValueError(f"--runs, --profile-runs and --iterations must be >= 1, got {bad[0]}")
-        defaults = {"task": "drawer-close", "num_envs": 16}  # the benchmarks' usual setting
+        defaults = {"task": DEFAULT_TASK, "num_envs": 16}  # the benchmarks' usual setting
         cfg = C.replace_paths(C.preset(args.preset), {
             **defaults, **{k: v for k, v in given.items() if v is not None}, **over})
         C.validate(cfg)
@@ -214,7 +216,7 @@ def build_parser() -> argparse.ArgumentParser:
     be = bsub.add_parser("env", help="vectorized env steps/s", description="Env steps/s of "
                          "random actions. Defaults: TrainConfig's task; action repeat 1 (not "
                          "training's 2), so every env step is timed as it is counted")
-    be.add_argument("--task", default="drawer-open")
+    be.add_argument("--task", default=DEFAULT_TASK)
     be.add_argument("--num-envs", type=int, nargs="+", default=[32])
     be.add_argument("--impl", choices=IMPLS, default=None,
                     help="physics backend (default: mjx_envs.default_impl())")
@@ -226,7 +228,7 @@ def build_parser() -> argparse.ArgumentParser:
     be.set_defaults(fn=_bench_env)
     bt = bsub.add_parser("train", help="end-to-end training frames/s, vmapped runs")
     bt.add_argument("--preset", default="fac")
-    bt.add_argument("--task", default=None, help="default drawer-close")
+    bt.add_argument("--task", default=None, help=f"default {DEFAULT_TASK}")
     bt.add_argument("--obs", choices=("state", "pixels"), default=None,
                     help="default: the preset's (state)")
     bt.add_argument("--num-envs", type=int, default=None, help="default 16")
@@ -242,7 +244,7 @@ def build_parser() -> argparse.ArgumentParser:
     bt.add_argument("--profile-runs", type=int, default=1, help="vmapped runs --profile traces")
     bt.set_defaults(fn=_bench_train)
     demo = sub.add_parser("demo", help="Meta-World's scripted policy on our envs")
-    demo.add_argument("--task", default="drawer-close")
+    demo.add_argument("--task", default=DEFAULT_TASK)
     demo.add_argument("--num-envs", type=int, default=4)
     demo.add_argument("--episodes", type=int, default=1)
     demo.set_defaults(fn=_demo)

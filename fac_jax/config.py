@@ -6,6 +6,8 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 
+from mjx_envs.names import DEFAULT_TASK
+
 
 @dataclass(frozen=True)
 class PriorConfig:
@@ -63,7 +65,7 @@ class AgentConfig:
 
 @dataclass(frozen=True)
 class TrainConfig:
-    task: str = "drawer-open"
+    task: str = DEFAULT_TASK
     obs: str = "state"
     impl: str | None = None
     num_envs: int = 16

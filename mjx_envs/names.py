@@ -24,6 +24,7 @@ OBS_MODES = ("state", "pixels")
 # "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends
 IMPLS = ("cpu", "jax", "warp")
 ACTION_SIZE = 4
+DEFAULT_TASK = "drawer-close"  # every command's and config's default task
 OBS_SIZE = 39
 
 

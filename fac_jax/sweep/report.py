@@ -83,16 +83,19 @@ def plot(out: str, rows: list[dict], name: str, tasks, variants) -> str:
             ax.plot(x, ys.mean(0), color=c, label=v)
             ax.fill_between(x, ys.min(0), ys.max(0), color=c, alpha=0.2)
         ax.set(title=task, xlabel="frames", ylabel="success rate", ylim=(-0.05, 1.05))
+        ax.set_xlim(left=0)  # from 0 frames; a curve starts at its first evaluation
         ax.grid(alpha=0.3)
     for ax in list(axes.flat)[n:]:
         ax.axis("off")
     handles, labels = axes.flat[0].get_legend_handles_labels()
     if labels:  # none while no run has an evaluation yet (a sweep stopped early)
-        fig.legend(handles, labels, loc="lower center", ncol=min(len(labels), 6), fontsize=7,
-                   frameon=False)
-    fig.tight_layout(rect=(0, 0.08, 1, 1))
+        # as many legend columns as the figure is wide; saved with its bounding box, so every
+        # variant's name shows whole however many there are
+        fig.legend(handles, labels, loc="upper center", bbox_to_anchor=(0.5, 0.0),
+                   ncol=min(len(labels), 2 * cols), fontsize=7, frameon=False)
+    fig.tight_layout()
     path = os.path.join(out, f"{name}.png")
-    fig.savefig(path)
+    fig.savefig(path, bbox_inches="tight")
     plt.close(fig)
     return path
 
