@@ -26,6 +26,8 @@ from flax import struct
 
 import mjx_envs
 
+PRIOR_KINDS = ("policy", "value", "success")  # the three priors of RLFP
+
 
 @struct.dataclass
 class PriorInput:

@@ -15,16 +15,14 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from priors.base import PolicyPrior, SuccessPrior, ValuePrior
 from mjx_envs import ACTION_SIZE
-
-KINDS = ("policy", "value", "success")
+from priors.base import PRIOR_KINDS, PolicyPrior, SuccessPrior, ValuePrior
 
 
 def from_callable(fn: Callable, kind: str = "policy", *, reads: str = "state",
                   name: str = "callable"):
-    if kind not in KINDS:
-        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    if kind not in PRIOR_KINDS:
+        raise ValueError(f"kind must be one of {PRIOR_KINDS}, got {kind!r}")
     if reads not in ("state", "pixels"):
         raise ValueError(f"reads must be 'state' or 'pixels', got {reads!r}")
 

@@ -1,4 +1,5 @@
-"""`learned` success prior: a task-conditioned classifier distilled from rollout data across
+"""Training the `learned` success prior (its network and loading: `priors.learned`): a
+task-conditioned classifier distilled from rollout data across
 the tasks, standing in for the paper's proxy success model (Sec. 4.3: 50k offline samples
 from replay over the 8 tasks, task-embedding conditioned; 1.7% false positives, 9.9% false
 negatives on held-out data). It reads the 39-float state.
@@ -14,42 +15,15 @@ from __future__ import annotations
 
 import argparse
 
-import flax.linen as nn
 import jax
-import jax.numpy as jnp
 import numpy as np
 import optax
 
 import mjx_envs
-from priors.base import SuccessPrior
-from priors.distilled import (check_covers, check_trainable, collect, embedded_tasks, fit,
-                              load_params, save_params)
+from priors.fitting import check_trainable, collect, fit
+from priors.learned import SuccessNet, embedded_tasks, save_params
 
-HIDDEN = (256, 256)
 SOURCES = ("expert", "expert+uniform(0.5)", "expert+invert(0.5)")
-
-
-class SuccessNet(nn.Module):
-    @nn.compact
-    def __call__(self, state, task_id):
-        x = jnp.concatenate([state, jax.nn.one_hot(task_id, len(mjx_envs.PAPER_TASKS))], -1)
-        for h in HIDDEN:
-            x = nn.relu(nn.Dense(h)(x))
-        return nn.Dense(1)(x)[..., 0]  # logit
-
-
-def learned_success(params) -> SuccessPrior:
-    net = SuccessNet()
-    return SuccessPrior(params=params, name="learned", reads="state",
-                        success_fn=lambda p, inp, key: (net.apply(p, inp.state, inp.task_id)
-                                                        > 0.0).astype(jnp.float32))
-
-
-def load(path: str, task: str | None = None) -> SuccessPrior:
-    """The classifier at `path`; with `task`, refused unless trained on it."""
-    check_covers(path, task, "learned success prior")
-    return learned_success(load_params(path, SuccessNet(), "learned success prior",
-                                       "priors.learned_success"))
 
 
 def dataset(tasks, sources, episodes: int, seed: int):

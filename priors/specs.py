@@ -11,7 +11,7 @@ import jax.numpy as jnp
 
 from mjx_envs.names import ACTION_SIZE, canonical_task
 
-from priors.base import PolicyPrior, SuccessPrior, ValuePrior
+from priors.base import PRIOR_KINDS, PolicyPrior, SuccessPrior, ValuePrior
 from priors.corruptions import apply_corruptions
 from priors.experts import EXPERTS, expert_action
 from priors.plan import plan_policy
@@ -23,7 +23,7 @@ VALUE_PRIORS = ("oracle", "none")
 SUCCESS_PRIORS = ("ground_truth", "noisy", "none")
 
 _CALL = re.compile(r"^(\w+)(?:\(([^)]*)\))?$")
-_REGISTERED: dict[str, dict] = {"policy": {}, "value": {}, "success": {}}
+_REGISTERED: dict[str, dict] = {kind: {} for kind in PRIOR_KINDS}
 
 
 def register(kind: str, name: str, factory) -> None:
@@ -84,8 +84,8 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
     if base == "distilled":
         base = "distilled:" + _shipped("distilled")
     if base.startswith("distilled:"):
-        from priors.distilled import load
-        return apply_corruptions(load(base.split(":", 1)[1], task), corruptions)
+        from priors.learned import load_distilled  # flax, loaded when a trained prior is
+        return apply_corruptions(load_distilled(base.split(":", 1)[1], task), corruptions)
     name, args = _split_call(base, POLICY_PRIORS, "policy")
     if args:
         raise ValueError(f"policy prior {name!r} takes no arguments")
@@ -104,8 +104,8 @@ def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
     if spec == "vip":
         spec = "vip:" + _shipped("vip")
     if spec.startswith("vip:"):
-        from priors.vip import load
-        return load(spec.split(":", 1)[1], task)
+        from priors.learned import load_vip
+        return load_vip(spec.split(":", 1)[1], task)
     name, args = _split_call(spec, VALUE_PRIORS, "value")
     if name == "none":
         return no_value()
@@ -120,8 +120,8 @@ def make_success(spec: str = "ground_truth", task: str | None = None) -> Success
     if spec == "learned":
         spec = "learned:" + _shipped("learned")
     if spec.startswith("learned:"):
-        from priors.learned_success import load
-        return load(spec[len("learned:"):], task)
+        from priors.learned import load_learned_success
+        return load_learned_success(spec[len("learned:"):], task)
     name, args = _split_call(spec, SUCCESS_PRIORS, "success")
     if name == "noisy":
         if len(args) != 2:
@@ -137,7 +137,7 @@ def available(task: str) -> dict[str, bool]:
     learned weights (`distilled` policy, `learned` success classifier; priors/weights/). The
     oracle value, ground-truth and noisy success priors exist for every task."""
     from priors import weights_path
-    from priors.distilled import trained_tasks
+    from priors.learned import trained_tasks
     from priors.plan import DEFAULT_PLANS
 
     name = canonical_task(task)

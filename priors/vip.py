@@ -1,4 +1,5 @@
-"""`vip` value prior: V(o, g) = -||phi(o) - phi(g)||, with phi trained by VIP's objective
+"""Training the `vip` value prior (its network and loading: `priors.learned`):
+V(o, g) = -||phi(o) - phi(g)||, with phi trained by VIP's objective
 (Ma et al., 2023, "VIP: Towards Universal Visual Reward and Representation via Value-Implicit
 Pre-Training") on our own rollouts, since pre-trained VIP weights cannot be downloaded here:
 
@@ -19,7 +20,6 @@ import argparse
 import json
 import os
 
-import flax.linen as nn
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -30,53 +30,15 @@ import mjx_envs
 
 from priors.base import PriorInput, ValuePrior, prior_input
 from priors.base import value as priors_value
+from priors.learned import EMBED, Phi, phi_distance, vip_value
 from priors.rollouts import rollout
 from priors.specs import make_policy, make_value
-
-EMBED = 32
-
-
-class Phi(nn.Module):
-    pixels: bool = False
-
-    @nn.compact
-    def __call__(self, o):
-        if self.pixels:
-            x = o[..., -3:].astype(jnp.float32) / 255.0 - 0.5  # newest frame
-            for i in range(3):
-                x = nn.relu(nn.Conv(32, (3, 3), strides=2)(x))
-            x = x.reshape(x.shape[:-3] + (-1,))
-        else:
-            x = o
-        x = nn.relu(nn.Dense(256)(x))
-        return nn.Dense(EMBED)(x)
-
-
-def _dist(a, b):
-    """||a - b||, with a finite gradient where a == b (the goal itself)."""
-    return jnp.sqrt(jnp.sum(jnp.square(a - b), axis=-1) + 1e-8)
-
-
-def vip_value(params, goals, pixels: bool) -> ValuePrior:
-    """goals: [len(TASK_IDS), EMBED] per-task goal embeddings (8 rows in older files; rows of
-    tasks without data unused)."""
-    net = Phi(pixels)
-
-    def value_fn(p, inp):
-        o = inp.pixels if pixels else inp.state
-        if o is None:
-            raise ValueError("this vip prior reads pixels; the PriorInput has none")
-        g = p["goals"][inp.task_id]
-        return -_dist(net.apply(p["phi"], o), g)
-
-    return ValuePrior(params={"phi": params, "goals": goals}, value_fn=value_fn, name="vip",
-                      reads="pixels" if pixels else "state")
 
 
 def vip_loss(phi_apply, params, o0, o, o_next, g, is_goal, gamma: float = 0.98):
     """VIP's objective (their Eq. 5 with the implementation's r = 1{o = g} - 1)."""
     e0, e, en, eg = (phi_apply(params, x) for x in (o0, o, o_next, g))
-    v0, v, vn = -_dist(e0, eg), -_dist(e, eg), -_dist(en, eg)
+    v0, v, vn = -phi_distance(e0, eg), -phi_distance(e, eg), -phi_distance(en, eg)
     r = is_goal.astype(jnp.float32) - 1.0
     return (1 - gamma) * jnp.mean(-v0) + jnp.log(jnp.mean(jnp.exp(-(r + gamma * vn - v))) + 1e-8)
 
@@ -196,28 +158,6 @@ def _input(o, tid, reads: str) -> PriorInput:
     if reads == "pixels":  # the state is unused by a pixel prior
         return prior_input(jnp.zeros(o.shape[:1] + (mjx_envs.OBS_SIZE,)), tid, pixels=o)
     return prior_input(o, tid)
-
-
-def load(path: str, task: str | None = None) -> ValuePrior:
-    """The VIP value prior at `path`; with `task`, refused unless it was trained on it (other
-    tasks' goal rows are zeros: a meaningless potential)."""
-    if not os.path.exists(path):
-        raise ValueError(f"vip prior: no weights at {path!r}; train them with "
-                         "`python -m priors.vip --out PATH`")
-    with open(path, "rb") as f:
-        blob = serialization.msgpack_restore(f.read())
-    if task is not None:
-        rows = mjx_envs.TASK_IDS[:len(blob["goals"])]  # files before MT10 have the paper's 8
-        trained = [t for i, t in enumerate(rows) if np.any(blob["goals"][i])]
-        if mjx_envs.TASK_IDS[mjx_envs.task_id(task)] not in trained:
-            raise ValueError(f"vip prior {path} has no goal for {task} (trained on "
-                             f"{', '.join(trained)}); train one with `python -m priors.vip "
-                             f"--tasks {task} ...`")
-    pixels = bool(blob["pixels"])
-    example = jnp.zeros((1, 84, 84, 3), jnp.uint8) if pixels else jnp.zeros((1, mjx_envs.OBS_SIZE))
-    template = Phi(pixels).init(jax.random.key(0), example)
-    phi = serialization.from_state_dict(template, blob["phi"])
-    return vip_value(phi, jnp.asarray(blob["goals"]), pixels)
 
 
 def main(argv=None) -> None:

@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 import mjx_envs
 import priors
 
-KINDS = ("train", "prior", "bc", "brax-ppo", "brax-sac")
+RUN_KINDS = ("train", "prior", "bc", "brax-ppo", "brax-sac")
 
 
 @dataclass(frozen=True)

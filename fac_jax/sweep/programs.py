@@ -17,7 +17,7 @@ from typing import Any
 
 import jax
 
-from fac_jax.sweep.grids import KINDS, Grid, check_fixed
+from fac_jax.sweep.grids import RUN_KINDS, Grid, check_fixed
 from fac_jax import brax_train as B
 from fac_jax import config as C
 from fac_jax.agent import HParams
@@ -67,8 +67,8 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
     for task in tasks:
         task = mjx_envs.canonical_task(task)
         for v in grid.variants:
-            if v.kind not in KINDS:
-                raise ValueError(f"variant {v.name!r}: kind must be one of {KINDS}")
+            if v.kind not in RUN_KINDS:
+                raise ValueError(f"variant {v.name!r}: kind must be one of {RUN_KINDS}")
             clash = {k for k in extra if k in v.overrides and extra[k] != v.overrides[k]}
             if clash:  # e.g. --set prior.value=vip:P would undo "w/o value prior"'s oracle(0)
                 k = sorted(clash)[0]
