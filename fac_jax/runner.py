@@ -10,6 +10,7 @@ bitwise on CPU).
 from __future__ import annotations
 
 import json
+import math
 import os
 import time
 
@@ -57,7 +58,9 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
         write_rows(csv_path, rows[0])
         if writer is not None:
             for k, v in new[0].items():
-                if k != "frames":
+                # no update yet (seed frames): the update's terms are NaN in the row; a
+                # blank in TensorBoard rather than its NaN warning
+                if k != "frames" and math.isfinite(v):
                     writer.add_scalar(k, v, frames)
             writer.flush()
         return new[0]

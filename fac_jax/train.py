@@ -26,11 +26,10 @@ import mjx_envs
 import priors
 from fac_jax import buffers, losses
 from fac_jax.agent import AgentState, HParams, Networks, update
-from fac_jax.config import Resolved, TrainConfig, build_priors, resolve
+from fac_jax.config import Resolved, TrainConfig, resolve
 from fac_jax.warmup import collect_prior_demos, pretrain_actor
 
-__all__ = ["RUNS_AXIS", "Setup", "Sizes", "TrainState", "Trainer", "build_priors", "make_train",
-           "run_memory_bytes"]
+__all__ = ["RUNS_AXIS", "Setup", "Sizes", "TrainState", "Trainer", "make_train", "run_memory_bytes"]
 
 
 @struct.dataclass

@@ -41,15 +41,16 @@ def test_wrong_action_shape_fails_before_compile():
     (["bench", "env", "--impl", "cpu", "--num-envs", "-3", "--steps", "1"], "num_envs must be"),
     (["train", "--resume", "/nonexistent/run"], "no run there"),
     (["bench", "train", "--set", "agent.lr=abc", "--runs"], "agent.lr must be float"),
-    (["sweep", "policy-noise", "--set", "num_envs=2.5", "--out", "/tmp/fac-never"],
-     "num_envs must be int"),
+    (["sweep", "policy-noise", "--set", "num_envs=2.5", "--out", "OUT"], "num_envs must be int"),
 ])
-def test_cli_bad_input_is_one_line(argv, msg, capsys):
+def test_cli_bad_input_is_one_line(argv, msg, capsys, tmp_path):
     from fac_jax import cli
 
+    argv = [str(tmp_path / "sweep") if a == "OUT" else a for a in argv]
     assert cli.main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert msg in err and "Traceback" not in err and len(err.splitlines()) == 1, err
+    assert not (tmp_path / "sweep").exists()  # nothing written for refused input
 
 
 def test_cli_is_quiet_about_warp_modules_unless_verbose():

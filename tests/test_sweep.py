@@ -273,7 +273,9 @@ def test_bench_train_times_iterations_that_update():
                         agent=C.AgentConfig(hidden_dim=16, feature_dim=8, batch_size=8))
     out = bench_train(cfg, runs=1, iterations=2)
     assert out["timed_updates"] == 2 * round(cfg.agent.utd * cfg.num_envs) > 0
-    assert out["updates_per_s"] > 0
+    # both rates from one timing: frames per update is the iteration's (2 envs x repeat 2, 1)
+    assert out["frames_per_s"] / out["updates_per_s"] == pytest.approx(
+        cfg.num_envs * cfg.action_repeat / round(cfg.agent.utd * cfg.num_envs))
 
 
 def test_bench_env_of_vmapped_copies_both_reset_modes():
@@ -303,8 +305,9 @@ def test_profile_train_of_vmapped_runs(tmp_path):
     assert any(tmp_path.rglob("*.xplane.pb"))  # the trace was written
 
 
-def test_bench_train_rejects_bad_input_before_compiling():
+def test_bench_train_rejects_bad_input_before_compiling(tmp_path):
     assert cli.main(["bench", "train", "--task", "drawer-opn"]) == 2
     assert cli.main(["bench", "train", "--set", "agent.utd=0.3"]) == 2
-    assert cli.main(["bench", "train", "--profile", "/tmp/x", "--profile-runs", "0"]) == 2
+    assert cli.main(["bench", "train", "--profile", str(tmp_path), "--profile-runs", "0"]) == 2
+    assert not any(tmp_path.iterdir())  # refused before anything was written
     assert cli.main(["bench", "train", "--runs", "1", "0"]) == 2

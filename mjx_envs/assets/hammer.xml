@@ -61,9 +61,6 @@
          fading towards shut, so an empty grip stops at q ~ 0 (at effort 1 the Panda servo's
          40 N there balances it) instead of driving the fingers through their soft joint limits
          and each other. -->
-    <general name="grip_left" joint="finger_left" ctrlrange="-1 1" actrange="0 1"
-             dyntype="filterexact" dynprm="0.2" gaintype="affine" gainprm="-40 -8000 0"/>
-    <general name="grip_right" joint="finger_right" ctrlrange="-1 1" actrange="0 1"
-             dyntype="filterexact" dynprm="0.2" gaintype="affine" gainprm="-40 -8000 0"/>
+    <include file="force_grip.xml"/>
   </actuator>
 </mujoco>

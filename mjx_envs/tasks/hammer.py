@@ -19,7 +19,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from mjx_envs import reward_utils
-from mjx_envs.base import FINGER_TRAVEL, FrankaTaskEnv, TaskSpec, task_metrics
+from mjx_envs.base import FrankaTaskEnv, TaskSpec, force_grip_ctrl, task_metrics
 from mjx_envs.tasks.caging import gripper_caging_reward
 
 HANDLE_LENGTH = 0.14
@@ -49,11 +49,7 @@ class Hammer(FrankaTaskEnv):
         """Meta-World-like force grip (see the module docstring): the Panda's position actuators
         stay at the open end of the travel, the lagged `grip_*` actuators get the effort (their
         activation is held in [0, 1], so effort <= 0 means open)."""
-        m = self.mj_model
-        ctrl = jnp.zeros(m.nu, jnp.float32)
-        ctrl = ctrl.at[jnp.array(self._finger_act)].set(FINGER_TRAVEL)
-        grip = jnp.array([m.actuator("grip_left").id, m.actuator("grip_right").id])
-        return ctrl.at[grip].set(jnp.asarray(close, jnp.float32))
+        return force_grip_ctrl(self, close)
 
     def sample_task(self, key: jax.Array) -> dict[str, jax.Array]:
         hammer = self.uniform_object_draw(key)
