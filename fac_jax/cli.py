@@ -102,12 +102,11 @@ def _sweep(args) -> int:
     from fac_jax.config import TrainConfig
     from fac_jax.sweep import load_grid
     from fac_jax.sweep.grids import check_fixed
-    from mjx_envs.names import canonical_task
+    from mjx_envs.names import expand_tasks
 
     try:
         grid = load_grid(args.grid)
-        for task in args.tasks or ():
-            canonical_task(task)
+        expand_tasks(args.tasks or ())  # set names expand; unknown names fail here
         overrides = _overrides(args, TrainConfig(), "fac sweep")
         check_fixed(grid, args.frames, overrides)
         _quiet_warp(args)

@@ -63,3 +63,20 @@ def test_cli_is_quiet_about_warp_modules_unless_verbose():
     assert "Module" not in quiet.stdout + quiet.stderr and '"env_steps_per_s"' in quiet.stdout
     loud = subprocess.run(cmd + ["--verbose"], capture_output=True, text=True, check=True)
     assert "Module" in loud.stdout + loud.stderr
+
+
+def test_a_grid_whose_priors_miss_mt10_tasks_names_them_before_compiling(tmp_path, capsys):
+    from fac_jax import cli
+    from fac_jax.sweep import load_grid
+    from fac_jax.sweep.programs import expand
+
+    out = tmp_path / "sweep"
+    assert cli.main(["sweep", "success-noise", "--tasks", "mt10", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "variant 'learned'" in err and "learned success" in err
+    for task in ("reach", "push", "pick-place", "peg-insert-side", "window-open"):
+        assert task in err
+    assert not out.exists()
+    runs = expand(load_grid("experiments/grids/mt10_new_tasks.py"))  # its docstring's command
+    assert {r.task for r in runs} == {"window-open", "reach", "push", "pick-place",
+                                      "peg-insert-side"}

@@ -63,7 +63,7 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
     names = [v.name for v in grid.variants]
     if len(set(names)) != len(names):
         raise ValueError(f"grid {grid.name!r} has duplicate variant names: {names}")
-    runs = []
+    runs, failed = [], {}  # variant -> ([tasks], the first task's error)
     for task in tasks:
         task = mjx_envs.canonical_task(task)
         for v in grid.variants:
@@ -90,8 +90,11 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
                     bc = B.from_train_config(c, v.kind.removeprefix("brax-"), own) if brax else None
                     runs.append(Run(f"{task}--{_slug(v.name)}--s{c.seed}", task, v.name,
                                     v.kind, c.seed, c, bc, dataclasses.replace(res, cfg=c)))
-            except (ValueError, KeyError) as e:
-                raise ValueError(f"variant {v.name!r} on {task}: {e}") from None
+            except (ValueError, KeyError) as e:  # every task checked, then one error
+                failed.setdefault(v.name, ([], e))[0].append(task)
+    if failed:
+        raise ValueError("; ".join(f"variant {name!r} on {', '.join(ts)}: {e}"
+                                   for name, (ts, e) in failed.items()))
     return runs
 
 
