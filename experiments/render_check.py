@@ -27,7 +27,6 @@ from mjx_envs.pixels import RENDER_IMPLS
 from priors.rollouts import rollout
 from priors.specs import make_policy
 
-NEW_TASKS = ("window-open", "reach", "push", "pick-place", "peg-insert-side")
 
 
 def task_frames(task: str, impl: str, num_envs: int, steps: int, seed: int) -> np.ndarray:
@@ -54,7 +53,7 @@ def montage(frames: np.ndarray) -> np.ndarray:
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("--tasks", nargs="+", default=list(NEW_TASKS),
+    p.add_argument("--tasks", nargs="+", default=list(mjx_envs.MT10_EXTRA),
                    help="task names or sets (mt10, paper)")
     p.add_argument("--impl", choices=RENDER_IMPLS, default=None,
                    help="physics backend (default: mjx_envs.default_impl())")

@@ -14,7 +14,7 @@ from __future__ import annotations
 import importlib
 
 from mjx_envs.names import (ACTION_SIZE, IMPLS, MT10, OBS_MODES, OBS_SIZE, PAPER_TASKS, TASK_IDS,
-                            TASK_SETS, TASKS, canonical_task, check_choice, default_impl,
+                            MT10_EXTRA, TASK_SETS, TASKS, canonical_task, check_choice, default_impl,
                             expand_tasks, task_id)
 
 # Loaded on first use, so that `import mjx_envs` (and a command line checking its input)
@@ -93,7 +93,7 @@ def brax_env(task: str, action_repeat: int = 1, **make_kwargs):
     return make_brax_env(task, action_repeat, **make_kwargs)
 
 
-__all__ = ["TASKS", "PAPER_TASKS", "MT10", "TASK_IDS", "TASK_SETS", "expand_tasks",
+__all__ = ["TASKS", "PAPER_TASKS", "MT10", "MT10_EXTRA", "TASK_IDS", "TASK_SETS", "expand_tasks",
            "OBS_MODES", "IMPLS", "task_id", "OBS_SIZE", "ACTION_SIZE",
            "make", "make_vec", "brax_env", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
            "BatchedEnv", "episode_steps", "canonical_task", "check_choice", "default_impl"]

@@ -19,6 +19,8 @@ MT10: tuple[str, ...] = ("reach", "push", "pick-place", "door-open", "drawer-ope
 # MT10 tasks beyond them follow.
 TASK_IDS: tuple[str, ...] = PAPER_TASKS + tuple(t for t in MT10 if t not in PAPER_TASKS)
 # Names `--tasks` accepts for a set of tasks.
+# MT10's tasks beyond the paper's eight
+MT10_EXTRA: tuple[str, ...] = tuple(t for t in MT10 if t not in PAPER_TASKS)
 TASK_SETS: dict[str, tuple[str, ...]] = {"mt10": MT10, "paper": PAPER_TASKS}
 OBS_MODES = ("state", "pixels")
 # "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends

@@ -77,6 +77,6 @@ def test_a_grid_whose_priors_miss_mt10_tasks_names_them_before_compiling(tmp_pat
     for task in ("reach", "push", "pick-place", "peg-insert-side", "window-open"):
         assert task in err
     assert not out.exists()
-    runs = expand(load_grid("experiments/grids/mt10_new_tasks.py"))  # its docstring's command
+    runs = expand(load_grid("experiments/grids/mt10_extra.py"))  # its docstring's command
     assert {r.task for r in runs} == {"window-open", "reach", "push", "pick-place",
                                       "peg-insert-side"}

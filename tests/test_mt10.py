@@ -14,15 +14,14 @@ import priors
 from fac_jax.demo import scripted_policy, scripted_success_rate
 from tests.conftest import compiled
 
-MT10_NEW = [t for t in ("window-open", "reach", "push", "pick-place", "peg-insert-side")
-            if t in mjx_envs.TASKS]
+MT10_EXTRA = list(mjx_envs.MT10_EXTRA)
 
 
 # where compute_reward returns the in_place term the info reports (default: last)
 IN_PLACE = {"peg-insert-side": 5}
 
 
-@pytest.fixture(params=MT10_NEW)
+@pytest.fixture(params=MT10_EXTRA)
 def new_task(request):
     return request.param
 

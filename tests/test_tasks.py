@@ -9,14 +9,15 @@ import mjx_envs
 from fac_jax.demo import scripted_policy
 from tests.conftest import compiled
 
-NEW_TASKS = [t for t in ("button-press-topdown", "window-close", "door-open", "door-unlock",
+# every ported task but the two drawer tasks (test_env.py has those)
+PORTED_TASKS = [t for t in ("button-press-topdown", "window-close", "door-open", "door-unlock",
                          "hammer", "bin-picking", "window-open", "reach", "peg-insert-side", "push")
              if t in mjx_envs.TASKS]
 # Meta-World's v2 rewards are at most 10 for these tasks.
 REWARD_MAX = 10.0
 
 
-@pytest.fixture(params=NEW_TASKS)
+@pytest.fixture(params=PORTED_TASKS)
 def new_task(request):
     return request.param
 
