@@ -9,7 +9,7 @@ import mjx_envs
 from fac_jax.demo import scripted_policy
 from tests.conftest import compiled
 
-# every ported task but the two drawer tasks (test_env.py has those)
+# every ported task but the two drawer tasks
 PORTED_TASKS = [t for t in ("button-press-topdown", "window-close", "door-open", "door-unlock",
                          "hammer", "bin-picking", "window-open", "reach", "peg-insert-side", "push")
              if t in mjx_envs.TASKS]
