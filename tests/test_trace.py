@@ -30,7 +30,8 @@ def _update_hlo():
 
 
 def test_the_update_hlo_names_every_part_and_a_trace_is_split_by_them(tmp_path):
-    ops = hlo_op_names(_update_hlo())
+    hlo = _update_hlo()
+    ops = hlo_op_names(hlo)
     parts = {scope_part(v) for v in ops.values()}
     assert {"encoder_forward", "encoder_backward", "mlp", "optimizer",
             "replay_gather_augment"} <= parts
@@ -50,7 +51,7 @@ def test_the_update_hlo_names_every_part_and_a_trace_is_split_by_them(tmp_path):
     d.mkdir(parents=True)
     with gzip.open(d / "host.trace.json.gz", "wt") as f:
         json.dump({"traceEvents": events}, f)
-    out = summarize_trace(str(tmp_path), wall_s=0.002, hlo_text=_update_hlo())
+    out = summarize_trace(str(tmp_path), wall_s=0.002, hlo_text=hlo)
     s = {k: round(v * 1e6) for k, v in out["s_by_part"].items()}
     assert s == {"encoder_forward": 300, "optimizer": 100, "render": 200, "xla_other": 400}
     assert abs(out["gpu_busy_s"] - 900e-6) < 1e-9  # the render overlaps the last kernel
