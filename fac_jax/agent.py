@@ -98,7 +98,7 @@ def update(nets: Networks, agent: AgentState, hp: HParams, batch: dict, succ: di
     """One DrQ-v2 step: the critic (and encoder) on n-step targets (`update_critic`), then the
     actor on -min Q + alpha L_succ + beta L_reg with features detached (`update_actor`),
     then the target EMA. Named scopes (augment, encoder, critic, actor, optimizer, target)
-    let a profile split the update's kernels (`fac_jax.bench.summarize_trace`)."""
+    let a profile split the update's kernels (`fac_jax.trace`)."""
     *k_aug, k_next, k_pi = jax.random.split(key, 5)
     obs, next_obs, succ_obs = augment(nets, k_aug, batch["obs"], batch["next_obs"], succ["obs"])
     agent, h, h_succ, c_metrics = update_critic(nets, agent, hp, batch, obs, next_obs, succ_obs,

@@ -18,6 +18,8 @@ from flax import struct
 
 from mjx_envs.names import ACTION_SIZE
 
+from fac_jax.config import SUCCESS_RULES
+
 
 @struct.dataclass
 class Replay:
@@ -163,9 +165,6 @@ def success_init(capacity: int, num_envs: int, horizon: int, obs_example: jax.Ar
                          stage_flag=jnp.zeros((num_envs,), bool))
 
 
-SUCCESS_RULES = ("any_step", "final_step")
-
-
 def success_stage(sb: SuccessBuffer, obs, action, t_in_ep, last, judged_success,
                   rule: str = "any_step") -> SuccessBuffer:
     """Write this step into each env's staging row (a stacked observation: its newest frame);
@@ -180,7 +179,7 @@ def success_stage(sb: SuccessBuffer, obs, action, t_in_ep, last, judged_success,
     stored = obs[..., -sb.stage_obs.shape[-1]:]
     stage_obs = sb.stage_obs.at[e, t].set(stored.astype(sb.stage_obs.dtype))
     stage_action = sb.stage_action.at[e, t].set(action)
-    flag = (t_in_ep > 0) & sb.stage_flag | (judged_success > 0)  # a new episode starts clear
+    flag = sb.stage_flag | (judged_success > 0)  # cleared below where an episode ends
     keep = last & (flag if rule == "any_step" else judged_success > 0)
     order = jnp.cumsum(keep) - 1
     cap = sb.obs.shape[0]

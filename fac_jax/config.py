@@ -8,6 +8,9 @@ from dataclasses import dataclass, field
 
 from mjx_envs.names import DEFAULT_TASK
 
+# which ended episodes enter the success buffer (AgentConfig.success_buffer_rule)
+SUCCESS_RULES = ("any_step", "final_step")
+
 
 @dataclass(frozen=True)
 class PriorConfig:
@@ -186,8 +189,8 @@ def validate(cfg: TrainConfig) -> None:
     if a.encoder_dtype not in ("float32", "bfloat16"):
         raise ValueError(f"agent.encoder_dtype must be float32 or bfloat16, got "
                          f"{a.encoder_dtype!r}")
-    if a.success_buffer_rule not in ("any_step", "final_step"):
-        raise ValueError(f"agent.success_buffer_rule must be any_step or final_step, got "
+    if a.success_buffer_rule not in SUCCESS_RULES:
+        raise ValueError(f"agent.success_buffer_rule must be one of {SUCCESS_RULES}, got "
                          f"{a.success_buffer_rule!r}")
     if a.batch_size < 1 or a.nstep < 1:
         raise ValueError("batch_size and nstep must be >= 1")

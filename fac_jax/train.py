@@ -327,7 +327,7 @@ def iteration(su: Setup, ts: TrainState):
     frames = ts.agent_steps * su.sizes.frames_per_iteration
     std = exploration_std(cfg.agent, ts.agent_steps * cfg.num_envs)
     inp = su.prior_in(su.venv.state_obs(s), frames=s.obs)
-    # named scopes: a profile's split of an iteration (fac_jax.bench.summarize_trace)
+    # named scopes: a profile's split of an iteration (fac_jax.trace)
     with jax.named_scope("act"):
         action, prior_a, carry = act(su, ts, inp, std, (k_prior, k_act, k_rand))
     with jax.named_scope("env"):

@@ -142,5 +142,5 @@ def available(task: str) -> dict[str, bool]:
 
     name = canonical_task(task)
     return {"expert": name in EXPERTS, "plan": name in DEFAULT_PLANS,
-            "distilled": name in trained_tasks(weights_path("distilled.msgpack")),
-            "learned_success": name in trained_tasks(weights_path("success.msgpack"))}
+            "distilled": name in trained_tasks(weights_path(SHIPPED["distilled"])),
+            "learned_success": name in trained_tasks(weights_path(SHIPPED["learned"]))}

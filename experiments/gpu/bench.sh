@@ -73,11 +73,11 @@ for s in $steps; do case $s in
   lazy)   run 300 lazy bash -c "python experiments/lazy_reset_bench.py --obs pixels --runs 16 \
             --iterations 20 --repeats 1 && python experiments/lazy_reset_bench.py --runs 64 \
             --iterations 63 --repeats 1" ;;
-  prof)   rm -rf /tmp/fac-trace; run 200 prof $(fac $px --runs --iterations 10 --profile /tmp/fac-trace)
-          keep_trace /tmp/fac-trace prof-1 ;;
-  profR)  rm -rf /tmp/fac-trace-16; run 300 profR $(fac $px --runs --profile-runs 16 --iterations 4 \
-            --profile /tmp/fac-trace-16)
-          keep_trace /tmp/fac-trace-16 prof-16 ;;
+  prof)   t=$(mktemp -d); run 200 prof $(fac $px --runs --iterations 10 --profile "$t")
+          keep_trace "$t" prof-1 ;;
+  profR)  t=$(mktemp -d); run 300 profR $(fac $px --runs --profile-runs 16 --iterations 4 \
+            --profile "$t")
+          keep_trace "$t" prof-16 ;;
   determinism) run 300 determinism python experiments/determinism.py --obs state pixels \
             --iterations 300
           XLA_FLAGS="${XLA_FLAGS:-} --xla_gpu_deterministic_ops=true" run 300 determinism-xla \
