@@ -219,6 +219,7 @@ def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: s
         jax.block_until_ready(m)
     out["trace"] = summarize_trace(trace_dir, time.perf_counter() - t0, hlo_text=hlo)
     _, t_hi = _time_call(compiled, ts, iterations)  # untraced
+    del ts, m, compiled  # free the first program's buffers (16 pixel runs need ~16 GiB each)
     _, compiled, ts, _ = _compiled(_steady(res, utd=lo), runs, iterations)
     _, t_lo = _time_call(compiled, _warm(compiled, ts, cfg), iterations)
     u_hi = round(hi * cfg.num_envs)

@@ -97,7 +97,9 @@ def replay_sample(buf: Replay, key: jax.Array, batch: int, nstep: int, gamma,
     oldest = jnp.where(buf.size < cap, 0, buf.ptr)
     lo = frame_stack - 1 if pixels else 0  # keep the stack's rows from the overwritten zone
     k = jax.random.randint(k_row, (batch,), lo, jnp.maximum(buf.size - nstep, lo + 1))
-    row = (oldest + k) % cap
+    # materialized: fused into the frame gathers, the draws' threefry hashes ran once per
+    # gathered byte (docs/performance.md, "Where a pixel iteration's time goes")
+    env, row = jax.lax.optimization_barrier((env, (oldest + k) % cap))
     ret = jnp.zeros(batch)
     alive = jnp.ones(batch, bool)
     disc = jnp.ones(batch)
@@ -201,6 +203,7 @@ def success_sample(sb: SuccessBuffer, key: jax.Array, batch: int, frame_stack: i
     ep = jax.random.choice(k1, sb.length.shape[0], (batch,), p=jnp.where(
         total > 0, weights / jnp.maximum(total, 1.0), 1.0 / sb.length.shape[0]))
     t = jnp.floor(jax.random.uniform(k2, (batch,)) * jnp.maximum(sb.length[ep], 1)).astype(jnp.int32)
+    ep, t = jax.lax.optimization_barrier((ep, t))  # as in replay_sample
     if frame_stack > 1:
         obs = jnp.concatenate([sb.obs[ep, jnp.maximum(t - j, 0)]
                                for j in range(frame_stack - 1, -1, -1)], axis=-1)

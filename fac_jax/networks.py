@@ -146,7 +146,8 @@ def random_shift(key: jax.Array, images: jax.Array, pad: int = 4) -> jax.Array:
     """DrQ's augmentation: replicate-pad by `pad` and crop back at a random offset per image."""
     n, h, w, _ = images.shape
     padded = jnp.pad(images, ((0, 0), (pad, pad), (pad, pad), (0, 0)), mode="edge")
-    offsets = jax.random.randint(key, (n, 2), 0, 2 * pad + 1)
+    # materialized, so the crop's gather does not rehash the key per pixel
+    offsets = jax.lax.optimization_barrier(jax.random.randint(key, (n, 2), 0, 2 * pad + 1))
 
     def crop(img, off):
         return jax.lax.dynamic_slice(img, (off[0], off[1], 0), (h, w, img.shape[-1]))

@@ -1,9 +1,9 @@
-import pytest
 """Replay and success buffers on synthetic data (no env, fast)."""
 
 import jax
 import jax.numpy as jnp
 import numpy as np
+import pytest
 
 from fac_jax import buffers, losses
 
@@ -128,3 +128,21 @@ def test_success_buffer_rule_any_step_keeps_an_episode_whose_success_passed():
     assert fill("final_step") == 2  # env 1's two only
     with pytest.raises(ValueError, match="success buffer rule"):
         fill("sometimes")
+
+
+def _barrier_avals(fn, *args):
+    eqns = jax.make_jaxpr(fn)(*args).jaxpr.eqns
+    return [(v.aval.dtype, v.aval.shape) for e in eqns if e.primitive.name == "optimization_barrier"
+            for v in e.invars]
+
+
+def test_sampled_indices_are_materialized_before_the_gathers():
+    """The random rows pass an optimization barrier: fused into the frame gathers, their
+    threefry hashes would run once per gathered byte."""
+    buf = _fill(True, 12, ends={4}, cap=16)
+    rows = _barrier_avals(lambda b, k: buffers.replay_sample(b, k, 8, 3, 0.9, 3, True), buf,
+                          jax.random.key(0))
+    assert rows == [(jnp.int32, (8,)), (jnp.int32, (8,))]
+    sb = buffers.success_init(4, 2, 5, jnp.zeros((84, 84, 9), jnp.uint8), frame_stack=3)
+    rows = _barrier_avals(lambda s, k: buffers.success_sample(s, k, 8, 3), sb, jax.random.key(0))
+    assert rows == [(jnp.int32, (8,)), (jnp.int32, (8,))]

@@ -8,6 +8,7 @@ import numpy as np
 
 from fac_jax.agent import HParams, Networks, update
 from fac_jax.config import AgentConfig
+from fac_jax.networks import random_shift
 
 CFG = AgentConfig(hidden_dim=32, feature_dim=8, batch_size=4)
 
@@ -74,3 +75,8 @@ def test_the_shifted_pixel_batches_are_materialized_before_the_encoder():
         jaxpr = str(jax.make_jaxpr(lambda ag: update(nets, ag, hp, batch, succ,
                                                      jax.random.key(2), 0.2, 1.0))(agent))
         assert ("optimization_barrier" in jaxpr) == pixels
+    # and the shift's offsets, so the crop's gather does not rehash the key per pixel
+    eqns = jax.make_jaxpr(random_shift)(jax.random.key(0), _batch(jax.random.key(1))[0]["obs"])
+    eqns = eqns.jaxpr.eqns
+    assert [(v.aval.dtype, v.aval.shape) for e in eqns if e.primitive.name ==
+            "optimization_barrier" for v in e.invars] == [(jnp.int32, (4, 2))]

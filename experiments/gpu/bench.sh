@@ -48,7 +48,8 @@ run() {  # run MAX_SECONDS NAME COMMAND...: JSON lines tagged, the rest to stder
   local t=$1 name=$2; shift 2
   local left=$(( end - $(date +%s) )); (( left < t )) && t=$left
   if (( t < 40 )); then echo "== $name skipped ($t s left)" | tee -a "$results/log.txt"; return; fi
-  echo "== $name start $(date -u +%T) timeout $t s: $*" | tee -a "$results/log.txt"
+  local shown="$*"; [[ -n ${tr:-} ]] && shown=${shown//"$tr"/TRACE_DIR}  # no machine paths
+  echo "== $name start $(date -u +%T) timeout $t s: $shown" | tee -a "$results/log.txt"
   local t0=$(date +%s) tag="\"step\": \"$name\", \"commit\": \"$commit\", \"date\": \"$(date -u +%F)\", "
   (cd "$here" && timeout "$t" "$@") 2> >(tee -a "$results/stderr.txt" | grep -E "Error|Traceback" >&2) \
     | grep --line-buffered '^{' | sed -u "s/^{/{$tag/" | tee -a "$results/bench.jsonl"
@@ -56,8 +57,8 @@ run() {  # run MAX_SECONDS NAME COMMAND...: JSON lines tagged, the rest to stder
 }
 fac() { echo python -m fac_jax.cli "$@"; }
 keep_trace() {  # keep_trace TRACE_DIR NAME: the newest trace and the program's HLO, for reading later
-  local t; t=$(ls -t $(find "$1" -name '*trace.json.gz' 2>/dev/null) 2>/dev/null | head -1)
-  [[ -n $t ]] && cp "$t" "$results/$2.trace.json.gz"
+  local t; t=$(find "$1" -name '*trace.json.gz' -printf '%T@ %p\n' 2>/dev/null | sort -n | tail -1)
+  [[ -n $t ]] && cp "${t#* }" "$results/$2.trace.json.gz"
   [[ -f $1/program.hlo.txt.gz ]] && cp "$1/program.hlo.txt.gz" "$results/$2.hlo.txt.gz"; true
 }
 px="bench train --task drawer-close --obs pixels"
@@ -73,11 +74,11 @@ for s in $steps; do case $s in
   lazy)   run 300 lazy bash -c "python experiments/lazy_reset_bench.py --obs pixels --runs 16 \
             --iterations 20 --repeats 1 && python experiments/lazy_reset_bench.py --runs 64 \
             --iterations 63 --repeats 1" ;;
-  prof)   t=$(mktemp -d); run 200 prof $(fac $px --runs --iterations 10 --profile "$t")
-          keep_trace "$t" prof-1 ;;
-  profR)  t=$(mktemp -d); run 300 profR $(fac $px --runs --profile-runs 16 --iterations 4 \
-            --profile "$t")
-          keep_trace "$t" prof-16 ;;
+  prof)   tr=$(mktemp -d); run 200 prof $(fac $px --runs --iterations 10 --profile "$tr")
+          keep_trace "$tr" prof-1 ;;
+  profR)  tr=$(mktemp -d); run 300 profR $(fac $px --runs --profile-runs 16 --iterations 4 \
+            --profile "$tr")
+          keep_trace "$tr" prof-16 ;;
   determinism) run 300 determinism python experiments/determinism.py --obs state pixels \
             --iterations 300
           XLA_FLAGS="${XLA_FLAGS:-} --xla_gpu_deterministic_ops=true" run 300 determinism-xla \
