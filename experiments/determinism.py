@@ -15,6 +15,7 @@ to tell XLA's non-deterministic kernels (atomics in scatters and reductions) fro
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 
@@ -24,6 +25,7 @@ import numpy as np
 
 import mjx_envs
 from fac_jax import config as C
+from fac_jax.settings import add_set_argument, settle
 from fac_jax.train import make_train
 
 
@@ -81,20 +83,22 @@ def env_twice(cfg: C.TrainConfig, steps: int) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--task", default="drawer-close")
     ap.add_argument("--obs", nargs="+", choices=("state", "pixels"), default=["state", "pixels"])
     ap.add_argument("--iterations", type=int, default=300, help="agent steps of all envs")
-    ap.add_argument("--num-envs", type=int, default=16)
-    ap.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
-    args = ap.parse_args(argv)
-    if args.iterations < 1 or args.num_envs < 1:
-        ap.error("--iterations and --num-envs must be >= 1")
+    add_set_argument(ap)
+    args, rest = ap.parse_known_args(argv)
+    if args.iterations < 1:
+        ap.error("--iterations must be >= 1")
+    base = C.TrainConfig(num_envs=16, seed_frames=1000)  # other fields: flags or --set
+    try:
+        cfgs = [settle(dataclasses.replace(base, obs=o), rest, args.set,
+                       "python experiments/determinism.py") for o in args.obs]
+    except ValueError as e:
+        ap.error(str(e))
     common = {"backend": jax.default_backend(), "device": str(jax.devices()[0].device_kind),
               "xla_flags": os.environ.get("XLA_FLAGS", "")}
-    for obs in args.obs:
-        cfg = C.replace_paths(C.TrainConfig(task=args.task, obs=obs, num_envs=args.num_envs,
-                                            seed_frames=1000), C.parse_sets(args.set))
-        res = C.resolve(cfg)  # validates
+    for cfg in cfgs:
+        res = C.resolve(cfg)
         for out in (env_twice(res.cfg, args.iterations), train_twice(res, args.iterations)):
             print(json.dumps(common | out), flush=True)
     return 0

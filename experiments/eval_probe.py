@@ -24,7 +24,6 @@ At each point, on the same reset states as the evaluation (`run_files.eval_key`)
 from __future__ import annotations
 
 import argparse
-import functools
 import json
 import os
 import time
@@ -33,7 +32,8 @@ import jax
 import jax.numpy as jnp
 
 from fac_jax import losses, run_files
-from fac_jax.config import TrainConfig, parse_sets, replace_paths, validate
+from fac_jax.config import TrainConfig
+from fac_jax.settings import FIELDS_HELP, add_set_argument, settle
 from fac_jax.train import RUNS_AXIS, make_train
 from priors.experts import expert_action
 
@@ -120,30 +120,31 @@ def _terms(tr, w, prior_p):
 
 
 def main(argv=None) -> None:
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--task", default="drawer-close")
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0], epilog="Config "
+                                 "fields (default: frames 50000, evaluation every 5000): "
+                                 + FIELDS_HELP)
     ap.add_argument("--seeds", type=int, default=2)
     ap.add_argument("--first-seed", type=int, default=1, help="seeds first-seed .. +seeds-1")
-    ap.add_argument("--frames", type=int, default=50_000)
-    ap.add_argument("--eval-every", type=int, default=5000)
     ap.add_argument("--noise", type=float, nargs="*", default=[0.1, 0.3])
     ap.add_argument("--prior-p", type=float, default=0.5,
                     help="the uniform corruption's p, for `dist_to_prior_mean`")
-    ap.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
+    add_set_argument(ap)
     ap.add_argument("--checkpoints", default=None, help="folder for each point's TrainState")
-    args = ap.parse_args(argv)
-    cfg = TrainConfig(task=args.task, frames=args.frames, eval_every_frames=args.eval_every)
-    cfg = replace_paths(cfg, parse_sets(args.set))
-    validate(cfg)
+    args, rest = ap.parse_known_args(argv)
+    try:
+        cfg = settle(TrainConfig(frames=50_000, eval_every_frames=5000), rest, args.set,
+                     "python -m experiments.eval_probe")
+    except ValueError as e:
+        ap.error(str(e))
     n = args.seeds
     if n < 1 or args.first_seed < 0:
         ap.error("--seeds must be >= 1 and --first-seed >= 0")
-    trainer = make_train(cfg, num_runs=n, vmapped=True, vmap_axis=RUNS_AXIS)
+    trainer = make_train(cfg, runs=n)
     chunk, total = run_files.eval_schedule(trainer.setup.cfg, trainer.frames_per_iteration)
-    vmap = functools.partial(jax.vmap, axis_name=RUNS_AXIS)
-    init = jax.jit(vmap(trainer.init))
-    run = jax.jit(vmap(lambda ts: trainer.run(ts, chunk)))
-    probe = jax.jit(vmap(make_probe(trainer, args.noise, args.prior_p)))
+    init = jax.jit(trainer.init)
+    run = jax.jit(lambda ts: trainer.run(ts, chunk))
+    # the probe is one run's function of the trainer's setup: batched as make_train batches
+    probe = jax.jit(jax.vmap(make_probe(trainer, args.noise, args.prior_p), axis_name=RUNS_AXIS))
     seeds = list(range(args.first_seed, args.first_seed + n))
     ts, t0 = init(jnp.stack([jax.random.key(s) for s in seeds])), time.perf_counter()
     for it in range(chunk, total + 1, chunk):

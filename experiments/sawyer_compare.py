@@ -36,8 +36,8 @@ import mjx_envs
 import priors
 from fac_jax.demo import POLICIES
 from fac_jax import run_files, runner
-from fac_jax.config import (AgentConfig, PriorConfig, TrainConfig, parse_sets, replace_paths,
-                             validate)
+from fac_jax.config import AgentConfig, PriorConfig, TrainConfig
+from fac_jax.settings import FIELDS_HELP, add_set_argument, settle
 from mjx_envs.sawyer import make_sawyer_vec
 
 ENVS = ("mjx", "sawyer")  # our MJX Franka port, Meta-World's Sawyer on the host
@@ -138,9 +138,7 @@ def fac_config(task: str, seed: int, args) -> TrainConfig:
                       agent=AgentConfig(hidden_dim=args.hidden_dim),
                       prior=PriorConfig(policy=args.policy_prior, value=args.value_prior,
                                         success=args.success_prior))
-    cfg = replace_paths(cfg, parse_sets(args.set))
-    validate(cfg)
-    return cfg
+    return settle(cfg, getattr(args, "rest", []), args.set, "python -m experiments.sawyer_compare")
 
 
 def _train(cfg: TrainConfig, out: str, envs) -> list[dict]:
@@ -258,9 +256,10 @@ def main(argv=None) -> dict:
                    help="resets per prior-rate measurement (0: skip)")
     p.add_argument("--prior-policies", nargs="+", default=["expert", "metaworld", "random"])
     p.add_argument("--prior-rates-only", action="store_true")
-    p.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE",
-                   help="further config fields for both envs' runs, e.g. agent.kl_std=0.1")
-    a = p.parse_args(argv)
+    add_set_argument(p, help="further config fields for both envs' runs, e.g. "
+                     "agent.kl_std=0.1; or their flags (--agent.kl-std 0.1): " + FIELDS_HELP)
+    a, rest = p.parse_known_args(argv)
+    a.rest = rest  # config flags, for fac_config
     register_priors()
     tasks = [mjx_envs.canonical_task(t) for t in a.tasks]
     seeds = list(range(1, a.seeds + 1))

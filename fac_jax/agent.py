@@ -58,8 +58,9 @@ class Networks:
         self.encoder = Encoder(cfg.encoder_dtype) if pixels else None
         apply = self.encoder.apply if pixels else None
         self._encode = per_run(apply) if pixels and vmapped_runs else apply
-        self.actor = Actor(action_dim, cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
-        self.critic = Critic(cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp)
+        self.actor = Actor(action_dim, cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp,
+                           cfg.init)
+        self.critic = Critic(cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp, cfg.init)
         self.optimizer = optax.inject_hyperparams(optax.adam)(learning_rate=1e-4)
 
     def encode(self, params, obs):

@@ -91,21 +91,12 @@ def _steady(cfg: C.TrainConfig | C.Resolved, **agent) -> C.Resolved:
 
 
 def _compiled(res: C.Resolved, runs: int, iterations: int, lazy_resets: bool = True):
-    """(trainer, `run` of `iterations` iterations compiled for `runs` vmapped runs, its
-    initial state, compile seconds). `lazy_resets` False: vmapped runs reset every step."""
-    axis = RUNS_AXIS if runs > 1 and lazy_resets else None
-    trainer = make_train(res, num_runs=runs, vmap_axis=axis)
-    init, run, _ = trainer
-    keys = jax.random.split(jax.random.key(res.cfg.seed), runs)
-    if runs > 1:
-        init_j = jax.jit(jax.vmap(init, axis_name=axis))
-        run_j = jax.jit(jax.vmap(lambda ts: run(ts, iterations), axis_name=axis))
-    else:
-        init_j = jax.jit(lambda k: init(k[0]))
-        run_j = jax.jit(lambda ts: run(ts, iterations))
-    ts = init_j(keys)
+    """(trainer, `run` of `iterations` iterations compiled for `runs` runs, its initial
+    state, compile seconds). `lazy_resets` False: the runs' envs reset every step."""
+    trainer = make_train(res, runs=runs, lazy_resets=lazy_resets)
+    ts = jax.jit(trainer.init)(jax.random.split(jax.random.key(res.cfg.seed), runs))
     t0 = time.perf_counter()
-    compiled = run_j.lower(ts).compile()
+    compiled = jax.jit(lambda ts: trainer.run(ts, iterations)).lower(ts).compile()
     return trainer, compiled, ts, time.perf_counter() - t0
 
 
@@ -122,8 +113,8 @@ def _warm(compiled, ts, cfg: C.TrainConfig):
 def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int = 50,
                 lazy_resets: bool = True) -> dict:
     """Times `iterations` iterations of all envs (after the seed frames, so every iteration
-    does its gradient updates) for `runs` vmapped runs (`lazy_resets` False: their envs reset
-    on every step, as a vmap without `vmap_axis` does)."""
+    does its gradient updates) for `runs` runs of one program (`lazy_resets` False: their envs
+    reset on every step)."""
     if runs < 1 or iterations < 1:
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
     res = _steady(cfg)

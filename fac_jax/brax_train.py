@@ -1,7 +1,7 @@
 """Brax's own PPO and SAC on our tasks (`fac train --algo brax-ppo | brax-sac`), state obs.
 
     cfg = BraxConfig(algo="ppo", task="drawer-close", frames=2_000_000)
-    rows = train_brax(cfg, "runs/drawer-close-brax-ppo")
+    rows = train(cfg, "runs/drawer-close-brax-ppo")
 
 Writes what `fac train` writes for FAC (config.json, metrics.csv with frames,
 eval_success_rate, eval_return, wall_time_s; the FAC-only columns empty), so these runs sit in
@@ -166,7 +166,7 @@ def config_json(cfg: BraxConfig) -> str:
                       sort_keys=True)
 
 
-def train_brax(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict]:
+def train(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict]:
     """Runs Brax's trainer for `cfg` into `out` (config.json, metrics.csv); returns the rows."""
     import mjx_envs
     from fac_jax.run_files import write_rows

@@ -13,6 +13,7 @@ import json
 import os
 import sys
 
+from fac_jax.settings import FIELDS_HELP
 from mjx_envs.names import DEFAULT_TASK
 
 
@@ -45,11 +46,12 @@ def _bench_env(args) -> int:
 
 def _bench_train(args) -> int:
     from fac_jax import config as C
+    from fac_jax.settings import overrides
 
     try:
         given = {"task": args.task, "obs": args.obs, "num_envs": args.num_envs,
                  "impl": args.impl}
-        over = _overrides(args, C.preset(args.preset), "fac bench train")
+        over = overrides(args.rest, args.set, C.preset(args.preset), "fac bench train")
         for path, value in given.items():
             if value is not None and path in over and over[path] != value:
                 raise ValueError(f"--{path.replace('_', '-')} {value} and {path}={over[path]!r} "
@@ -88,18 +90,9 @@ def _demo(args) -> int:
     return 0
 
 
-def _parse_set(items: list[str]) -> dict:
-    """`--set` items as {path: value}; a malformed item ends the command with its message."""
-    from fac_jax.config import parse_sets
-
-    try:
-        return parse_sets(items)
-    except ValueError as e:
-        raise SystemExit(f"fac: {e}") from None
-
-
 def _sweep(args) -> int:
     from fac_jax.config import TrainConfig
+    from fac_jax.settings import overrides
     from fac_jax.sweep import load_grid
     from fac_jax.sweep.grids import check_fixed
     from mjx_envs.names import expand_tasks
@@ -107,8 +100,8 @@ def _sweep(args) -> int:
     try:
         grid = load_grid(args.grid)
         expand_tasks(args.tasks or ())  # set names expand; unknown names fail here
-        overrides = _overrides(args, TrainConfig(), "fac sweep")
-        check_fixed(grid, args.frames, overrides)
+        over = overrides(args.rest, args.set, TrainConfig(), "fac sweep")
+        check_fixed(grid, args.frames, over)
         _quiet_warp(args)
         from fac_jax.sweep import processes, run_grid
 
@@ -116,60 +109,12 @@ def _sweep(args) -> int:
                              auto=args.distributed)
         out = run_grid(grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
                        tasks=args.tasks, seeds=args.seeds, frames=args.frames,
-                       overrides=overrides, max_runs_per_program=args.max_runs_per_program,
+                       overrides=over, max_runs_per_program=args.max_runs_per_program,
                        time_limit_s=args.time_limit, checkpoint_every_s=args.checkpoint_every)
     except (ValueError, FileNotFoundError) as e:
         print(f"fac sweep: error: {e}", file=sys.stderr)
         return 2
     return 0 if out.get("complete", True) else 3
-
-
-def _flat(cfg, prefix: str = "") -> dict:
-    """A config as {dotted path: value}."""
-    import dataclasses
-
-    out = {}
-    for f in dataclasses.fields(cfg):
-        v = getattr(cfg, f.name)
-        if dataclasses.is_dataclass(v):
-            out |= _flat(v, f"{prefix}{f.name}.")
-        else:
-            out[f"{prefix}{f.name}"] = v
-    return out
-
-
-def _field_flags(rest: list[str], base, prog: str) -> dict:
-    """The config flags in `rest` (`--agent.hidden-dim 256`, parsed by tyro as `fac train`
-    parses them) as {dotted path: value}: the fields they change from `base`."""
-    if not rest:
-        return {}
-    import tyro
-
-    from fac_jax.config import TrainConfig
-
-    cfg = tyro.cli(TrainConfig, default=base, args=rest, prog=prog)
-    before = _flat(base)
-    return {k: v for k, v in _flat(cfg).items() if v != before[k]}
-
-
-def _merge(flags: dict, sets: dict) -> dict:
-    """Config flags and --set items as one override dict; a field given both ways with
-    different values is an error naming both."""
-    for k in flags.keys() & sets.keys():
-        if flags[k] != sets[k]:
-            raise ValueError(f"--{k.replace('_', '-')} {flags[k]!r} and --set {k}={sets[k]!r} "
-                             "disagree; give one")
-    return flags | sets
-
-
-def _overrides(args, base, prog: str) -> dict:
-    """`--set` items and config flags (args.rest) of a command, merged."""
-    return _merge(_field_flags(args.rest, base, prog), _parse_set(args.set))
-
-
-FIELDS_HELP = ("config fields: `--set PATH=VALUE ...` (e.g. agent.hidden_dim=256) or the flags "
-               "of `fac train --help` (e.g. --agent.hidden-dim 256); both name TrainConfig's "
-               "fields, and two settings of one field must agree")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -251,9 +196,8 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def _train(argv: list[str], verbose: bool) -> int:
-    import tyro
-
     from fac_jax import config as C
+    from fac_jax import settings as S
 
     pre = argparse.ArgumentParser(add_help=False)
     pre.add_argument("--algo", default="fac", choices=("fac", "brax-ppo", "brax-sac"))
@@ -264,7 +208,11 @@ def _train(argv: list[str], verbose: bool) -> int:
     pre.add_argument("--video-size", type=int, default=256,
                      help="pixels of each episode's tile in eval.mp4")
     pre.add_argument("--video-episodes", type=int, default=4)
-    pre.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE")
+    pre.add_argument("--wandb", action="store_true",
+                     help="also log to Weights & Biases (pip install wandb; WANDB_MODE=offline "
+                          "keeps it on this machine)")
+    pre.add_argument("--wandb-project", default="fac-jax")
+    S.add_set_argument(pre)
     known, rest = pre.parse_known_args(argv)
     known.verbose = verbose
     if known.algo != "fac":
@@ -283,14 +231,9 @@ def _train(argv: list[str], verbose: bool) -> int:
             out = known.resume
         else:
             base = C.preset(known.preset)
-            cfg = tyro.cli(C.TrainConfig, default=base, args=rest, prog="fac train",
-                           description="Train FAC (or a baseline preset: "
-                           f"{', '.join(C.PRESETS)}; pass --preset NAME before other flags). "
-                           + FIELDS_HELP + ".")
-            before = _flat(base)
-            over = _merge({k: v for k, v in _flat(cfg).items() if v != before[k]},
-                          _parse_set(known.set))
-            cfg = C.replace_paths(cfg, over)
+            cfg = S.settle(base, rest, known.set, "fac train", description="Train FAC (or a "
+                           f"baseline preset: {', '.join(C.PRESETS)}; pass --preset NAME "
+                           "before other flags). " + FIELDS_HELP + ".")
             out = known.out or os.path.join("runs", f"{cfg.task}-{known.preset}-s{cfg.seed}")
         C.validate(cfg)
         if not known.no_video and (known.video_size < 16 or known.video_episodes < 1):
@@ -301,7 +244,8 @@ def _train(argv: list[str], verbose: bool) -> int:
 
         rows = runner.train_to_dir(cfg, out, resume=bool(known.resume),
                                    video=not known.no_video, video_size=known.video_size,
-                                   video_episodes=known.video_episodes)
+                                   video_episodes=known.video_episodes, wandb=known.wandb,
+                                   wandb_project=known.wandb_project)
     except (ValueError, FileExistsError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2
@@ -342,7 +286,7 @@ def _train_brax(known, rest: list[str]) -> int:
         _quiet_warp(known)
         from fac_jax.runner import summary as runner_summary
 
-        rows = B.train_brax(cfg, out)  # validates before anything compiles
+        rows = B.train(cfg, out)  # validates before anything compiles
     except (ValueError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2

@@ -64,6 +64,14 @@ class AgentConfig:
     # conv encoder compute dtype; parameters and optimizer stay float32. "bfloat16" is a
     # speed option for GPUs (tensor cores), not the paper's setting
     encoder_dtype: str = "float32"
+    # the networks' initialisation (INITS): "drqv2" as DrQ-v2's `utils.weight_init`
+    # (orthogonal, gain 1, on every Linear; gain sqrt(2) on convs; zero biases); "relu_gain":
+    # hidden Linears at gain sqrt(2) and the trunk's Linear lecun-normal (results measured
+    # with it and the two side by side: docs/results.md, "The networks' initialisation")
+    init: str = "drqv2"
+
+
+INITS = ("drqv2", "relu_gain")
 
 
 @dataclass(frozen=True)
@@ -186,6 +194,8 @@ def validate(cfg: TrainConfig) -> None:
     per_env = cfg.replay_size // cfg.num_envs
     if per_env < a.nstep + cfg.frame_stack + 2:
         raise ValueError(f"replay_size {cfg.replay_size} leaves {per_env} rows per env; too few")
+    if a.init not in INITS:
+        raise ValueError(f"agent.init must be one of {INITS}, got {a.init!r}")
     if a.encoder_dtype not in ("float32", "bfloat16"):
         raise ValueError(f"agent.encoder_dtype must be float32 or bfloat16, got "
                          f"{a.encoder_dtype!r}")

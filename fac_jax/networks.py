@@ -1,4 +1,5 @@
-"""DrQ-v2's networks in flax.linen: conv encoder, actor, twin critic (drqv2.py)."""
+"""DrQ-v2's networks in flax.linen: conv encoder, actor, twin critic (drqv2.py), initialised
+as DrQ-v2's `utils.weight_init` (`AgentConfig.init`)."""
 
 from __future__ import annotations
 
@@ -53,8 +54,8 @@ class Encoder(nn.Module):
         return x.reshape(x.shape[:-3] + (-1,)).astype(jnp.float32)
 
 
-def _mlp(x, hidden: int, out: int, layernorm: bool):
-    init = orthogonal(jnp.sqrt(2.0))
+def _mlp(x, hidden: int, out: int, layernorm: bool, hidden_gain: float):
+    init = orthogonal(hidden_gain)
     for _ in range(2):
         x = nn.Dense(hidden, kernel_init=init)(x)
         if layernorm:
@@ -63,14 +64,24 @@ def _mlp(x, hidden: int, out: int, layernorm: bool):
     return nn.Dense(out, kernel_init=orthogonal(1.0))(x)
 
 
+def _gains(init: str):
+    """-> (hidden Linears' orthogonal gain, the trunk Linear's initializer) of
+    `AgentConfig.init`: DrQ-v2's `weight_init` (gain 1 on every Linear), or "relu_gain"."""
+    if init == "drqv2":
+        return 1.0, orthogonal(1.0)
+    return float(jnp.sqrt(2.0)), nn.initializers.lecun_normal()
+
+
 class Trunk(nn.Module):
     """Linear -> LayerNorm -> Tanh to feature_dim."""
 
     feature_dim: int
+    weight_init: str = "drqv2"
 
     @nn.compact
     def __call__(self, h):
-        return jnp.tanh(nn.LayerNorm()(nn.Dense(self.feature_dim)(h)))
+        dense = nn.Dense(self.feature_dim, kernel_init=_gains(self.weight_init)[1])
+        return jnp.tanh(nn.LayerNorm()(dense(h)))
 
 
 class Actor(nn.Module):
@@ -78,25 +89,29 @@ class Actor(nn.Module):
     feature_dim: int
     hidden_dim: int
     layernorm: bool = False
+    weight_init: str = "drqv2"
 
     @nn.compact
     def __call__(self, h):
         """-> tanh mean action."""
-        z = Trunk(self.feature_dim)(h)
-        return jnp.tanh(_mlp(z, self.hidden_dim, self.action_dim, self.layernorm))
+        z = Trunk(self.feature_dim, self.weight_init)(h)
+        return jnp.tanh(_mlp(z, self.hidden_dim, self.action_dim, self.layernorm,
+                             _gains(self.weight_init)[0]))
 
 
 class Critic(nn.Module):
     feature_dim: int
     hidden_dim: int
     layernorm: bool = False
+    weight_init: str = "drqv2"
 
     @nn.compact
     def __call__(self, h, action):
         """-> (Q1, Q2), each [...]."""
-        z = jnp.concatenate([Trunk(self.feature_dim)(h), action], axis=-1)
-        q1 = _mlp(z, self.hidden_dim, 1, self.layernorm)[..., 0]
-        q2 = _mlp(z, self.hidden_dim, 1, self.layernorm)[..., 0]
+        z = jnp.concatenate([Trunk(self.feature_dim, self.weight_init)(h), action], axis=-1)
+        gain = _gains(self.weight_init)[0]
+        q1 = _mlp(z, self.hidden_dim, 1, self.layernorm, gain)[..., 0]
+        q2 = _mlp(z, self.hidden_dim, 1, self.layernorm, gain)[..., 0]
         return q1, q2
 
 

@@ -4,13 +4,15 @@
     ts = trainer.init(jax.random.key(0))           # TrainState: agent, envs, buffers, priors
     ts, metrics = jax.jit(trainer.run, static_argnums=1)(ts, 100)  # 100 iterations of all envs
 
+    grid = make_train(cfg, runs=8)                 # 8 runs (seeds x float hyper-parameters)
+    ts = jax.jit(grid.init)(jax.random.split(jax.random.key(0), 8), hparams)  # batched
+
 One iteration is four named stages: `act` (prior, actor, Q-filter, seed and warm-up actions),
 the env step, `reward` (Eq. 4: lambda*M_R + gamma*M_V(s') - M_V(s), or the dense/success
 reward of the baselines), `store` (replay, success staging, prior carry, counters) and `learn`
 (`utd * num_envs` gradient updates). `init` takes optional `HParams` and prior params, so
-`jax.vmap(init)(keys, hparams)` then `jax.vmap(run)` trains a grid of seeds and float
-hyper-parameters as one program.
-"""
+one program trains a grid of seeds and float hyper-parameters (`runs=R`: the functions are
+batched over the runs, their env resets taken across runs)."""
 
 from __future__ import annotations
 
@@ -111,36 +113,39 @@ class Trainer:
         return iter((self.init, self.run, self.evaluate))
 
 
-RUNS_AXIS = "fac_runs"  # the axis_name fac's own vmaps over runs use (`vmap_axis`)
+RUNS_AXIS = "fac_runs"  # the axis_name of make_train's own vmap over runs
 
 
-def make_train(cfg: TrainConfig | Resolved, num_runs: int = 1, vmapped: bool | None = None,
-               envs=None, vmap_axis: str | None = None) -> Trainer:
+def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=None,
+               lazy_resets: bool = True) -> Trainer:
     """The run of `cfg` (a TrainConfig, or one `fac_jax.config.resolve` returned) as pure
     functions: see `Trainer`.
 
-    `envs`: optional (train_env, eval_env) `BatchedEnv`s with batch sizes `num_envs`,
-    `eval_episodes`, e.g. a host env; default: `mjx_envs.make_vec` of the task.
+    `runs=None`: one run's functions, unbatched, to compose with your own transforms (a vmap
+    of them resets envs on every step: lax.cond under vmap becomes a select).
+    `runs=R` (1 included): the functions are batched over a leading axis of R runs (seeds x
+    float hyper-parameters) on one device: `init(keys[R], hparams[R]=None,
+    prior_params[R]=None)`, `run(ts, num_iterations)`, `evaluate(ts, keys[R])`. All runs'
+    envs are one batch of worlds (Warp's contact buffer and, for pixels, one render call for
+    all of them); resets are taken across runs (one lax.cond on whether an env of any run
+    finished), computing what resets on every step compute; `lazy_resets=False` resets on
+    every step instead (a benchmark's comparison). R=1 is the program a sweep runs for one
+    run, so a run's numbers do not depend on how many runs shared its device.
 
-    `num_runs`: how many runs you will vmap `init`/`run`/`evaluate` over (seeds x float
-    hyper-parameters) on one device. It sizes the Warp contact buffer, which all worlds of a
-    program share, and for pixels the render context, which draws all runs' envs in one
-    call. `vmapped` (default: num_runs > 1): the functions will be vmapped over runs. Env
-    resets then run on every step (lax.cond under vmap becomes a select, which Warp's
-    batching rejects), unless `vmap_axis` names the vmap's axis_name
-    (`jax.vmap(run, axis_name=vmap_axis)`): the reset condition is then taken across runs and
-    resets (and, with pixels, the final frames' render) run only on steps where an env of some
-    run finished, computing the same."""
+    `envs`: optional (train_env, eval_env) `BatchedEnv`s with batch sizes `num_envs`,
+    `eval_episodes`, e.g. a host env (one run: `runs` None or 1); default:
+    `mjx_envs.make_vec` of the task."""
     res = resolve(cfg)
     cfg = res.cfg
-    if num_runs < 1:
-        raise ValueError(f"num_runs must be >= 1, got {num_runs}")
-    vmapped = num_runs > 1 if vmapped is None else vmapped
-    if vmap_axis is not None and not vmapped:
-        raise ValueError("vmap_axis names the axis of a vmap over runs; it needs vmapped=True")
-    venv, eval_env = (_envs(res, num_runs, vmapped, vmap_axis) if envs is None
+    if runs is not None and runs < 1:
+        raise ValueError(f"runs must be >= 1 (or None: one unbatched run), got {runs}")
+    if envs is not None and (runs or 1) > 1:
+        raise ValueError(f"runs={runs} with given envs: they hold one run's envs; pass no envs "
+                         "and make_train builds all runs' worlds")
+    venv, eval_env = (_envs(res, runs, lazy_resets) if envs is None
                       else _check_envs(cfg, envs))
-    su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs == "pixels", vmapped_runs=vmapped),
+    su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs == "pixels",
+                                      vmapped_runs=runs is not None and envs is None),
                venv=venv, eval_env=eval_env, priors=res.priors, sizes=Sizes.of(cfg, venv),
                task_id=venv.task_id)
 
@@ -154,15 +159,27 @@ def make_train(cfg: TrainConfig | Resolved, num_runs: int = 1, vmapped: bool | N
     def evaluate_(ts: TrainState, key):
         return evaluate(su, ts, key)
 
-    return Trainer(init=init, run=run, evaluate=evaluate_, setup=su)
+    if runs is None:
+        return Trainer(init=init, run=run, evaluate=evaluate_, setup=su)
+    if envs is not None:  # a host env cannot be vmapped: one run, its axis added around it
+        add = lambda tree: jax.tree.map(lambda x: x[None], tree)  # noqa: E731
+        first = lambda tree: jax.tree.map(lambda x: x[0], tree)  # noqa: E731
+        return Trainer(
+            init=lambda keys, hp=None, pp=None: add(init(keys[0], first(hp), first(pp))),
+            run=lambda ts, n: add(run(first(ts), n)),
+            evaluate=lambda ts, keys: add(evaluate_(first(ts), keys[0])), setup=su)
+    vmap = lambda f: jax.vmap(f, axis_name=RUNS_AXIS)  # noqa: E731
+    return Trainer(init=vmap(init), run=lambda ts, n: vmap(lambda t: run(t, n))(ts),
+                   evaluate=vmap(evaluate_), setup=su)
 
 
-def _envs(res: Resolved, num_runs: int, vmapped: bool, vmap_axis: str | None):
+def _envs(res: Resolved, runs: int | None, lazy_resets: bool):
     cfg = res.cfg
+    axis = RUNS_AXIS if runs is not None and lazy_resets else None
     kw = dict(obs=cfg.obs, impl=res.impl, action_repeat=cfg.action_repeat,
-              frame_stack=cfg.frame_stack, lazy_reset=not vmapped or vmap_axis is not None,
-              num_runs=num_runs, vmap_axis=vmap_axis)
-    return tuple(mjx_envs.make_vec(res.task, n, max_worlds=n * num_runs, **kw)
+              frame_stack=cfg.frame_stack, lazy_reset=runs is None or lazy_resets,
+              num_runs=runs or 1, vmap_axis=axis)
+    return tuple(mjx_envs.make_vec(res.task, n, max_worlds=n * (runs or 1), **kw)
                  for n in (cfg.num_envs, cfg.eval_episodes))
 
 

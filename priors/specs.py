@@ -15,8 +15,8 @@ from priors.base import PRIOR_KINDS, PolicyPrior, SuccessPrior, ValuePrior
 from priors.corruptions import apply_corruptions
 from priors.experts import EXPERTS, expert_action
 from priors.plan import plan_policy
-from priors.success_priors import ground_truth, no_success, noisy
-from priors.value_priors import no_value, oracle
+from priors.success_detectors import ground_truth, no_success, noisy
+from priors.value_models import no_value, oracle
 
 POLICY_PRIORS = ("expert", "plan", "none")
 VALUE_PRIORS = ("oracle", "none")

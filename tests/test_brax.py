@@ -92,7 +92,9 @@ def test_brax_ppo_and_sac_in_a_sweep_write_fac_metrics(tmp_path):
         assert [int(r["frames"]) for r in rows][0] == 0 and int(rows[-1]["frames"]) >= 512
         for r in rows:
             assert 0 <= float(r["eval_success_rate"]) <= 1
-            assert np.isfinite(float(r["eval_return"])) and float(r["wall_time_s"]) > 0
+            assert np.isfinite(float(r["eval_return"]))
+        walls = [float(r["wall_time_s"]) for r in rows]  # the clock of one run: it only grows
+        assert walls == sorted(walls) and walls[-1] > walls[0]
     with open(os.path.join(tmp_path, "summary.csv")) as f:
         variants = {r["variant"] for r in csv.DictReader(f)}
     assert variants == {"Brax PPO", "Brax SAC"}

@@ -1,7 +1,6 @@
 """experiments.eval_probe: its deterministic rollout is the evaluation (same resets, same
 success and return), and its stall terms mark an actor that never moves."""
 
-import dataclasses
 import json
 
 import jax
@@ -54,7 +53,7 @@ def test_bad_seed_counts_are_refused_before_anything_compiles(capsys):
 
 
 def test_first_seed_names_the_rows_and_seeds_the_run(capsys):
-    tiny = ["--frames", "48", "--eval-every", "24", "--noise", "--set", "num_envs=2",
+    tiny = ["--frames", "48", "--eval-every-frames", "24", "--noise", "--set", "num_envs=2",
             "seed_frames=8", "replay_size=400", "eval_episodes=3", "success_buffer_episodes=4",
             "agent.batch_size=8", "agent.hidden_dim=32", "agent.feature_dim=8"]
     rows = {}

@@ -48,28 +48,25 @@ def test_presets_set_the_paper_baselines():
 
 @pytest.fixture(scope="module")
 def tiny_vmapped():
-    init, run, _ = make_train(TINY, num_runs=3)
+    init, run, _ = make_train(TINY, runs=3)
     keys = jax.random.split(jax.random.key(0), 2)
     keys = jax.numpy.stack([keys[0], keys[0], keys[1]])  # seeds A, A, B
-    ts = jax.jit(jax.vmap(init))(keys)
-    ts, m = jax.jit(jax.vmap(run, in_axes=(0, None)), static_argnums=1)(ts, 8)
+    ts = jax.jit(init)(keys)
+    ts, m = jax.jit(run, static_argnums=1)(ts, 8)
     return ts, jax.device_get(m)
 
 
 def test_vmapped_runs_reset_lazily_across_runs():
-    """With `vmap_axis`, vmapped runs reset under a real lax.cond whose condition is taken
-    across runs (pmax), and train exactly as with resets on every step, across episode ends."""
-    from fac_jax.train import RUNS_AXIS
-
+    """`runs=R` resets under a real lax.cond whose condition is taken across runs (pmax), and
+    trains exactly as with resets on every step, across episode ends."""
     keys = jax.random.split(jax.random.key(3), 2)
     out = {}
-    for axis in (None, RUNS_AXIS):
-        init, run, _ = make_train(TINY, num_runs=2, vmap_axis=axis)
-        vmap = lambda f: jax.vmap(f, axis_name=axis)  # noqa: E731
-        ts = jax.jit(vmap(init))(keys)
-        step = vmap(lambda t: run(t, 70))  # past one episode (62 agent steps)
-        out[axis] = jax.device_get(jax.jit(step)(ts)[1]), str(jax.make_jaxpr(step)(ts))
-    (m0, jaxpr0), (m1, jaxpr1) = out[None], out[RUNS_AXIS]
+    for lazy in (False, True):
+        init, run, _ = make_train(TINY, runs=2, lazy_resets=lazy)
+        ts = jax.jit(init)(keys)
+        step = lambda t: run(t, 70)  # noqa: E731  (past one episode: 62 agent steps)
+        out[lazy] = jax.device_get(jax.jit(step)(ts)[1]), str(jax.make_jaxpr(step)(ts))
+    (m0, jaxpr0), (m1, jaxpr1) = out[False], out[True]
     assert "pmax" in jaxpr1 and "pmax" not in jaxpr0
     assert jaxpr1.count("cond[") > jaxpr0.count("cond[")
     assert (m1["episodes_done"].sum(axis=1) >= 2).all()  # every run finished its first episodes

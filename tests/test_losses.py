@@ -1,6 +1,6 @@
-"""FAC's equations (`fac_jax.losses`) one by one against hand numbers and closed forms, the
-n-step windows of the replay end to end, and which parameters each loss of `agent.update`
-moves. All synthetic, no env."""
+"""FAC's equations (`fac_jax.losses`) one by one against hand numbers and closed forms, and
+which parameters each loss of `agent.update` moves. All synthetic, no env (the replay's
+n-step windows: tests/test_buffers.py)."""
 
 import dataclasses
 import functools
@@ -11,121 +11,10 @@ import numpy as np
 import optax
 import pytest
 
-from fac_jax import buffers, losses
+from fac_jax import losses
 from fac_jax.agent import HParams, Networks, update
 from fac_jax.config import AgentConfig
 from fac_jax.networks import random_shift
-
-# ---- n-step windows through replay_add / replay_sample (gamma 0.5, n 3, reward r_t = t) ----
-# Every episode end in this codebase is `last` and bootstraps (Meta-World episodes end at the
-# time limit; there are no terminal states), so an end is a truncation: discount gamma^m > 0.
-
-
-def _fill(pixels, steps, ends, cap=16):
-    """One env; step t has reward t and observation t (state: obs[0]; pixels: every value of
-    its 2x2x3 frame); the final observation of an episode ending after step t is 100 + t,
-    unlike the next episode's first observation (t + 1)."""
-    ex = jnp.zeros((2, 2, 9), jnp.uint8) if pixels else jnp.zeros(39)
-    buf = buffers.replay_init(1, cap, ex, pixels, horizon=5)
-    t_in_ep, add = 0, jax.jit(buffers.replay_add, static_argnames="pixels")
-    for t in range(steps):
-        ob = lambda v: (jnp.full((1, 2, 2, 9), v, jnp.uint8) if pixels  # noqa: E731
-                        else jnp.zeros((1, 39)).at[0, 0].set(v))
-        buf = add(buf, ob(t), jnp.zeros((1, 4)), jnp.full(1, float(t)),
-                  jnp.zeros((1, 4)), jnp.array([t in ends]), jnp.array([t_in_ep]),
-                  ob(100 + t if t in ends else t + 1), pixels=pixels)
-        t_in_ep = 0 if t in ends else t_in_ep + 1
-    return buf
-
-
-@functools.cache
-def _windows(pixels):
-    """{start step: (return, discount, next obs, obs)} over a large sample."""
-    if pixels:  # 14 steps, episodes end after steps 5 and 10
-        buf = _fill(True, 14, ends={5, 10})
-    else:  # 20 steps into 16 rows (steps 0-3 overwritten), episodes end after 7 and 12
-        buf = _fill(False, 20, ends={7, 12})
-    sample = jax.jit(buffers.replay_sample, static_argnums=(2, 3, 5, 6))
-    b = jax.device_get(sample(buf, jax.random.key(0), 1024, 3, 0.5, 3, pixels))
-    assert np.all(b["valid"] == 1)
-    if pixels:  # the stacks' frames as numbers: [B, 3]
-        obs, nxt = b["obs"][:, 0, 0, ::3], b["next_obs"][:, 0, 0, ::3]
-        start = obs[:, -1]
-    else:
-        obs, nxt = b["obs"][:, 0], b["next_obs"][:, 0]
-        start = obs
-    out = {}
-    for i, s in enumerate(start.astype(int)):
-        out.setdefault(s, (b["return"][i], b["discount"][i], nxt[i].tolist(), obs[i].tolist()))
-    return out
-
-
-# by hand: ret = r_s + .5 r_{s+1} + .25 r_{s+2}, cut after an episode's last step
-STATE = {  # start: (return, discount, next obs)
-    4: (4 + 2.5 + 1.5, 0.125, 7),      # inside episode 0..7
-    5: (5 + 3 + 1.75, 0.125, 107),     # ends exactly at the end (m = n): final obs
-    6: (6 + 3.5, 0.25, 107),           # m = 2
-    7: (7, 0.5, 107),                  # m = 1
-    8: (8 + 4.5 + 2.5, 0.125, 11),
-    9: (9 + 5 + 2.75, 0.125, 12),
-    10: (10 + 5.5 + 3, 0.125, 112),
-    11: (11 + 6, 0.25, 112),
-    12: (12, 0.5, 112),
-    13: (13 + 7 + 3.75, 0.125, 16),
-    14: (14 + 7.5 + 4, 0.125, 17),
-    15: (15 + 8 + 4.25, 0.125, 18),
-    16: (16 + 8.5 + 4.5, 0.125, 19),   # wraps the 16 rows
-}
-
-
-def _check(pixels, table, starts):
-    got = _windows(pixels)
-    for s in starts:
-        ret, disc, nxt = table[s][:3]
-        np.testing.assert_allclose(got[s][0], ret, rtol=1e-6, err_msg=f"return from {s}")
-        np.testing.assert_allclose(got[s][1], disc, rtol=1e-6, err_msg=f"discount from {s}")
-        assert got[s][2] == nxt, (s, got[s][2], nxt)
-
-
-def test_replay_samples_no_overwritten_row_and_no_window_past_the_newest_row():
-    # state: steps 0-3 are overwritten, 19 is the newest (a start of 18 would read row 4 =
-    # step 4 as its third step); pixels: 13 is the newest, and a window's next stack needs
-    # the row after the window
-    assert set(STATE) <= set(_windows(False)) <= set(range(4, 18))
-    assert set(PIXELS) <= set(_windows(True)) <= set(range(0, 11))
-
-
-def test_nstep_window_inside_an_episode_sums_n_rewards_and_bootstraps_gamma_n():
-    _check(False, STATE, [4, 8, 9, 13, 14, 15, 16])
-
-
-def test_nstep_window_stops_at_an_episode_end_and_bootstraps_its_final_obs():
-    _check(False, STATE, [6, 7, 11, 12])  # m < n: gamma^m, final obs (not the next reset)
-
-
-def test_nstep_time_limit_end_is_a_truncation_discount_gamma_m_not_zero():
-    _check(False, STATE, [5, 10])  # windows ending on the last step: gamma^3, final obs
-    assert all(_windows(False)[s][1] > 0 for s in STATE)
-
-
-PIXELS = {  # start: (return, discount, next stack, obs stack); episodes 0-5, 6-10, 11-
-    2: (2 + 1.5 + 1, 0.125, [3, 4, 5], [0, 1, 2]),
-    3: (3 + 2 + 1.25, 0.125, [4, 5, 105], [1, 2, 3]),
-    4: (4 + 2.5, 0.25, [4, 5, 105], [2, 3, 4]),
-    5: (5, 0.5, [4, 5, 105], [3, 4, 5]),
-    6: (6 + 3.5 + 2, 0.125, [7, 8, 9], [6, 6, 6]),  # stack clipped at the episode start
-    7: (7 + 4 + 2.25, 0.125, [8, 9, 10], [6, 6, 7]),
-    8: (8 + 4.5 + 2.5, 0.125, [9, 10, 110], [6, 7, 8]),
-    9: (9 + 5, 0.25, [9, 10, 110], [7, 8, 9]),
-    10: (10, 0.5, [9, 10, 110], [8, 9, 10]),
-}
-
-
-def test_pixel_nstep_windows_stacks_and_final_frames_match_hand_numbers():
-    _check(True, PIXELS, PIXELS)
-    for s, row in PIXELS.items():
-        assert _windows(True)[s][3] == row[3], s
-
 
 # ---- the equations ----
 
@@ -200,6 +89,10 @@ def test_shaped_reward_is_lambda_success_plus_gamma_next_value_minus_value():
                              jnp.array([-1.0, 0.0, 2.0]), 100.0, 0.9)
     np.testing.assert_allclose(np.asarray(r), [0 - 0.9 + 2, 100 + 0 + 0.5, 100 + 1.8 - 3],
                                rtol=1e-6)
+    # potential-based: a closed loop of states earns (gamma - 1) * the sum of its potentials,
+    # so at gamma 1 no reward cycle is free
+    v = jnp.array([-3.0, -1.0, -2.0])
+    assert abs(float(losses.shaped_reward(0.0, v, jnp.roll(v, -1), 100.0, 1.0).sum())) < 1e-6
 
 
 def test_sample_clipped_noise_is_clipped_at_c_and_actions_stay_in_bounds():

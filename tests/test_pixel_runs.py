@@ -17,12 +17,12 @@ TINY = TrainConfig(task="drawer-close", obs="pixels", num_envs=2, eval_episodes=
 @pytest.mark.slow
 def test_two_vmapped_pixel_runs_equal_each_run_alone():
     keys = jax.random.split(jax.random.key(0), 2)
-    init2, run2, eval2 = make_train(TINY, num_runs=2)
-    init1, run1, eval1 = make_train(TINY, num_runs=1)
-    both = jax.jit(jax.vmap(init2))(keys)
+    init2, run2, eval2 = make_train(TINY, runs=2)
+    init1, run1, eval1 = make_train(TINY)
+    both = jax.jit(init2)(keys)
     reset_images = np.asarray(both.env_state.obs)
-    both, m2 = jax.jit(jax.vmap(lambda t: run2(t, 16)))(both)  # past the seed frames: updates
-    e2 = jax.jit(jax.vmap(eval2))(both, keys)
+    both, m2 = jax.jit(lambda t: run2(t, 16))(both)  # past the seed frames: updates
+    e2 = jax.jit(eval2)(both, keys)
     one_init, one_run = jax.jit(init1), jax.jit(lambda t: run1(t, 16))
     for r in range(2):
         alone = one_init(keys[r])

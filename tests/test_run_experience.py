@@ -1,6 +1,7 @@
 """What a `fac train` user sees: the tiled evaluation video, the progress bar's pieces, the
 summary line."""
 
+import glob
 import os
 
 import jax
@@ -49,13 +50,34 @@ def test_sub_chunks_divide_evenly_and_bar_prints_rows(capsys):
     assert '"frames": 50' in capsys.readouterr().out
 
 
-def test_train_ends_with_a_summary_of_its_rows(tmp_path):
-    rows = runner.train_to_dir(TINY, str(tmp_path), video=False, progress=False)
+def test_train_ends_with_a_summary_of_its_rows_and_logs_to_wandb(tmp_path, monkeypatch):
+    monkeypatch.setenv("WANDB_MODE", "offline")
+    monkeypatch.setenv("WANDB_SILENT", "true")
+    rows = runner.train_to_dir(TINY, str(tmp_path), video=False, progress=False, wandb=True)
     s = runner.summary(rows, str(tmp_path))
     assert s["frames"] == rows[-1]["frames"] >= 32 and len(rows) >= 2
     assert s["final_success"] == rows[-1]["eval_success_rate"]
     assert s["best_success"] == max(r["eval_success_rate"] for r in rows)
-    assert {"metrics.csv", "checkpoint.npz", "config.json", "success.png", "terms.png"} <= set(s["files"])
+    assert {"metrics.csv", "checkpoint.npz", "config.json", "success.png", "terms.png",
+            "wandb-id"} <= set(s["files"])
+    # the offline W&B run of that id holds the evaluation rows (its records are protobuf:
+    # field names appear as written); the update's terms were NaN in the first row only
+    run_id = (tmp_path / "wandb-id").read_text()
+    (record,) = glob.glob(str(tmp_path / "wandb" / "offline-run-*" / f"run-{run_id}.wandb"))
+    data = open(record, "rb").read()
+    assert b"eval_success_rate" in data and b"critic_loss" in data and b"NaN" not in data
+
+
+def test_wandb_asked_for_without_the_package_fails_before_any_work(tmp_path, monkeypatch):
+    import sys
+
+    import pytest
+
+    monkeypatch.setitem(sys.modules, "wandb", None)  # import wandb -> ImportError
+    with pytest.raises(ValueError, match="pip install wandb"):
+        runner.train_to_dir(TINY, str(tmp_path / "run"), video=False, progress=False,
+                            wandb=True)
+    assert not (tmp_path / "run").exists()
 
 
 def test_summary_reports_the_last_row_and_the_first_best_row(tmp_path):
@@ -65,3 +87,15 @@ def test_summary_reports_the_last_row_and_the_first_best_row(tmp_path):
     assert (s["final_success"], s["best_success"], s["best_at_frames"]) == (0.3, 0.8, 20)
     assert (s["frames"], s["wall_time_s"]) == (40, 4.0)
     assert runner.summary([], str(tmp_path)) == {"out": str(tmp_path), "frames": 0}
+
+
+def test_first_command_script_times_the_readme_command():
+    """experiments/first_command.py times the README's first command, word for word."""
+    import re
+
+    from experiments.first_command import README_COMMAND
+
+    readme = open(os.path.join(os.path.dirname(__file__), "..", "README.md")).read()
+    block = readme.split("## Two commands", 1)[1].split("```")[1]
+    first = re.sub(r"#[^\n]*|\\\n", " ", block).split("fac ")[1]  # the first command's words
+    assert first.split() == README_COMMAND

@@ -16,6 +16,7 @@ import pytest
 
 from fac_jax.sweep import BUILTIN, expand, group, load_grid, run_grid
 from fac_jax import cli
+from fac_jax.config import parse_sets
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 GRID = os.path.join(ROOT, "tests", "data", "tiny_grid.py")
@@ -43,9 +44,11 @@ def test_bad_grids_fail_before_compile(tmp_path):
         expand(BUILTIN["prior-ablation"], tasks=["drawer-close"], extra={"prior.value": "oracle"})
     assert expand(BUILTIN["prior-ablation"], tasks=["drawer-close"], seeds=1,
                   extra={"prior.value": "oracle(0)", "agent.hidden_dim": 64})
-    with pytest.raises(SystemExit, match="PATH=VALUE"):
-        cli._parse_set(["agent.lam"])
-    assert cli._parse_set(["agent.lam=10", "obs=pixels"]) == {"agent.lam": 10, "obs": "pixels"}
+    with pytest.raises(ValueError, match="PATH=VALUE"):
+        parse_sets(["agent.lam"])
+    assert parse_sets(["agent.lam=10", "obs=pixels"]) == {"agent.lam": 10, "obs": "pixels"}
+    assert cli.main(["sweep", "policy-noise", "--set", "agent.lam", "--out",
+                     str(tmp_path / "o4")]) == 2
 
 
 @pytest.mark.parametrize("path", sorted(glob.glob(os.path.join(ROOT, "experiments", "grids",
@@ -247,67 +250,3 @@ def test_multi_process_input_is_checked_before_compiling(tmp_path):
     for p in procs:
         assert p.returncode == 2 and "shared filesystem" in p.stderr_text, p.stderr_text[-2000:]
     assert not glob.glob(str(tmp_path / "host*" / "runs"))
-
-
-def test_orthogonal_init_under_vmap_matches_one_at_a_time():
-    import jax
-
-    from fac_jax.networks import orthogonal
-
-    f = orthogonal(1.0)
-    keys = jax.random.split(jax.random.key(0), 3)
-    batched = np.asarray(jax.jit(jax.vmap(lambda k: f(k, (8, 5))))(keys))
-    one = np.stack([np.asarray(f(k, (8, 5))) for k in keys])
-    np.testing.assert_allclose(batched, one, atol=1e-6)
-    np.testing.assert_allclose(batched[0].T @ batched[0], np.eye(5), atol=1e-5)
-
-
-def test_bench_train_times_iterations_that_update():
-    """Fewer iterations than the replay's minimum: the warm-up repeats until updates run, and
-    the updates timed are counted from the metrics."""
-    from fac_jax import config as C
-    from fac_jax.bench import bench_train
-
-    cfg = C.TrainConfig(task="drawer-close", num_envs=2, eval_episodes=2, frames=2000,
-                        success_buffer_episodes=2,
-                        agent=C.AgentConfig(hidden_dim=16, feature_dim=8, batch_size=8))
-    out = bench_train(cfg, runs=1, iterations=2)
-    assert out["timed_updates"] == 2 * round(cfg.agent.utd * cfg.num_envs) > 0
-    # both rates from one timing: frames per update is the iteration's (2 envs x repeat 2, 1)
-    assert out["frames_per_s"] / out["updates_per_s"] == pytest.approx(
-        cfg.num_envs * cfg.action_repeat / round(cfg.agent.utd * cfg.num_envs))
-
-
-def test_bench_env_of_vmapped_copies_both_reset_modes():
-    from fac_jax.bench import bench_env
-
-    outs = [bench_env("drawer-close", 2, impl="cpu", steps=3, runs=2, lazy_resets=lazy)
-            for lazy in (False, True)]
-    assert [o["resets"] for o in outs] == ["every step", "lazy"]
-    assert all(o["runs"] == 2 and o["env_steps_per_s"] > 0 for o in outs)
-    with pytest.raises(ValueError, match="runs must be >= 1"):
-        bench_env("drawer-close", 2, impl="cpu", runs=0)
-
-
-def test_profile_train_of_vmapped_runs(tmp_path):
-    """--profile of 2 vmapped runs: traced, and the per-update split counts both runs."""
-    from fac_jax import config as C
-    from fac_jax.bench import profile_train
-
-    cfg = C.TrainConfig(task="drawer-close", num_envs=2, eval_episodes=2, frames=2000,
-                        success_buffer_episodes=2,
-                        agent=C.AgentConfig(hidden_dim=16, feature_dim=8, batch_size=8))
-    out = profile_train(cfg, iterations=2, trace_dir=str(tmp_path), runs=2)
-    assert out["runs"] == 2 and out["updates_per_iteration"] == round(cfg.agent.utd * 2)
-    assert "trace" in out and out["s_per_iteration"] > 0
-    assert out["runs_of_100k_frames_per_hour"] == pytest.approx(
-        2 * 3600 / out["s_for_100k_frames"])
-    assert any(tmp_path.rglob("*.xplane.pb"))  # the trace was written
-
-
-def test_bench_train_rejects_bad_input_before_compiling(tmp_path):
-    assert cli.main(["bench", "train", "--task", "drawer-opn"]) == 2
-    assert cli.main(["bench", "train", "--set", "agent.utd=0.3"]) == 2
-    assert cli.main(["bench", "train", "--profile", str(tmp_path), "--profile-runs", "0"]) == 2
-    assert not any(tmp_path.iterdir())  # refused before anything was written
-    assert cli.main(["bench", "train", "--runs", "1", "0"]) == 2

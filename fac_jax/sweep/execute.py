@@ -27,7 +27,7 @@ from fac_jax import loop, run_files
 from fac_jax.agent import HParams
 from fac_jax.progress import Progress, sub_chunk
 from fac_jax.config import resolve
-from fac_jax.train import RUNS_AXIS, make_train, run_memory_bytes
+from fac_jax.train import make_train, run_memory_bytes
 
 AXIS = "runs"
 
@@ -66,11 +66,12 @@ def make_mesh(devices=None) -> Mesh:
 
 
 def _sharded(mesh: Mesh, fn, n_in: int):
+    """`fn` (batched over runs: `make_train(cfg, runs=local)`'s) over the mesh's devices,
+    `local` runs each."""
     spec = P(AXIS)
     # check_vma off: scan carries inside the envs start unvarying and become per-run
-    return jax.jit(jax.shard_map(jax.vmap(fn, axis_name=RUNS_AXIS), mesh=mesh,
-                                 in_specs=(spec,) * n_in,
-                                 out_specs=spec, check_vma=False))
+    return jax.jit(jax.shard_map(fn, mesh=mesh, in_specs=(spec,) * n_in, out_specs=spec,
+                                 check_vma=False))
 
 
 def _stack(xs):
@@ -180,7 +181,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
 
 def _programs(prog, run0, mesh, local, padded, put):
     """-> (init, `loop.Chunks`), each sharded over the mesh (BC: evaluated only)."""
-    trainer = make_train(run0.resolved, num_runs=local, vmapped=True, vmap_axis=RUNS_AXIS)
+    trainer = make_train(run0.resolved, runs=local)
     per_iter = trainer.frames_per_iteration
     chunk, total = run_files.eval_schedule(run0.cfg, per_iter)
     if prog.kind == "bc":
@@ -234,7 +235,7 @@ def _prior_program(prog, out, mesh, padded, local):
     cfg = padded[0].cfg
     t0 = time.perf_counter()
     roll = prior_rollout(cfg.task, cfg.prior.policy, cfg.eval_episodes, impl=cfg.impl,
-                         num_runs=local, vmapped=True, action_repeat=cfg.action_repeat)
+                         runs=local, action_repeat=cfg.action_repeat)
     put = lambda t: jax.device_put(t, NamedSharding(mesh, P(AXIS)))  # noqa: E731
     keys = put(jnp.stack([run_files.eval_key(r.seed, 0) for r in padded]))
     params = put(_stack([run_prior_params(r)["policy"] for r in padded]))
@@ -252,11 +253,11 @@ def _prior_program(prog, out, mesh, padded, local):
 
 def _brax_program(prog, out, mesh, progress):
     """Brax's trainer, one run after another (no checkpoint: a killed run starts again)."""
-    from fac_jax.brax_train import train_brax
+    from fac_jax import brax_train
 
     for r in prog.runs:
         t0 = time.perf_counter()
-        rows = train_brax(r.brax, run_dir(out, r), progress=progress)
+        rows = brax_train.train(r.brax, run_dir(out, r), progress=progress)
         ok = np.array([bool(rows) and all(np.isfinite(x["eval_return"]) for x in rows)])
         _finish(Program(prog.id, prog.kind, (r,)), out, [r], {r.name: rows}, ok,
                 time.perf_counter() - t0, mesh)

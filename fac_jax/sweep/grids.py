@@ -43,7 +43,7 @@ class Grid:
 V = Variant
 # The built-in ablations are written in their batched form: each setting as the numbers that
 # remove or corrupt a term, computing exactly what the preset does, so that a task's whole
-# grid shares one compiled program (plan.prior_signature) instead of one per setting:
+# grid shares one compiled program (programs.prior_signature) instead of one per setting:
 #   policy priors   = expert+discretize(d)+uniform(u)+invert(i) (`policy_prior`): a rate 0
 #                     never acts, discretize(1) is discretize; clean = (0, 0, 0)
 #   w/o policy prior  = agent.beta 0             (as prior.policy none: L_reg weighted 0)

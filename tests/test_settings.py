@@ -1,0 +1,38 @@
+"""fac_jax.settings: one spelling of config fields for every entry point (no JAX needed)."""
+
+import pytest
+
+from fac_jax.config import TrainConfig
+from fac_jax.settings import overrides, settle
+
+
+def test_flags_and_set_items_merge_into_one_config():
+    base = TrainConfig(frames=50_000)
+    cfg = settle(base, ["--agent.hidden-dim", "256", "--task", "door-open"],
+                 ["agent.kl_std=0.1", "agent.hidden_dim=256"], "t")
+    assert (cfg.agent.hidden_dim, cfg.agent.kl_std, cfg.task, cfg.frames) == (
+        256, 0.1, "door-open", 50_000)
+    assert settle(base, [], [], "t") == base
+    assert overrides([], ["num_envs=8"], base, "t") == {"num_envs": 8}
+
+
+def test_disagreeing_or_bad_settings_fail_before_anything_runs():
+    with pytest.raises(ValueError, match="disagree"):
+        settle(TrainConfig(), ["--agent.hidden-dim", "256"], ["agent.hidden_dim=512"], "t")
+    with pytest.raises(ValueError, match="unknown config field"):
+        settle(TrainConfig(), [], ["agent.no_such=1"], "t")
+    with pytest.raises(ValueError, match="unknown task"):
+        settle(TrainConfig(), ["--task", "nope"], [], "t")
+    with pytest.raises(SystemExit):  # tyro: an unknown flag
+        settle(TrainConfig(), ["--agent.no-such", "1"], [], "t")
+
+
+@pytest.mark.parametrize("script", ["eval_probe", "lazy_reset_bench", "determinism"])
+def test_experiment_scripts_take_the_same_settings(script, capsys):
+    import importlib
+
+    main = importlib.import_module(f"experiments.{script}").main
+    with pytest.raises(SystemExit) as e:
+        main(["--task", "drawer-close", "--agent.hidden-dim", "64", "--set",
+              "agent.hidden_dim=32"])
+    assert e.value.code == 2 and "disagree" in capsys.readouterr().err
