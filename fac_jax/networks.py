@@ -3,6 +3,7 @@ as DrQ-v2's `utils.weight_init` (`AgentConfig.init`)."""
 
 from __future__ import annotations
 
+import math
 from typing import Callable
 
 import flax.linen as nn
@@ -69,7 +70,7 @@ def _gains(init: str):
     `AgentConfig.init`: DrQ-v2's `weight_init` (gain 1 on every Linear), or "relu_gain"."""
     if init == "drqv2":
         return 1.0, orthogonal(1.0)
-    return float(jnp.sqrt(2.0)), nn.initializers.lecun_normal()
+    return math.sqrt(2.0), nn.initializers.lecun_normal()
 
 
 class Trunk(nn.Module):

@@ -45,13 +45,18 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
     if wandb:
         check_wandb()
     ckpt = _prepare_out(cfg, out, resume)
-    trainer = make_train(res, runs=1, envs=envs)  # one run, batched as a sweep's runs are
+    # one run's unbatched program: on a 2-core CPU it compiles ~12 s sooner than the same run
+    # vmapped as a sweep runs it (`make_train(cfg, runs=1)`), and computes the same up to
+    # float rounding; the host loop's rows get a runs axis of one
+    trainer = make_train(res, envs=envs)
     per_iter = trainer.frames_per_iteration
     chunk, total = eval_schedule(cfg, per_iter)
     sub = sub_chunk(chunk)  # progress between evaluations, one compiled program
-    run_j = jax.jit(lambda ts: trainer.run(ts, sub), donate_argnums=0)
-    eval_j = jax.jit(trainer.evaluate)
-    ts = jax.jit(trainer.init)(jax.random.key(cfg.seed)[None])
+    one = lambda tree: jax.tree.map(lambda x: x[None], tree)  # noqa: E731
+    run_j = jax.jit(lambda ts: (lambda t, m: (t, one(m)))(*trainer.run(ts, sub)),
+                    donate_argnums=0)
+    eval_j = jax.jit(lambda ts, key: one(trainer.evaluate(ts, key)))
+    ts = jax.jit(trainer.init)(jax.random.key(cfg.seed))
     it, wall0, rows = 0, 0.0, [[]]
     csv_path = os.path.join(out, "metrics.csv")
     if resume:
@@ -66,7 +71,7 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
 
     show = Progress(total * per_iter, cfg.task, enabled=progress, bar=bar,
                     done_frames=it * per_iter)
-    evaluate = lambda ts, it: eval_j(ts, eval_key(cfg.seed, it)[None])  # noqa: E731
+    evaluate = lambda ts, it: eval_j(ts, eval_key(cfg.seed, it))  # noqa: E731
     chunks = loop.Chunks(run=run_j, evaluate=evaluate,
                          sub=sub, chunk=chunk, total=total, per_iter=per_iter)
     ts, it, finished = loop.train_loop(
@@ -81,8 +86,7 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
     plot_success(rows, os.path.join(out, "success.png"), cfg.task)
     plot_terms(rows, os.path.join(out, "terms.png"), cfg.task)
     if video and envs is None:  # the video renders our MJX port
-        agent = jax.tree.map(lambda x: x[0], ts.agent)
-        write_eval_video(cfg, agent, os.path.join(out, "eval"), video_size, video_episodes)
+        write_eval_video(cfg, ts.agent, os.path.join(out, "eval"), video_size, video_episodes)
     return rows
 
 

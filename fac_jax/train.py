@@ -85,6 +85,7 @@ class Setup:
     priors: dict   # {"policy", "value", "success"}
     sizes: Sizes
     task_id: int   # the prior input's task index
+    runs_axis: str | None = None  # the axis_name of make_train's vmap over runs, if any
 
     @property
     def pixels(self) -> bool:
@@ -129,25 +130,28 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
     envs are one batch of worlds (Warp's contact buffer and, for pixels, one render call for
     all of them); resets are taken across runs (one lax.cond on whether an env of any run
     finished), computing what resets on every step compute; `lazy_resets=False` resets on
-    every step instead (a benchmark's comparison). R=1 is the program a sweep runs for one
-    run, so a run's numbers do not depend on how many runs shared its device.
+    every step instead (a benchmark's comparison); the learning stage's condition (past the
+    seed frames) is taken across runs the same way. R=1 is vmapped too, as a sweep runs one
+    run, so a sweep's numbers do not depend on how its runs were split over devices.
 
     `envs`: optional (train_env, eval_env) `BatchedEnv`s with batch sizes `num_envs`,
-    `eval_episodes`, e.g. a host env (one run: `runs` None or 1); default:
+    `eval_episodes`, e.g. a host env (one run: `runs=None`); default:
     `mjx_envs.make_vec` of the task."""
     res = resolve(cfg)
     cfg = res.cfg
     if runs is not None and runs < 1:
         raise ValueError(f"runs must be >= 1 (or None: one unbatched run), got {runs}")
-    if envs is not None and (runs or 1) > 1:
-        raise ValueError(f"runs={runs} with given envs: they hold one run's envs; pass no envs "
-                         "and make_train builds all runs' worlds")
+    if envs is not None and runs is not None:
+        raise ValueError(f"runs={runs} with given envs: they hold one run's envs (a host env "
+                         "cannot be vmapped); pass runs=None, or no envs and make_train builds "
+                         "all runs' worlds")
     venv, eval_env = (_envs(res, runs, lazy_resets) if envs is None
                       else _check_envs(cfg, envs))
     su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs == "pixels",
-                                      vmapped_runs=runs is not None and envs is None),
+                                      vmapped_runs=runs is not None),
                venv=venv, eval_env=eval_env, priors=res.priors, sizes=Sizes.of(cfg, venv),
-               task_id=venv.task_id)
+               task_id=venv.task_id,
+               runs_axis=None if runs is None else RUNS_AXIS)
 
     def init(key, hparams: HParams | None = None, prior_params: dict | None = None):
         return init_state(su, key, hparams, prior_params)
@@ -161,13 +165,6 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
 
     if runs is None:
         return Trainer(init=init, run=run, evaluate=evaluate_, setup=su)
-    if envs is not None:  # a host env cannot be vmapped: one run, its axis added around it
-        add = lambda tree: jax.tree.map(lambda x: x[None], tree)  # noqa: E731
-        first = lambda tree: jax.tree.map(lambda x: x[0], tree)  # noqa: E731
-        return Trainer(
-            init=lambda keys, hp=None, pp=None: add(init(keys[0], first(hp), first(pp))),
-            run=lambda ts, n: add(run(first(ts), n)),
-            evaluate=lambda ts, keys: add(evaluate_(first(ts), keys[0])), setup=su)
     vmap = lambda f: jax.vmap(f, axis_name=RUNS_AXIS)  # noqa: E731
     return Trainer(init=vmap(init), run=lambda ts, n: vmap(lambda t: run(t, n))(ts),
                    evaluate=vmap(evaluate_), setup=su)
@@ -329,7 +326,16 @@ def learn(su: Setup, ts: TrainState, ready, std, key):
     def skip(ts):
         return ts, _zeros(jax.eval_shape(do_updates, ts)[1])
 
-    return jax.lax.cond(ready, do_updates, skip, ts)
+    if su.runs_axis is None:
+        return jax.lax.cond(ready, do_updates, skip, ts)
+    # vmapped runs: `ready` taken across runs keeps the cond a cond (under vmap a batched
+    # predicate makes it a select, and every iteration of the seed frames would compute its
+    # updates); a run not ready itself keeps its agent, as the select kept it
+    go = jax.lax.pmax(ready.astype(jnp.int32), su.runs_axis) > 0
+    new, m = jax.lax.cond(go, do_updates, skip, ts)
+    keep = lambda n, o: jnp.where(ready, n, o)  # noqa: E731
+    return (ts.replace(agent=jax.tree.map(keep, new.agent, ts.agent)),
+            jax.tree.map(lambda x: jnp.where(ready, x, jnp.zeros_like(x)), m))
 
 
 def _zeros(shapes):

@@ -161,7 +161,7 @@ def test_make_train_on_host_env():
     ts, _ = jax.jit(run, static_argnums=1)(ts, 2)  # continues from the returned state
     with pytest.raises(ValueError, match="envs hold"):
         fac_jax.make_train(dataclasses.replace(cfg, eval_episodes=3), envs=(mk(2), mk(2)))
-    with pytest.raises(ValueError, match="hold one run's envs"):
+    with pytest.raises(ValueError, match="hold one run.s envs"):
         fac_jax.make_train(cfg, runs=2, envs=(mk(2), mk(2)))
     init2, _, _ = fac_jax.make_train(cfg, envs=(mk(2), mk(2)))
     with pytest.raises(ValueError, match="cannot be vmapped"):  # a vmap of your own
