@@ -55,8 +55,10 @@ def open_loggers(out: str, config: dict, *, wandb: bool = False, project: str = 
         import wandb as wb
 
         id_path = os.path.join(out, "wandb-id")
-        run_id = open(id_path).read().strip() if resume and os.path.exists(id_path) else None
-        run_id = run_id or secrets.token_hex(4)
+        run_id = secrets.token_hex(4)
+        if resume and os.path.exists(id_path):
+            with open(id_path) as f:
+                run_id = f.read().strip() or run_id
         with open(id_path, "w") as f:
             f.write(run_id)
         logs.wandb = wb.init(project=project, name=name or os.path.basename(os.path.abspath(out)),

@@ -56,7 +56,7 @@ def load_checkpoint(path: str, template):
             if got != tuple(x.shape):
                 raise ValueError(f"{path}: its state's leaf {i} has shape {v.shape}, this run's "
                                  f"{tuple(x.shape)}: a checkpoint of another config or of "
-                                 "another fac-jax version (before runs were batched)")
+                                 "another program (one run, or a sweep's runs)")
             new.append(jax.random.wrap_key_data(jnp.asarray(v)) if _is_key(x) else
                        jnp.asarray(v, dtype=x.dtype))
         return jax.tree.unflatten(treedef, new), int(z["iteration"]), float(z["wall"])

@@ -124,15 +124,12 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
 
     `runs=None`: one run's functions, unbatched, to compose with your own transforms (a vmap
     of them resets envs on every step: lax.cond under vmap becomes a select).
-    `runs=R` (1 included): the functions are batched over a leading axis of R runs (seeds x
-    float hyper-parameters) on one device: `init(keys[R], hparams[R]=None,
-    prior_params[R]=None)`, `run(ts, num_iterations)`, `evaluate(ts, keys[R])`. All runs'
-    envs are one batch of worlds (Warp's contact buffer and, for pixels, one render call for
-    all of them); resets are taken across runs (one lax.cond on whether an env of any run
-    finished), computing what resets on every step compute; `lazy_resets=False` resets on
-    every step instead (a benchmark's comparison); the learning stage's condition (past the
-    seed frames) is taken across runs the same way. R=1 is vmapped too, as a sweep runs one
-    run, so a sweep's numbers do not depend on how its runs were split over devices.
+    `runs=R` (1 included, as a sweep runs one run): the functions are batched over a leading
+    axis of R runs on one device: `init(keys[R], hparams[R]=None, prior_params[R]=None)`,
+    `run(ts, num_iterations)`, `evaluate(ts, keys[R])`. All runs' envs are one batch of
+    worlds (one Warp contact buffer, one render call); env resets and the learning stage's
+    condition are taken across runs, so they stay conds (`lazy_resets=False`: resets on every
+    step, a benchmark's comparison).
 
     `envs`: optional (train_env, eval_env) `BatchedEnv`s with batch sizes `num_envs`,
     `eval_episodes`, e.g. a host env (one run: `runs=None`); default:
@@ -326,16 +323,12 @@ def learn(su: Setup, ts: TrainState, ready, std, key):
     def skip(ts):
         return ts, _zeros(jax.eval_shape(do_updates, ts)[1])
 
-    if su.runs_axis is None:
-        return jax.lax.cond(ready, do_updates, skip, ts)
-    # vmapped runs: `ready` taken across runs keeps the cond a cond (under vmap a batched
-    # predicate makes it a select, and every iteration of the seed frames would compute its
-    # updates); a run not ready itself keeps its agent, as the select kept it
-    go = jax.lax.pmax(ready.astype(jnp.int32), su.runs_axis) > 0
-    new, m = jax.lax.cond(go, do_updates, skip, ts)
-    keep = lambda n, o: jnp.where(ready, n, o)  # noqa: E731
-    return (ts.replace(agent=jax.tree.map(keep, new.agent, ts.agent)),
-            jax.tree.map(lambda x: jnp.where(ready, x, jnp.zeros_like(x)), m))
+    if su.runs_axis is not None:
+        # the runs of one program share frames, seed frames and replay size, so `ready` is the
+        # same in all; taken across them it stays unbatched and the cond a cond (a batched
+        # predicate makes it a select that computes every seed-frame iteration's updates)
+        ready = jax.lax.pmax(ready.astype(jnp.int32), su.runs_axis) > 0
+    return jax.lax.cond(ready, do_updates, skip, ts)
 
 
 def _zeros(shapes):
