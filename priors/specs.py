@@ -59,7 +59,8 @@ def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list
 
 
 # names of shipped weights: spec name -> file in priors/weights/
-SHIPPED = {"distilled": "distilled.msgpack", "vip": "vip.msgpack", "learned": "success.msgpack"}
+SHIPPED = {"distilled": "distilled.msgpack", "vip": "vip.msgpack", "learned": "success.msgpack",
+           "weak": "weak.json"}
 
 
 def _shipped(name: str) -> str:
@@ -77,8 +78,16 @@ def _shipped(name: str) -> str:
 
 def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
     """`task` (optional) checks that the prior covers it. `distilled` loads the shipped
-    distilled policy, `distilled:PATH` weights trained by `python -m priors.distilled`."""
+    distilled policy, `distilled:PATH` weights trained by `python -m priors.distilled`;
+    `weak` (needs `task`) the corrupted expert calibrated to the paper's prior's success on
+    that task (`priors.weak`)."""
     base, *corruptions = spec.split("+")
+    if base == "weak":
+        from priors.weak import weak_spec
+        from priors import weights_path
+        resolved = weak_spec(task, weights_path(SHIPPED["weak"]))
+        prior = make_policy(resolved, task)
+        return apply_corruptions(prior.replace(name=f"weak[{resolved}]"), corruptions)
     if base in _REGISTERED["policy"]:
         return apply_corruptions(_REGISTERED["policy"][base](), corruptions)
     if base == "distilled":
