@@ -15,7 +15,7 @@ import csv
 import os
 
 from fac_jax.sweep import Grid, Variant, run_grid
-from fac_jax.sweep.grids import MAIN_PRIOR
+from fac_jax.sweep.grids import CORRUPTED_PRIOR
 from fac_jax.run_files import read_rows
 
 THRESHOLD = 0.9
@@ -27,7 +27,7 @@ def grids(hidden: int, fac_frames: int, ppo_frames: int, sac_frames: int) -> lis
     size = {"agent.hidden_dim": hidden}
     return [
         Grid("fac-drqv2", (Variant("FAC (expert)", overrides=size),
-                           Variant("FAC (weak prior)", overrides=size | MAIN_PRIOR),
+                           Variant("FAC (weak prior)", overrides=size | CORRUPTED_PRIOR),
                            Variant("DrQ-v2", preset="drqv2", overrides=size)),
              seeds=1, frames=fac_frames, base={"eval_every_frames": fac_frames // 20}),
         Grid("brax-ppo", (Variant("Brax PPO", kind="brax-ppo"),), seeds=1, frames=ppo_frames,

@@ -38,10 +38,10 @@ class Replay:
 
 
 def replay_init(num_envs: int, capacity: int, obs_example: jax.Array, pixels: bool,
-                horizon: int) -> Replay:
+                episode_steps: int) -> Replay:
     e, c = num_envs, capacity
     frame = obs_example[..., -3:] if pixels else obs_example
-    n_final = c // max(horizon, 1) + 2 if pixels else c
+    n_final = c // max(episode_steps, 1) + 2 if pixels else c
     z = lambda shape, dt: jnp.zeros(shape, dt)  # noqa: E731
     return Replay(obs=z((e, c) + frame.shape, frame.dtype),
                   next_obs=z((e, n_final) + frame.shape, frame.dtype),
@@ -154,16 +154,16 @@ def success_fill(sb: SuccessBuffer) -> jax.Array:
     return jnp.mean((sb.length > 0).astype(jnp.float32))
 
 
-def success_init(capacity: int, num_envs: int, horizon: int, obs_example: jax.Array,
+def success_init(capacity: int, num_envs: int, episode_steps: int, obs_example: jax.Array,
                  frame_stack: int = 1):
     """`frame_stack` > 1: `obs_example` is a stack of that many frames on its last axis."""
     o = obs_example[..., -(obs_example.shape[-1] // frame_stack):] if frame_stack > 1 else obs_example
-    return SuccessBuffer(obs=jnp.zeros((capacity, horizon) + o.shape, o.dtype),
-                         action=jnp.zeros((capacity, horizon, ACTION_SIZE), jnp.float32),
+    return SuccessBuffer(obs=jnp.zeros((capacity, episode_steps) + o.shape, o.dtype),
+                         action=jnp.zeros((capacity, episode_steps, ACTION_SIZE), jnp.float32),
                          length=jnp.zeros((capacity,), jnp.int32), ptr=jnp.int32(0),
                          count=jnp.int32(0),
-                         stage_obs=jnp.zeros((num_envs, horizon) + o.shape, o.dtype),
-                         stage_action=jnp.zeros((num_envs, horizon, ACTION_SIZE), jnp.float32),
+                         stage_obs=jnp.zeros((num_envs, episode_steps) + o.shape, o.dtype),
+                         stage_action=jnp.zeros((num_envs, episode_steps, ACTION_SIZE), jnp.float32),
                          stage_flag=jnp.zeros((num_envs,), bool))
 
 

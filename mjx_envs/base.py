@@ -2,8 +2,8 @@
 
 One `FrankaTaskEnv` is one env: `reset(key) -> State`, `step(state, action) -> State`, both pure
 and jit/vmap-safe; batching is `jax.vmap`. Each task subclasses it and fills in five hooks
-(`sample_task`, `init_qpos`, `object_obs`, `goal_pos`, `evaluate`), ported from the task's
-`metaworld/envs/sawyer_*_v3.py`.
+(`sample_task`, `init_qpos`, `object_obs`, `goal_pos`, `evaluate_state`, Meta-World's name for
+it), ported from the task's `metaworld/envs/sawyer_*_v3.py`.
 
 Conventions kept from Meta-World (`metaworld/sawyer_xyz_env.py`):
 - action: 4 floats in [-1, 1]; `a[:3] * 0.01` moves the hand target (a mocap body welded to the
@@ -106,7 +106,7 @@ class MjxPhysics:
 
 def task_metrics(reward, *, success, near_object, grasp_success, grasp_reward, in_place_reward,
                  obj_to_target) -> dict[str, jax.Array]:
-    """A task's `evaluate` metrics: Meta-World's info terms as float32, success as 0./1."""
+    """A task's `evaluate_state` metrics: Meta-World's info terms as float32, success as 0./1."""
     f = lambda x: jnp.asarray(x, jnp.float32)  # noqa: E731
     return {"success": f(success), "near_object": f(near_object),
             "grasp_success": f(grasp_success), "grasp_reward": f(grasp_reward),
@@ -203,8 +203,8 @@ class FrankaTaskEnv(abc.ABC):
         raise NotImplementedError
 
     @abc.abstractmethod
-    def evaluate(self, data: mjx.Data, obs: jax.Array, action: jax.Array,
-                 task: dict[str, jax.Array]) -> tuple[jax.Array, dict[str, jax.Array]]:
+    def evaluate_state(self, data: mjx.Data, obs: jax.Array, action: jax.Array,
+                       task: dict[str, jax.Array]) -> tuple[jax.Array, dict[str, jax.Array]]:
         """(v2 dense reward, metrics with every key of METRIC_KEYS but "diverged")."""
         raise NotImplementedError
 
@@ -239,7 +239,7 @@ class FrankaTaskEnv(abc.ABC):
         data = self.physics.forward(data)
         current = self._obs18(data, task)
         obs = jnp.concatenate([current, current, self.goal_pos(task)])
-        _, metrics = self.evaluate(data, obs, jnp.zeros(ACTION_SIZE), task)
+        _, metrics = self.evaluate_state(data, obs, jnp.zeros(ACTION_SIZE), task)
         metrics = {k: jnp.zeros((), jnp.float32) for k in METRIC_KEYS} | {
             "success": metrics["success"]}
         return State(data=data, obs=obs, reward=jnp.zeros((), jnp.float32),
@@ -265,7 +265,7 @@ class FrankaTaskEnv(abc.ABC):
                      & (jnp.max(jnp.abs(data.qvel)) < DIVERGENCE_QVEL))
         current = self._obs18(data, task)
         obs = jnp.concatenate([current, state.obs[:18], self.goal_pos(task)])
-        reward, metrics = self.evaluate(data, obs, a, task)
+        reward, metrics = self.evaluate_state(data, obs, a, task)
         keep = lambda new, old: jnp.where(diverged, old, new)  # noqa: E731
         data = data.where(diverged, prev)
         obs = keep(obs, state.obs)

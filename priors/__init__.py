@@ -4,8 +4,9 @@
     value   = priors.make_value("oracle")
     success = priors.make_success("noisy(0.017,0.099)")
 
-Policy priors: `expert` (scripted, JAX), `plan` (code-as-policy skills), `distilled:PATH`
-(BC network, `python -m priors.distilled`), `none`; followed by
+Policy priors: `expert` (scripted, JAX), `weak` (the expert corrupted per task to the paper's
+prior's own success rate: `priors.weak`, `python -m priors.calibrate`), `plan` (code-as-policy
+skills), `distilled:PATH` (BC network, `python -m priors.distilled`), `none`; followed by
 `+`-joined corruptions `discretize` (or `discretize(p)`: per step with probability p), `uniform(p)`, `invert(p)`. Value priors: `oracle`,
 `oracle(scale)`, `vip:PATH` (`python -m priors.vip`), `none`. Success priors: `ground_truth`,
 `noisy(fp,fn)`, `learned:PATH` (classifier, `python -m priors.learned_success`), `none`.

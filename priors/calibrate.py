@@ -1,9 +1,10 @@
 """Calibrating the `weak` policy prior (`priors.weak`): per task, the success rate of
 `expert+discretize+uniform(p)` alone over random resets at each level p of a grid (all levels
 one batched program, the same resets for every level; p = 1 is uniform random actions, always
-measured), then p_task = the smallest level whose rate is at most the target (the paper's rate,
+measured, never chosen), then p_task = the smallest level whose rate is at most the target (the paper's rate,
 App. Tab. 2) plus `--tolerance`; where random actions alone succeed more often than the target
-(the task is that easy on this arm), at most random's rate plus the tolerance. That level's
+(the task is that easy on this arm), at most random's rate plus the tolerance; where no level
+is within that, the level of the lowest rate (`within_bound: false`). That level's
 rate is measured again on other resets (`--check-episodes`, another seed: the rate reported,
 free of the choice's selection bias). Writes the record after each task, so a stopped run
 resumes.
@@ -45,21 +46,25 @@ def level_rates(task: str, levels, episodes: int, seed: int, impl: str | None = 
     return [float(w.mean()) for w in won], run.impl
 
 
-def choose(levels, rates, target: float, tolerance: float) -> float:
-    """The smallest level whose rate <= max(target, random's rate) + tolerance; `levels` end
-    at 1 (random actions)."""
+def choose(levels, rates, target: float, tolerance: float) -> tuple[float, bool]:
+    """(level, within): the smallest level below 1 whose rate <= max(target, random's rate) +
+    tolerance (`levels` end at 1, random actions, a reference and never the choice); where
+    none is, the level below 1 of the lowest rate, with within=False."""
     bound = max(target, rates[-1]) + tolerance
-    return next(p for p, r in zip(levels, rates) if r <= bound)
+    for p, r in zip(levels[:-1], rates[:-1]):
+        if r <= bound:
+            return p, True
+    return levels[int(np.argmin(rates[:-1]))], False
 
 
 def calibrate(task, target, *, levels=LEVELS, episodes=50, check_episodes=100, tolerance=0.05,
               seed=0, impl=None) -> dict:
     t0 = time.perf_counter()
     rates, impl = level_rates(task, levels, episodes, seed, impl)
-    p = choose(levels, rates, target, tolerance)
+    p, within = choose(levels, rates, target, tolerance)
     (check,), _ = level_rates(task, (p,), check_episodes, seed + 1, impl)
     return {"p": p, "spec": family_spec(p), "target": target, "rate": check,
-            "rate_episodes": check_episodes, "random_rate": rates[-1], "search": dict(zip(map(str, levels), rates)),
+            "rate_episodes": check_episodes, "random_rate": rates[-1], "within_bound": within, "search": dict(zip(map(str, levels), rates)),
             "search_episodes": episodes, "impl": impl, "wall_s": time.perf_counter() - t0}
 
 
@@ -76,7 +81,8 @@ def main(argv=None) -> None:
     ap.add_argument("--tasks", nargs="+", default=list(PAPER_PRIOR_RATES))
     ap.add_argument("--target", type=float, default=None,
                     help="one target rate for every task (default: the paper's per task)")
-    ap.add_argument("--levels", type=float, nargs="+", default=list(LEVELS))
+    ap.add_argument("--levels", type=float, nargs="+", default=list(LEVELS),
+                    help="increasing, ending at 1 (random actions: the reference)")
     ap.add_argument("--episodes", type=int, default=50, help="resets per level in the search")
     ap.add_argument("--check-episodes", type=int, default=100)
     ap.add_argument("--tolerance", type=float, default=0.05)
@@ -90,8 +96,8 @@ def main(argv=None) -> None:
     if missing:
         ap.error(f"no paper rate for {', '.join(missing)}: give --target")
     if sorted(a.levels) != list(a.levels) or not all(0 <= p <= 1 for p in a.levels) \
-            or a.levels[-1] != 1:
-        ap.error("--levels must be increasing probabilities in [0, 1] ending at 1 (random)")
+            or a.levels[-1] != 1 or len(a.levels) < 2:
+        ap.error("--levels must be increasing probabilities in [0, 1] ending at 1 (random), at least two")
     record = load_table(a.out) if os.path.isfile(a.out) else {"tasks": {}}
     record.update({"family": family_spec(0).replace("(0)", "(p)"), "rule": (
         f"smallest level whose success over {a.episodes} resets <= max(target, random's) + "

@@ -20,7 +20,7 @@ def _fill(pixels, steps, ends, cap=16):
     its 2x2x3 frame); the final observation of an episode ending after step t is 100 + t,
     unlike the next episode's first observation (t + 1)."""
     ex = jnp.zeros((2, 2, 9), jnp.uint8) if pixels else jnp.zeros(39)
-    buf = buffers.replay_init(1, cap, ex, pixels, horizon=5)
+    buf = buffers.replay_init(1, cap, ex, pixels, episode_steps=5)
     t_in_ep, add = 0, jax.jit(buffers.replay_add, static_argnames="pixels")
     for t in range(steps):
         ob = lambda v: (jnp.full((1, 2, 2, 9), v, jnp.uint8) if pixels  # noqa: E731

@@ -46,7 +46,7 @@ def test_success_is_the_nail_driven_past_9cm():
     s = reset(jax.random.key(1))
     for nail, success in ((0.0, 0.0), (0.085, 0.0), (0.095, 1.0)):
         data = s.data.replace(qpos=s.data.qpos.at[env._qadr_nail].set(nail))
-        _, metrics = jax.jit(env.evaluate)(data, s.obs, jnp.zeros(4), s.info["task"])
+        _, metrics = jax.jit(env.evaluate_state)(data, s.obs, jnp.zeros(4), s.info["task"])
         assert float(metrics["success"]) == success, nail
 
 

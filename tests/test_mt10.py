@@ -135,7 +135,7 @@ def test_mt10_names_and_task_sets():
 
 
 def test_sweep_tasks_mt10_expands_to_the_ten():
-    """`fac sweep GRID --tasks mt10`: the planner expands the set name (sweep.programs.expand),
+    """`fac sweep GRID --tasks mt10`: the grid expansion expands the set name (sweep.programs.expand),
     one run per task, variant and seed, every config validated; the CLI passes --tasks as is."""
     if not set(mjx_envs.MT10) <= set(mjx_envs.TASKS):
         pytest.skip("not all MT10 tasks ported")

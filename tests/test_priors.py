@@ -372,10 +372,12 @@ def test_calibration_picks_the_weakest_informative_level():
     from priors.calibrate import choose
 
     levels = (0.3, 0.5, 0.7, 1.0)
-    assert choose(levels, [1.0, 0.6, 0.1, 0.0], target=0.1, tolerance=0.05) == 0.7
-    assert choose(levels, [1.0, 0.6, 0.1, 0.0], target=0.6, tolerance=0.05) == 0.5
+    assert choose(levels, [1.0, 0.6, 0.1, 0.0], target=0.1, tolerance=0.05) == (0.7, True)
+    assert choose(levels, [1.0, 0.6, 0.1, 0.0], target=0.6, tolerance=0.05) == (0.5, True)
     # random actions alone succeed more often than the target: as weak as random, not weaker
-    assert choose(levels, [1.0, 0.6, 0.25, 0.2], target=0.0, tolerance=0.05) == 0.7
+    assert choose(levels, [1.0, 0.6, 0.25, 0.2], target=0.0, tolerance=0.05) == (0.7, True)
+    # no level below random is weak enough: the weakest one, never random itself
+    assert choose(levels, [1.0, 0.6, 0.3, 0.0], target=0.0, tolerance=0.05) == (0.7, False)
 
 
 def test_calibration_writes_a_resumable_record(tmp_path, capsys):
@@ -391,7 +393,7 @@ def test_calibration_writes_a_resumable_record(tmp_path, capsys):
             "--check-episodes", "4", "--out", str(out)]
     main(args)
     row = json.loads(out.read_text())["tasks"]["drawer-close"]
-    assert row["p"] in (0.5, 1) and set(row["search"]) == {"0.5", "1.0"}
+    assert row["p"] == 0.5 and set(row["search"]) == {"0.5", "1.0"}
     assert row["target"] == 0.1 and row["rate_episodes"] == 4
     capsys.readouterr()
     main(args)  # done already: skipped, the record kept

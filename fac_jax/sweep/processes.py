@@ -1,7 +1,7 @@
 """Multi-process sweeps through `jax.distributed`: every process expands the same grid, and runs
 its contiguous share of every program on its own local devices (runs are independent, so no
 array spans hosts and training needs no cross-host collective). The processes meet at barriers
-only: after the plan (so all agree on which runs are missing) and at the end, when process 0
+only: once each has found the runs still missing (they must agree) and at the end, when process 0
 writes summary.csv, the figure and report.md. `--out` must be a folder every process sees
 (NFS, Lustre, a GCS/S3 mount); that is checked before anything compiles.
 
@@ -78,7 +78,7 @@ def check_shared_out(out: str) -> None:
                          "multi-process sweeps need --out on a shared filesystem")
 
 
-def check_same_plan(names: list[str]) -> None:
+def check_same_todo(names: list[str]) -> None:
     """Every process must have found the same missing runs (else shares would overlap)."""
     if jax.process_count() == 1:
         return

@@ -43,8 +43,8 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     check_run_dirs(out, runs)
     mesh = make_mesh(devices)
     todo = [r for r in runs if not is_done(out, r)]
-    processes.check_same_plan([r.name for r in todo])
-    processes.barrier("fac-sweep-plan")  # nobody writes a status before everyone has read them
+    processes.check_same_todo([r.name for r in todo])
+    processes.barrier("fac-sweep-todo")  # nobody writes a status before everyone has read them
     # max_runs is per process; each process takes its share of every program
     # programs no larger than the devices hold (estimated per structure, before any compile)
     programs = group(todo, max_runs_per_program * count, devices=mesh.devices.size * count,

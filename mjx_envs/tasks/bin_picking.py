@@ -52,7 +52,7 @@ class BinPicking(FrankaTaskEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: hamacher(caging grasp, in place), + 1 + 5 * hamacher(above the funnel floors,
         in place) once grasped and lifted; 10 within TARGET_RADIUS of the goal bin."""
         radius = reward_utils.TARGET_RADIUS

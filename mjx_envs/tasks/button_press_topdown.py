@@ -52,7 +52,7 @@ class ButtonPressTopdown(FrankaTaskEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 5 * hamacher(gripper closed, near button) + 5 * pressed (once within 3 cm)."""
         obj, target = obs[4:7], task["target_pos"]
         tcp = self.tcp_center(data)

@@ -63,7 +63,7 @@ class DoorOpen(FrankaTaskEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 2 * hamacher(ready to open, grab effort) + 8 * opened; 10 on success."""
         theta = data.qpos[self._qadr_door]
         grab = (jnp.clip(action[3], -1.0, 1.0) + 1.0) / 2.0

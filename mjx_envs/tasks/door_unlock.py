@@ -52,7 +52,7 @@ class DoorUnlock(FrankaTaskEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 2 * ready to push (hand's shoulder near the lock) + 8 * pushed."""
         gripper, lock = obs[:3], obs[4:7]
         scale = jnp.asarray(SHOULDER_SCALE)

@@ -38,7 +38,7 @@ class DrawerClose(DrawerEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 10 * hamacher(reach(tcp->handle) x gripper closed, in_place), 10 on success."""
         radius = reward_utils.TARGET_RADIUS
         obj, target, obj_init = obs[4:7], task["target_pos"], task["obj_init_pos"]

@@ -29,7 +29,7 @@ class DrawerOpen(DrawerEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 5 * (caging(hand->handle, xy weighted) + opening(handle->target))."""
         target = task["target_pos"]
         gripper, handle = obs[:3], obs[4:7]

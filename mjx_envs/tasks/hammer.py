@@ -68,7 +68,7 @@ class Hammer(FrankaTaskEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: (2 * grab + 6 * head at the nail) * upright; 10 on success if > 5."""
         hand, hammer = obs[:3], obs[4:7]
         head = hammer + HEAD_FROM_HAMMER

@@ -96,7 +96,7 @@ class PegInsertSide(SawyerGripTask):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: hamacher(caging grasp (1 once lifted), in_place(head -> target, y and z
         weighed double) x the two collision prisms in front of the hole); + 1 + 5 * in_place
         once lifted with the fingertips within 8 cm and the gripper not shut; 10 within

@@ -46,7 +46,7 @@ class PickPlace(PuckTask):
         gripping = jnp.where(caging > 0.97, closed, 0.0)
         return (reward_utils.hamacher_product(caging, gripping) + caging) / 2.0
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: hamacher(caging grasp, in_place); + 1 + 5 * in_place once the fingertips
         hold it 1 cm up with the gripper not shut; 10 within TARGET_RADIUS of the goal."""
         radius = reward_utils.TARGET_RADIUS

@@ -88,7 +88,7 @@ class SawyerGripTask(FrankaTaskEnv):
 class PuckTask(SawyerGripTask):
     """A task with Meta-World's puck as object 1. Subclasses give `spec` with `goal_low/high`
     packed after the object's box in obj_low/high (6 numbers, Meta-World's rand_vec) and their
-    own `evaluate`.
+    own `evaluate_state`.
 
     Gripper: the Sawyer's force-driven fingers (`tune_model`, `_gripper_ctrl`) on the Panda's,
     coupled as the real Franka's (puck.xml). `grip` (armature, damping, kp) is the Sawyer's

@@ -39,7 +39,7 @@ class Push(PuckTask):
         return task | {"obj_init_pos": task["obj_init_pos"].at[2].set(REST_Z),
                        "target_pos": task["target_pos"].at[2].set(REST_Z)}
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 2 * caging grasp; + 1 + (that again) + 5 * in_place with the fingertips
         on the puck and the gripper not shut; 10 within TARGET_RADIUS of the goal."""
         radius = reward_utils.TARGET_RADIUS

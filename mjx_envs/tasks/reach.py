@@ -18,7 +18,7 @@ class Reach(PuckTask):
                     obj_low=(-0.1, 0.6, 0.02, -0.1, 0.8, 0.05),
                     obj_high=(0.1, 0.7, 0.02, 0.1, 0.9, 0.3), max_contacts=24)
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 10 * in_place(tcp -> goal), margin from the hand's start (not the tcp)."""
         radius = reward_utils.TARGET_RADIUS
         target = task["target_pos"]

@@ -46,7 +46,7 @@ class WindowClose(FrankaTaskEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 10 * hamacher(reach(tcp->handle), in_place(handle x -> target x))."""
         radius = reward_utils.TARGET_RADIUS
         obj, target, handle_init = obs[4:7], task["target_pos"], task["handle_init"]

@@ -48,7 +48,7 @@ class WindowOpen(FrankaTaskEnv):
     def goal_pos(self, task):
         return task["target_pos"]
 
-    def evaluate(self, data, obs, action, task):
+    def evaluate_state(self, data, obs, action, task):
         """v2 reward: 10 * hamacher(reach(tcp->handle), in_place(handle x -> target x)); unlike
         window-close, the in-place margin starts from the window (not the handle) and the reach
         term is long-tailed."""
