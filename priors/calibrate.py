@@ -1,15 +1,15 @@
 """Calibrating the `weak` policy prior (`priors.weak`): per task, the success rate of
 `expert+discretize+uniform(p)` alone over random resets at each level p of a grid (all levels
 one batched program, the same resets for every level; p = 1 is uniform random actions, always
-measured, never chosen), then p_task = the smallest level whose rate is at most the target (the paper's rate,
-App. Tab. 2) plus `--tolerance`; where random actions alone succeed more often than the target
-(the task is that easy on this arm), at most random's rate plus the tolerance; where no level
-is within that, the level of the lowest rate (`within_bound: false`). That level's
-rate is measured again on other resets (`--check-episodes`, another seed: the rate reported,
-free of the choice's selection bias). Writes the record after each task, so a stopped run
-resumes.
+measured, never chosen), then p_task = the smallest level whose rate is at most the target (the
+paper's rate, App. Tab. 2; `priors.weak.OTHER_TARGET` on MT10's other tasks) plus `--tolerance`;
+where random actions alone succeed more often than the target (the task is that easy on this
+arm), at most random's rate plus the tolerance; where no level is within that, the level of the
+lowest rate (`within_bound: false`). That level's rate is measured again on other resets
+(`--check-episodes`, another seed: the rate reported, free of the choice's selection bias).
+Writes the record after each task, so a stopped run resumes.
 
-    python -m priors.calibrate                            # the paper's 8 tasks -> weights/weak.json
+    python -m priors.calibrate                            # every task -> weights/weak.json
     python -m priors.calibrate --tasks hammer --out /tmp/weak.json --episodes 20
 """
 
@@ -31,7 +31,7 @@ import mjx_envs
 from priors import weights_path
 from priors.rollouts import prior_rollout
 from priors.specs import make_policy
-from priors.weak import PAPER_PRIOR_RATES, TABLE, family_spec, load_table
+from priors.weak import TABLE, family_spec, load_table, target_rate
 
 LEVELS = tuple(round(0.3 + 0.05 * i, 2) for i in range(15))  # 0.3, 0.35, ..., 1.0
 
@@ -78,9 +78,9 @@ def _commit() -> str:
 
 def main(argv=None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--tasks", nargs="+", default=list(PAPER_PRIOR_RATES))
-    ap.add_argument("--target", type=float, default=None,
-                    help="one target rate for every task (default: the paper's per task)")
+    ap.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
+    ap.add_argument("--target", type=float, default=None, help="one target rate for every task "
+                    "(default: the paper's per task, priors.weak.OTHER_TARGET where it has none)")
     ap.add_argument("--levels", type=float, nargs="+", default=list(LEVELS),
                     help="increasing, ending at 1 (random actions: the reference)")
     ap.add_argument("--episodes", type=int, default=50, help="resets per level in the search")
@@ -92,9 +92,8 @@ def main(argv=None) -> None:
     ap.add_argument("--redo", action="store_true", help="recalibrate tasks already in --out")
     a = ap.parse_args(argv)
     tasks = [mjx_envs.canonical_task(t) for t in a.tasks]  # bad input fails before any compile
-    missing = [t for t in tasks if a.target is None and t not in PAPER_PRIOR_RATES]
-    if missing:
-        ap.error(f"no paper rate for {', '.join(missing)}: give --target")
+    if a.target is not None and not 0 <= a.target <= 1:
+        ap.error(f"--target must be a rate in [0, 1], got {a.target}")
     if sorted(a.levels) != list(a.levels) or not all(0 <= p <= 1 for p in a.levels) \
             or a.levels[-1] != 1 or len(a.levels) < 2:
         ap.error("--levels must be increasing probabilities in [0, 1] ending at 1 (random), at least two")
@@ -106,7 +105,7 @@ def main(argv=None) -> None:
     for t in tasks:
         if t in record["tasks"] and not a.redo:
             continue
-        target = PAPER_PRIOR_RATES[t] if a.target is None else a.target
+        target = target_rate(t) if a.target is None else a.target
         r = calibrate(t, target, levels=tuple(a.levels), episodes=a.episodes,
                       check_episodes=a.check_episodes, tolerance=a.tolerance, seed=a.seed,
                       impl=a.impl)

@@ -5,7 +5,8 @@ The paper's policy prior (a diffusion policy distilled from noisy data) succeeds
 task, the scripted expert discretized with each step's action replaced by U[-1, 1]^4 with
 probability p_task (`expert+discretize+uniform(p_task)`): p_task is the smallest level on a grid
 whose measured success over random resets is at most the paper's rate plus a tolerance, i.e.
-the most informative prior of this family that is not stronger than the paper's. The levels
+the most informative prior of this family that is not stronger than the paper's (MT10's other
+tasks: `OTHER_TARGET`). The levels
 and the rates they were chosen by live in `priors/weights/weak.json`, written by
 `python -m priors.calibrate`.
 
@@ -22,8 +23,16 @@ import os
 PAPER_PRIOR_RATES = {"drawer-open": 0.05, "drawer-close": 0.10, "button-press-topdown": 0.45,
                      "window-close": 0.30, "door-open": 0.0, "door-unlock": 0.0,
                      "bin-picking": 0.0, "hammer": 0.15}
+# MT10's tasks beyond the paper's eight have no paper rate: 0.10, between the paper's median
+# (0.075) and mean (0.13)
+OTHER_TARGET = 0.10
 FAMILY = "expert+discretize+uniform({p:g})"
 TABLE = "weak.json"
+
+
+def target_rate(task: str) -> float:
+    """The success rate `weak` is calibrated to on `task` (canonical name)."""
+    return PAPER_PRIOR_RATES.get(task, OTHER_TARGET)
 
 
 def family_spec(p: float) -> str:
@@ -50,8 +59,9 @@ def weak_spec(task: str | None, path: str) -> str:
     if name not in tasks:
         raise ValueError(f"the `weak` policy prior is not calibrated for {task!r}; "
                          f"calibrated: {', '.join(tasks)} (python -m priors.calibrate --tasks "
-                         f"{name} with a --target)")
+                         f"{name})")
     return family_spec(tasks[name]["p"])
 
 
-__all__ = ["PAPER_PRIOR_RATES", "family_spec", "load_table", "weak_spec"]
+__all__ = ["PAPER_PRIOR_RATES", "OTHER_TARGET", "target_rate", "family_spec", "load_table",
+           "weak_spec"]

@@ -346,18 +346,20 @@ def test_shipped_weights_go_by_name():
 def test_weak_prior_is_each_tasks_calibrated_level_and_refuses_what_it_lacks(tmp_path):
     import json
 
-    from priors.weak import PAPER_PRIOR_RATES, load_table, weak_spec
+    from priors.weak import load_table, target_rate, weak_spec
 
     table = load_table(priors.weights_path("weak.json"))
-    assert set(table["tasks"]) == set(PAPER_PRIOR_RATES)  # the shipped record covers the 8
+    assert set(table["tasks"]) == set(mjx_envs.TASKS)  # the shipped record covers every task
     for task, row in table["tasks"].items():
         p = priors.make_policy("weak", task)
         assert p.name == f"weak[expert+discretize+uniform({row['p']:g})]"
         assert float(p.params["p"]) == pytest.approx(row["p"])
         assert row["rate_episodes"] >= 50 and 0 <= row["rate"] <= 1
+        assert row["target"] == target_rate(task) and row["p"] < 1  # never random actions
     assert priors.make_policy("weak+invert(0.2)", "hammer").name.endswith("]+invert(0.2)")
     path = tmp_path / "weak.json"
     path.write_text(json.dumps({"tasks": {"hammer": {"p": 0.6}}}))
+    assert target_rate("hammer") == 0.15 and target_rate("reach") == 0.10
     assert weak_spec("hammer-v3", str(path)) == "expert+discretize+uniform(0.6)"
     for task, where, msg in [(None, path, "calibrated per task"),
                              ("door-open", path, "not calibrated for 'door-open'"),

@@ -1,6 +1,6 @@
 """FAC on MT10's five tasks beyond the paper's eight (window-open, reach, push, pick-place,
 peg-insert-side), state obs, with the clean expert prior and with the corrupted expert
-`expert+discretize+uniform(0.5)` (`weak` is calibrated on the paper's eight only), at a budget
+`expert+discretize+uniform(0.5)` (the grid predates `weak`), at a budget
 that fits a 2-core CPU (hidden 256, 30k frames, 2 seeds):
 
     fac sweep experiments/grids/mt10_extra.py --out sweeps/mt10-extra
