@@ -1,7 +1,8 @@
 """Priors by name: `make_policy/make_value/make_success(spec)` parse a spec string
 ("expert+invert(0.2)", "oracle(0.5)", "noisy(0.017,0.099)", "learned:PATH") into a prior;
 `register` adds names. The shipped weights (`priors/weights/`) go by name: the `distilled`
-policy, the `learned` success classifier, the `vip` value (once `vip.msgpack` is there)."""
+policy, the `learned` success classifier, the `vip-state` value (and `vip`, on pixels, once
+`vip.msgpack` is there), the `weak` policy's calibration."""
 
 from __future__ import annotations
 
@@ -59,8 +60,8 @@ def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list
 
 
 # names of shipped weights: spec name -> file in priors/weights/
-SHIPPED = {"distilled": "distilled.msgpack", "vip": "vip.msgpack", "learned": "success.msgpack",
-           "weak": "weak.json"}
+SHIPPED = {"distilled": "distilled.msgpack", "vip": "vip.msgpack", "vip-state": "vip-state.msgpack",
+           "learned": "success.msgpack", "weak": "weak.json"}
 
 
 def _shipped(name: str) -> str:
@@ -107,11 +108,12 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
 
 def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
     """`vip:PATH` loads a phi trained by `python -m priors.vip` (refused for a `task` it has
-    no goal for); `vip` the shipped one."""
+    no goal for); `vip` the shipped pixel one, `vip-state` the shipped one on the 39-float
+    state (it serves pixel runs too: priors read the state the env keeps)."""
     if spec in _REGISTERED["value"]:
         return _REGISTERED["value"][spec]()
-    if spec == "vip":
-        spec = "vip:" + _shipped("vip")
+    if spec in ("vip", "vip-state"):
+        spec = "vip:" + _shipped(spec)
     if spec.startswith("vip:"):
         from priors.learned import load_vip
         return load_vip(spec.split(":", 1)[1], task)
@@ -142,14 +144,19 @@ def make_success(spec: str = "ground_truth", task: str | None = None) -> Success
 
 
 def available(task: str) -> dict[str, bool]:
-    """Which priors exist for `task`: the scripted `expert`, a default `plan`, and the shipped
-    learned weights (`distilled` policy, `learned` success classifier; priors/weights/). The
+    """Which priors exist for `task`: the scripted `expert`, a default `plan`, the calibrated
+    `weak` policy, and the shipped learned weights (`distilled` policy, `vip-state` value,
+    `learned` success classifier; priors/weights/). The
     oracle value, ground-truth and noisy success priors exist for every task."""
     from priors import weights_path
     from priors.learned import trained_tasks
     from priors.plan import DEFAULT_PLANS
 
     name = canonical_task(task)
+    from priors.weak import load_table
+
     return {"expert": name in EXPERTS, "plan": name in DEFAULT_PLANS,
+            "weak": name in load_table(weights_path(SHIPPED["weak"]))["tasks"],
             "distilled": name in trained_tasks(weights_path(SHIPPED["distilled"])),
+            "vip_state": name in trained_tasks(weights_path(SHIPPED["vip-state"])),
             "learned_success": name in trained_tasks(weights_path(SHIPPED["learned"]))}

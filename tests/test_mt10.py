@@ -156,6 +156,7 @@ def test_missing_learned_priors_fail_before_compile(new_task):
     from fac_jax.sweep.grids import LEARNED_SUCCESS
     have = priors.available(new_task)
     assert have["expert"] and not have["distilled"] and not have["learned_success"]
+    assert have["weak"] and not have["vip_state"]  # weak is calibrated on every MT10 task
     assert priors.available("drawer-open")["learned_success"]
     cfg = replace_path(TrainConfig(), "task", new_task)
     with pytest.raises(ValueError, match="not trained on"):

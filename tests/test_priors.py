@@ -338,6 +338,13 @@ def test_shipped_weights_go_by_name():
         assert (a == b).all()
     assert make_success("learned", "drawer-close").name == make_success(
         "learned:" + weights_path("success.msgpack"), "drawer-close").name
+    vip = make_value("vip-state", "door-open")
+    assert vip.reads == "state"
+    same = make_value("vip:" + weights_path("vip-state.msgpack"), "door-open")
+    for a, b in zip(jax.tree.leaves(vip.params), jax.tree.leaves(same.params)):
+        assert (a == b).all()
+    with pytest.raises(ValueError, match="no goal for reach"):
+        make_value("vip-state", "reach")
     if not os.path.isfile(weights_path("vip.msgpack")):
         with pytest.raises(ValueError, match="no shipped 'vip' weights"):
             make_value("vip", "drawer-close")
