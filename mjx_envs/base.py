@@ -28,11 +28,23 @@ import jax.numpy as jnp
 import mujoco
 import numpy as np
 from flax import struct
-from mujoco import mjx
 
 from mjx_envs.names import ACTION_SIZE, IMPLS, OBS_SIZE  # noqa: F401  (re-exported)
 
 ASSETS = os.path.join(os.path.dirname(__file__), "assets")
+
+
+class _LazyMjx:
+    """`mujoco.mjx`, imported on first use: importing it loads MJX's Warp kernels (~4 s on a
+    2-core CPU), which envs on MuJoCo's C engine never touch."""
+
+    def __getattr__(self, name: str):
+        from mujoco import mjx as module
+
+        return getattr(module, name)
+
+
+mjx = _LazyMjx()
 
 ACTION_SCALE = 0.01  # metres of hand-target motion per unit action
 N_SUBSTEPS = 5

@@ -25,9 +25,7 @@ import weakref
 
 import jax
 import jax.numpy as jnp
-from mujoco import mjx
-
-from mjx_envs.base import FrankaTaskEnv
+from mjx_envs.base import FrankaTaskEnv, mjx
 
 IMAGE_SIZE = 84
 RENDER_IMPLS = ("warp", "cpu")
