@@ -239,7 +239,8 @@ def _train(argv: list[str], verbose: bool) -> int:
         if not known.no_video and (known.video_size < 16 or known.video_episodes < 1):
             raise ValueError(f"--video-size must be >= 16 and --video-episodes >= 1, got "
                              f"{known.video_size}, {known.video_episodes}")
-        _quiet_warp(known)
+        if _uses_warp(cfg, video=not known.no_video):
+            _quiet_warp(known)
         from fac_jax import runner
 
         rows = runner.train_to_dir(cfg, out, resume=bool(known.resume),
@@ -292,6 +293,14 @@ def _train_brax(known, rest: list[str]) -> int:
         return 2
     _print_summary(runner_summary(rows, out))
     return 0
+
+
+def _uses_warp(cfg, video: bool) -> bool:
+    """Whether a run loads Warp (its physics, its pixels or the video's renderer); a C-engine
+    state run without video never does, and skips importing it (~1 s on a 2-core CPU)."""
+    from mjx_envs.names import default_impl
+
+    return video or cfg.obs == "pixels" or (cfg.impl or default_impl(cfg.obs)) == "warp"
 
 
 def _quiet_warp(args) -> None:

@@ -65,6 +65,19 @@ def test_cli_is_quiet_about_warp_modules_unless_verbose():
     assert "Module" in loud.stdout + loud.stderr
 
 
+def test_fac_train_loads_warp_only_where_the_run_uses_it():
+    import dataclasses
+
+    from fac_jax import cli
+    from fac_jax.config import TrainConfig
+
+    state_cpu = TrainConfig(impl="cpu")
+    assert not cli._uses_warp(state_cpu, video=False)  # the README's first command
+    assert cli._uses_warp(state_cpu, video=True)  # the video renders with Warp
+    assert cli._uses_warp(dataclasses.replace(state_cpu, obs="pixels"), video=False)
+    assert cli._uses_warp(dataclasses.replace(state_cpu, impl="warp"), video=False)
+
+
 def test_a_grid_whose_priors_miss_mt10_tasks_names_them_before_compiling(tmp_path, capsys):
     from fac_jax import cli
     from fac_jax.sweep import load_grid
