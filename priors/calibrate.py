@@ -10,7 +10,7 @@ lowest rate (`within_bound: false`). That level's rate is measured again on othe
 Writes the record after each task, so a stopped run resumes.
 
     python -m priors.calibrate                            # every task -> weights/weak.json
-    python -m priors.calibrate --tasks hammer --out /tmp/weak.json --episodes 20
+    python -m priors.calibrate --tasks hammer --out weak-hammer.json --episodes 20
 """
 
 from __future__ import annotations
@@ -31,7 +31,7 @@ import mjx_envs
 from priors import weights_path
 from priors.rollouts import prior_rollout
 from priors.specs import make_policy
-from priors.weak import TABLE, family_spec, load_table, target_rate
+from priors.weak import FAMILY, TABLE, family_spec, load_table, target_rate
 
 LEVELS = tuple(round(0.3 + 0.05 * i, 2) for i in range(15))  # 0.3, 0.35, ..., 1.0
 
@@ -59,19 +59,21 @@ def choose(levels, rates, target: float, tolerance: float) -> tuple[float, bool]
 
 def calibrate(task, target, *, levels=LEVELS, episodes=50, check_episodes=100, tolerance=0.05,
               seed=0, impl=None) -> dict:
+    """One task's record: the chosen level, its re-measured rate, every level's search rate."""
     t0 = time.perf_counter()
     rates, impl = level_rates(task, levels, episodes, seed, impl)
     p, within = choose(levels, rates, target, tolerance)
     (check,), _ = level_rates(task, (p,), check_episodes, seed + 1, impl)
     return {"p": p, "spec": family_spec(p), "target": target, "rate": check,
-            "rate_episodes": check_episodes, "random_rate": rates[-1], "within_bound": within, "search": dict(zip(map(str, levels), rates)),
-            "search_episodes": episodes, "impl": impl, "wall_s": time.perf_counter() - t0}
+            "rate_episodes": check_episodes, "random_rate": rates[-1], "within_bound": within,
+            "search": dict(zip(map(str, levels), rates)), "search_episodes": episodes,
+            "impl": impl, "wall_s": time.perf_counter() - t0}
 
 
 def _commit() -> str:
     try:
         return subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
-                              text=True, cwd=os.path.dirname(__file__)).stdout.strip()
+                              text=True, cwd=os.path.dirname(__file__)).stdout.strip() or "unknown"
     except OSError:
         return "unknown"
 
@@ -96,12 +98,12 @@ def main(argv=None) -> None:
         ap.error(f"--target must be a rate in [0, 1], got {a.target}")
     if sorted(a.levels) != list(a.levels) or not all(0 <= p <= 1 for p in a.levels) \
             or a.levels[-1] != 1 or len(a.levels) < 2:
-        ap.error("--levels must be increasing probabilities in [0, 1] ending at 1 (random), at least two")
+        ap.error("--levels must be two or more increasing probabilities in [0, 1], ending at 1 "
+                 "(random actions)")
     record = load_table(a.out) if os.path.isfile(a.out) else {"tasks": {}}
-    record.update({"family": family_spec(0).replace("(0)", "(p)"), "rule": (
-        f"smallest level whose success over {a.episodes} resets <= max(target, random's) + "
-        f"{a.tolerance:g}; "
-        f"rate: that level over {a.check_episodes} other resets"), "levels": list(a.levels)})
+    record.update({"family": FAMILY.replace("{p:g}", "p"), "levels": list(a.levels), "rule": (
+        f"smallest level below 1 whose success over {a.episodes} resets <= max(target, random's)"
+        f" + {a.tolerance:g}; rate: that level over {a.check_episodes} other resets")})
     for t in tasks:
         if t in record["tasks"] and not a.redo:
             continue

@@ -6,9 +6,8 @@ task, the scripted expert discretized with each step's action replaced by U[-1, 
 probability p_task (`expert+discretize+uniform(p_task)`): p_task is the smallest level on a grid
 whose measured success over random resets is at most the paper's rate plus a tolerance, i.e.
 the most informative prior of this family that is not stronger than the paper's (MT10's other
-tasks: `OTHER_TARGET`). The levels
-and the rates they were chosen by live in `priors/weights/weak.json`, written by
-`python -m priors.calibrate`.
+tasks: `OTHER_TARGET`). The levels and the rates they were chosen by live in
+`priors/weights/weak.json`, written by `python -m priors.calibrate`.
 
     priors.make_policy("weak", "door-open")          # what fac train --prior.policy weak builds
     priors.make_policy("weak+invert(0.2)", "hammer")  # corruptions stack after it
@@ -63,5 +62,5 @@ def weak_spec(task: str | None, path: str) -> str:
     return family_spec(tasks[name]["p"])
 
 
-__all__ = ["PAPER_PRIOR_RATES", "OTHER_TARGET", "target_rate", "family_spec", "load_table",
-           "weak_spec"]
+__all__ = ["PAPER_PRIOR_RATES", "OTHER_TARGET", "FAMILY", "target_rate", "family_spec",
+           "load_table", "weak_spec"]
