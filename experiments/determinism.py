@@ -3,7 +3,7 @@
 (random actions from one key) rolled out twice, so a difference can be put on the physics and
 renderer or on the update. One JSON line per check:
 
-    python experiments/determinism.py --obs state pixels --iterations 300
+    python experiments/determinism.py --obs-type state pixels --iterations 300
     XLA_FLAGS=--xla_gpu_deterministic_ops=true python experiments/determinism.py ...
 
 `identical` is bitwise equality; otherwise `max_abs_diff` and `first_diverging_iteration` per
@@ -56,14 +56,14 @@ def train_twice(res: C.Resolved, iterations: int) -> dict:
     (ts_a, m_a), (ts_b, m_b) = step(ts0), step(ts0)
     m_a, m_b = jax.device_get((m_a, m_b))
     diff = compare(m_a, m_b)
-    return {"check": "train", "obs": cfg.obs, "iterations": iterations,
+    return {"check": "train", "obs_type": cfg.obs_type, "iterations": iterations,
             "updated_iterations": int(np.sum(m_a["updated"])), "identical": not diff
             and params_rel_diff(ts_a.agent, ts_b.agent) == 0.0, "metrics_differing": diff,
             "params_rel_diff": params_rel_diff(ts_a.agent, ts_b.agent)}
 
 
 def env_twice(cfg: C.TrainConfig, steps: int) -> dict:
-    env = mjx_envs.make_vec(cfg.task, cfg.num_envs, obs=cfg.obs, impl=cfg.impl,
+    env = mjx_envs.make_vec(cfg.task, cfg.num_envs, obs_type=cfg.obs_type, impl=cfg.impl,
                             action_repeat=cfg.action_repeat)
 
     def rollout(key):
@@ -77,13 +77,13 @@ def env_twice(cfg: C.TrainConfig, steps: int) -> dict:
     f = jax.jit(rollout).lower(jax.random.key(0)).compile()
     a, b = jax.device_get((f(jax.random.key(0)), f(jax.random.key(0))))
     diff = compare(a, b)
-    return {"check": "env", "obs": cfg.obs, "steps": steps, "identical": not diff,
+    return {"check": "env", "obs_type": cfg.obs_type, "steps": steps, "identical": not diff,
             "differing": diff}
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--obs", nargs="+", choices=("state", "pixels"), default=["state", "pixels"])
+    ap.add_argument("--obs-type", nargs="+", choices=("state", "pixels"), default=["state", "pixels"])
     ap.add_argument("--iterations", type=int, default=300, help="agent steps of all envs")
     add_set_argument(ap)
     args, rest = ap.parse_known_args(argv)
@@ -91,8 +91,8 @@ def main(argv=None) -> int:
         ap.error("--iterations must be >= 1")
     base = C.TrainConfig(num_envs=16, seed_frames=1000)  # other fields: flags or --set
     try:
-        cfgs = [settle(dataclasses.replace(base, obs=o), rest, args.set,
-                       "python experiments/determinism.py") for o in args.obs]
+        cfgs = [settle(dataclasses.replace(base, obs_type=o), rest, args.set,
+                       "python experiments/determinism.py") for o in args.obs_type]
     except ValueError as e:
         ap.error(str(e))
     common = {"backend": jax.default_backend(), "device": str(jax.devices()[0].device_kind),

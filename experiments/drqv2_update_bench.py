@@ -110,7 +110,7 @@ def ours(runs: int, updates: int, batches: int, repeats: int, encoder_dtype: str
     from fac_jax import config as C
     from fac_jax.agent import HParams, Networks, update
 
-    cfg = C.preset("drqv2", C.TrainConfig(obs="pixels"))
+    cfg = C.preset("drqv2", C.TrainConfig(obs_type="pixels"))
     a = dataclasses.replace(cfg.agent, encoder_dtype=encoder_dtype)
     nets = Networks(a, pixels=True, vmapped_runs=runs > 1)
     hp = HParams.from_config(a)

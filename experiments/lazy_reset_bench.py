@@ -6,8 +6,8 @@ alternating, with `fac_jax.bench`'s `bench_train` (or, `--env-only`, `bench_env`
 batch alone, random actions), one JSON line per timing:
 
     python experiments/lazy_reset_bench.py --runs 2 --iterations 63 --set agent.hidden_dim=256
-    python experiments/lazy_reset_bench.py --obs pixels --runs 16 --iterations 20   # a GPU
-    python experiments/lazy_reset_bench.py --env-only --obs pixels --runs 2 --iterations 63
+    python experiments/lazy_reset_bench.py --obs-type pixels --runs 16 --iterations 20   # a GPU
+    python experiments/lazy_reset_bench.py --env-only --obs-type pixels --runs 2 --iterations 63
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ def main(argv=None) -> int:
     for _ in range(args.repeats):
         for lazy in (False, True):
             if args.env_only:
-                out = bench_env(cfg.task, cfg.num_envs, obs=cfg.obs, steps=args.iterations,
+                out = bench_env(cfg.task, cfg.num_envs, obs_type=cfg.obs_type, steps=args.iterations,
                                 action_repeat=cfg.action_repeat, runs=args.runs,
                                 lazy_resets=lazy)
             else:

@@ -31,7 +31,7 @@ from priors.specs import make_policy
 
 def task_frames(task: str, impl: str, num_envs: int, steps: int, seed: int) -> np.ndarray:
     """uint8 [num_envs, 84, 84, 3]: the newest frame after `steps` expert steps."""
-    env = mjx_envs.make_vec(task, num_envs, obs="pixels", impl=impl)
+    env = mjx_envs.make_vec(task, num_envs, obs_type="pixels", impl=impl)
     prior = make_policy("expert", task)
     run = jax.jit(lambda key: rollout(env, prior, key, steps=steps).last.obs)
     obs = np.asarray(run(jax.random.key(seed)))

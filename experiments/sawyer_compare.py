@@ -90,7 +90,7 @@ def register_priors() -> None:
 def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: int):
     """A VecEnv of `env` ("mjx" or "sawyer") with state obs."""
     if env == "mjx":
-        return mjx_envs.make_vec(task, num_envs, obs="state", action_repeat=action_repeat)
+        return mjx_envs.make_vec(task, num_envs, obs_type="state", action_repeat=action_repeat)
     if env == "sawyer":
         return make_sawyer_vec(task, num_envs, action_repeat=action_repeat, seed=seed)
     raise ValueError(f"env must be one of {ENVS}, got {env!r}")
@@ -132,7 +132,7 @@ def prior_rates(env: str, task: str, policy: str, episodes: int, seed: int = 0) 
 
 # ----------------------------------------------------------------------------- training
 def fac_config(task: str, seed: int, args) -> TrainConfig:
-    cfg = TrainConfig(task=task, obs="state", num_envs=args.num_envs, frames=args.frames,
+    cfg = TrainConfig(task=task, obs_type="state", num_envs=args.num_envs, frames=args.frames,
                       eval_every_frames=args.eval_every_frames,
                       eval_episodes=args.eval_episodes, seed=seed,
                       agent=AgentConfig(hidden_dim=args.hidden_dim),

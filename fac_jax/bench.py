@@ -29,7 +29,7 @@ PEAKS = {"H100": {"tf32": 494.7e12, "bf16": 989.4e12, "hbm": 3.35e12},
          "H200": {"tf32": 494.7e12, "bf16": 989.4e12, "hbm": 4.8e12}}
 
 
-def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "state",
+def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs_type: str = "state",
               steps: int = 20, action_repeat: int = 1, profile: str | None = None,
               runs: int = 1, lazy_resets: bool = True) -> dict:
     """One env step = one Meta-World step (5 physics substeps). With action_repeat=1 every env
@@ -41,7 +41,7 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "
     if steps < 1 or runs < 1:
         raise ValueError(f"steps and runs must be >= 1, got {steps}, {runs}")
     axis = RUNS_AXIS if runs > 1 and lazy_resets else None
-    env = mjx_envs.make_vec(task, num_envs, obs=obs, impl=impl, action_repeat=action_repeat,
+    env = mjx_envs.make_vec(task, num_envs, obs_type=obs_type, impl=impl, action_repeat=action_repeat,
                             num_runs=runs, max_worlds=num_envs * runs,
                             lazy_reset=runs == 1 or lazy_resets, vmap_axis=axis)
 
@@ -74,7 +74,7 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs: str = "
         with jax.profiler.trace(profile, create_perfetto_trace=True):
             jax.block_until_ready(compiled(out[0], jax.random.key(3)))
         extra["trace"] = summarize_trace(profile, time.perf_counter() - t0)
-    return extra | {"task": mjx_envs.canonical_task(task), "num_envs": num_envs, "obs": obs,
+    return extra | {"task": mjx_envs.canonical_task(task), "num_envs": num_envs, "obs_type": obs_type,
             "impl": env.task_env.impl, "action_repeat": action_repeat, "runs": runs,
             "resets": "lazy" if lazy_resets or runs == 1 else "every step",
             "env_steps_per_s": n * steps / run_s, "compile_s": compile_s, "timed_steps": steps,
@@ -129,7 +129,7 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
     # counted, not assumed: an iteration before the replay's minimum does none
     updates = int(jnp.sum(m["updated"])) * trainer.setup.sizes.updates_per_iteration
     per_run_fps = frames / runs / run_s
-    return {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs, "runs": runs,
+    return {"task": cfg.task, "obs_type": cfg.obs_type, "num_envs": cfg.num_envs, "runs": runs,
             "hidden_dim": cfg.agent.hidden_dim, "batch_size": cfg.agent.batch_size,
             "frames_per_s": frames / run_s, "updates_per_s": updates / run_s,
             "runs_of_100k_frames_per_hour": 3600 * per_run_fps * runs / 100_000,
@@ -146,7 +146,7 @@ def update_cost(cfg: C.TrainConfig | C.Resolved) -> dict:
     trainer = make_train(cfg)
     cfg = trainer.setup.cfg
     ts = jax.eval_shape(trainer.init, jax.random.key(0))
-    nets = Networks(cfg.agent, cfg.obs == "pixels")
+    nets = Networks(cfg.agent, cfg.obs_type == "pixels")
     b, f = cfg.agent.batch_size, jax.ShapeDtypeStruct
     obs = f((b,) + ts.env_state.obs.shape[1:], ts.env_state.obs.dtype)
     vec = lambda *shape: f((b,) + shape, jnp.float32)  # noqa: E731
@@ -194,7 +194,7 @@ def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: s
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
     res = _steady(cfg)
     cfg = res.cfg
-    out = {"task": cfg.task, "obs": cfg.obs, "num_envs": cfg.num_envs, "runs": runs,
+    out = {"task": cfg.task, "obs_type": cfg.obs_type, "num_envs": cfg.num_envs, "runs": runs,
            "iterations": iterations, "device": str(jax.devices()[0].device_kind)}
     hi, lo = cfg.agent.utd, 1.0 / cfg.num_envs
     _, compiled, ts, _ = _compiled(_steady(res, utd=hi), runs, iterations)

@@ -32,13 +32,13 @@ def _env_info(args) -> int:
 def _bench_env(args) -> int:
     from mjx_envs.names import check_choice
 
-    check_choice(args.task, args.obs, args.impl)
+    check_choice(args.task, args.obs_type, args.impl)
     _quiet_warp(args)
     from fac_jax.bench import bench_env
 
     for n in args.num_envs:  # one JSON line per batch size
-        prof = args.profile and os.path.join(args.profile, f"{args.obs}-{n}")
-        print(json.dumps(bench_env(args.task, n, impl=args.impl, obs=args.obs,
+        prof = args.profile and os.path.join(args.profile, f"{args.obs_type}-{n}")
+        print(json.dumps(bench_env(args.task, n, impl=args.impl, obs_type=args.obs_type,
                                    steps=args.steps, action_repeat=args.action_repeat,
                                    profile=prof)), flush=True)
     return 0
@@ -49,7 +49,7 @@ def _bench_train(args) -> int:
     from fac_jax.settings import overrides
 
     try:
-        given = {"task": args.task, "obs": args.obs, "num_envs": args.num_envs,
+        given = {"task": args.task, "obs_type": args.obs_type, "num_envs": args.num_envs,
                  "impl": args.impl}
         over = overrides(args.rest, args.set, C.preset(args.preset), "fac bench train")
         for path, value in given.items():
@@ -164,7 +164,7 @@ def build_parser() -> argparse.ArgumentParser:
     be.add_argument("--num-envs", type=int, nargs="+", default=[32])
     be.add_argument("--impl", choices=IMPLS, default=None,
                     help="physics backend (default: mjx_envs.default_impl())")
-    be.add_argument("--obs", choices=("state", "pixels"), default="state")
+    be.add_argument("--obs-type", choices=("state", "pixels"), default="state")
     be.add_argument("--steps", type=int, default=20, help="timed agent steps")
     be.add_argument("--action-repeat", type=int, default=1)
     be.add_argument("--profile", default=None, metavar="DIR",
@@ -173,7 +173,7 @@ def build_parser() -> argparse.ArgumentParser:
     bt = bsub.add_parser("train", help="end-to-end training frames/s, vmapped runs")
     bt.add_argument("--preset", default="fac")
     bt.add_argument("--task", default=None, help=f"default {DEFAULT_TASK}")
-    bt.add_argument("--obs", choices=("state", "pixels"), default=None,
+    bt.add_argument("--obs-type", choices=("state", "pixels"), default=None,
                     help="default: the preset's (state)")
     bt.add_argument("--num-envs", type=int, default=None, help="default 16")
     bt.add_argument("--impl", choices=IMPLS, default=None,
@@ -300,7 +300,7 @@ def _uses_warp(cfg, video: bool) -> bool:
     state run without video never does, and skips importing it (~1 s on a 2-core CPU)."""
     from mjx_envs.names import default_impl
 
-    return video or cfg.obs == "pixels" or (cfg.impl or default_impl(cfg.obs)) == "warp"
+    return video or cfg.obs_type == "pixels" or (cfg.impl or default_impl(cfg.obs_type)) == "warp"
 
 
 def _quiet_warp(args) -> None:

@@ -77,7 +77,7 @@ INITS = ("drqv2", "relu_gain")
 @dataclass(frozen=True)
 class TrainConfig:
     task: str = DEFAULT_TASK
-    obs: str = "state"
+    obs_type: str = "state"
     impl: str | None = None
     num_envs: int = 16
     action_repeat: int = 2
@@ -120,7 +120,8 @@ def replace_path(cfg, path: str, value):
     head, _, rest = path.partition(".")
     fields = {f.name: f for f in dataclasses.fields(cfg)}
     if head not in fields:
-        raise ValueError(f"unknown config field {path!r}")
+        now = f"; it is now {RENAMED[head]!r}" if head in RENAMED and head == path else ""
+        raise ValueError(f"unknown config field {path!r}{now}")
     if rest:
         try:
             inner = replace_path(getattr(cfg, head), rest, value)
@@ -138,7 +139,7 @@ def replace_paths(cfg, overrides: dict):
 
 
 def parse_sets(items: list[str]) -> dict:
-    """["agent.lam=10", "obs=pixels"] -> {"agent.lam": 10, "obs": "pixels"}: each value read
+    """["agent.lam=10", "obs_type=pixels"] -> {"agent.lam": 10, "obs_type": "pixels"}: each value read
     as JSON where it parses (numbers, booleans, null), else kept as a string."""
     out = {}
     for item in items:
@@ -179,7 +180,7 @@ def validate(cfg: TrainConfig) -> None:
     `resolve`), before anything is built or compiled."""
     from mjx_envs.names import check_choice
 
-    check_choice(cfg.task, cfg.obs, cfg.impl)
+    check_choice(cfg.task, cfg.obs_type, cfg.impl)
     a = cfg.agent
     if a.reward not in ("fac", "env", "success"):
         raise ValueError(f"agent.reward must be fac, env or success, got {a.reward!r}")
@@ -250,12 +251,22 @@ def resolve(cfg: TrainConfig | Resolved) -> Resolved:
         return cfg
     validate(cfg)
     return Resolved(cfg=cfg, task=mjx_envs.canonical_task(cfg.task),
-                    impl=cfg.impl or mjx_envs.default_impl(cfg.obs), priors=build_priors(cfg))
+                    impl=cfg.impl or mjx_envs.default_impl(cfg.obs_type), priors=build_priors(cfg))
+
+
+# fields renamed since config.json files were first written: old name -> today's
+RENAMED = {"obs": "obs_type"}
+
+
+def upgrade_config_dict(d: dict) -> dict:
+    """A config.json dict with today's field names (RENAMED); the values are unchanged."""
+    return {RENAMED.get(k, k): v for k, v in d.items()}
 
 
 def config_from_dict(d: dict) -> TrainConfig:
-    """Inverse of dataclasses.asdict (config.json -> TrainConfig)."""
-    d = dict(d)
+    """Inverse of dataclasses.asdict (config.json -> TrainConfig); reads files written before a
+    field's rename too (`upgrade_config_dict`)."""
+    d = upgrade_config_dict(d)
     d["agent"] = AgentConfig(**d.get("agent", {}))
     d["prior"] = PriorConfig(**d.get("prior", {}))
     return TrainConfig(**d)

@@ -82,7 +82,7 @@ def sawyer_success_rate(task: str, episodes: int, seed: int = 0, noise: float = 
 def scripted_demo(task: str = "drawer-close", num_envs: int = 4, episodes: int = 1) -> dict:
     """Meta-World's scripted policy of `task` on `num_envs` of our envs for `episodes`
     episodes: success rate, env steps/s, compile time."""
-    venv = mjx_envs.make_vec(task, num_envs, obs="state", action_repeat=1)
+    venv = mjx_envs.make_vec(task, num_envs, obs_type="state", action_repeat=1)
     policy = scripted_policy(task)
     reset, step = jax.jit(venv.reset), jax.jit(venv.step)
     s = reset(jax.random.key(0))

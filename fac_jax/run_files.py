@@ -15,7 +15,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from fac_jax.config import TrainConfig
+from fac_jax.config import TrainConfig, upgrade_config_dict
 
 # the gradient updates' means (NaN before the first update) and the stored reward's terms
 UPDATE_FIELDS = ("critic_loss", "actor_loss", "actor_q", "l_reg", "l_succ", "alpha_l_succ",
@@ -69,6 +69,13 @@ def _is_key(x) -> bool:
 def config_json(cfg: TrainConfig) -> str:
     """The config.json text of a run (`fac train` and `fac sweep` write the same)."""
     return json.dumps(dataclasses.asdict(cfg), indent=2, sort_keys=True)
+
+
+def same_config(path: str, config_text: str) -> bool:
+    """Whether the config.json at `path` holds the config `config_text` (`config_json`), read
+    with today's field names (a run written before a field's rename still matches)."""
+    with open(path) as f:
+        return upgrade_config_dict(json.load(f)) == json.loads(config_text)
 
 
 def eval_schedule(cfg: TrainConfig, frames_per_iteration: int) -> tuple[int, int]:

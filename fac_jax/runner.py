@@ -11,7 +11,6 @@ bitwise on CPU).
 from __future__ import annotations
 
 import dataclasses
-import json
 import os
 import time
 
@@ -22,7 +21,7 @@ from fac_jax.config import TrainConfig, resolve
 from fac_jax.loggers import check_wandb, open_loggers
 from fac_jax.progress import Progress, sub_chunk
 from fac_jax.run_files import (config_json, eval_key, eval_schedule, plot_success, plot_terms,
-                               save_checkpoint, write_rows)
+                               same_config, save_checkpoint, write_rows)
 from fac_jax.train import make_train
 from fac_jax.video import write_eval_video
 
@@ -101,9 +100,8 @@ def _prepare_out(cfg: TrainConfig, out: str, resume: bool) -> str:
     if resume:
         if not os.path.exists(ckpt):
             raise FileNotFoundError(f"--resume: no checkpoint in {out}")
-        with open(cfg_path) as f:
-            if json.loads(f.read()) != json.loads(cfg_json):
-                raise ValueError(f"--resume: {cfg_path} differs from this config")
+        if not same_config(cfg_path, cfg_json):
+            raise ValueError(f"--resume: {cfg_path} differs from this config")
     elif os.path.exists(ckpt):
         raise FileExistsError(f"{out} holds a run; pass --resume or choose another --out")
     with open(cfg_path, "w") as f:

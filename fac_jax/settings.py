@@ -50,6 +50,11 @@ def field_flags(rest: list[str], base: C.TrainConfig, prog: str,
     """The config flags in `rest` as {dotted path: value}: the fields they change from `base`."""
     if not rest:
         return {}
+    for item in rest:  # a renamed field's old flag: name the new one, not tyro's long usage
+        flag = item.split("=", 1)[0]
+        for old, new in C.RENAMED.items():
+            if flag == "--" + old.replace("_", "-"):
+                raise ValueError(f"{flag} is now --{new.replace('_', '-')}")
     before, after = flat(base), flat(parse_flags(rest, base, prog, description))
     return {k: v for k, v in after.items() if v != before[k]}
 

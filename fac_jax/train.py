@@ -71,7 +71,7 @@ class Sizes:
         return cls(episode_steps=venv.episode_steps, frames_per_iteration=per_iter,
                    updates_per_iteration=int(round(cfg.agent.utd * cfg.num_envs)),
                    capacity=capacity,
-                   success_stack=cfg.frame_stack if cfg.obs == "pixels" else 1)
+                   success_stack=cfg.frame_stack if cfg.obs_type == "pixels" else 1)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -89,7 +89,7 @@ class Setup:
 
     @property
     def pixels(self) -> bool:
-        return self.cfg.obs == "pixels"
+        return self.cfg.obs_type == "pixels"
 
     def prior_in(self, state39, success=None, frames=None) -> priors.PriorInput:
         return priors.prior_input(state39, self.task_id, env_success=success,
@@ -144,7 +144,7 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
                          "all runs' worlds")
     venv, eval_env = (_envs(res, runs, lazy_resets) if envs is None
                       else _check_envs(cfg, envs))
-    su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs == "pixels",
+    su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs_type == "pixels",
                                       vmapped_runs=runs is not None),
                venv=venv, eval_env=eval_env, priors=res.priors, sizes=Sizes.of(cfg, venv),
                task_id=venv.task_id,
@@ -170,7 +170,7 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
 def _envs(res: Resolved, runs: int | None, lazy_resets: bool):
     cfg = res.cfg
     axis = RUNS_AXIS if runs is not None and lazy_resets else None
-    kw = dict(obs=cfg.obs, impl=res.impl, action_repeat=cfg.action_repeat,
+    kw = dict(obs_type=cfg.obs_type, impl=res.impl, action_repeat=cfg.action_repeat,
               frame_stack=cfg.frame_stack, lazy_reset=runs is None or lazy_resets,
               num_runs=runs or 1, vmap_axis=axis)
     return tuple(mjx_envs.make_vec(res.task, n, max_worlds=n * (runs or 1), **kw)
@@ -184,10 +184,10 @@ def _check_envs(cfg: TrainConfig, envs):
                          f"asks {cfg.num_envs} (num_envs) / {cfg.eval_episodes} "
                          "(eval_episodes)")
     for e in (venv, eval_env):
-        if (e.action_repeat, e.obs_mode) != (cfg.action_repeat, cfg.obs):
+        if (e.action_repeat, e.obs_type) != (cfg.action_repeat, cfg.obs_type):
             raise ValueError(f"envs have action_repeat {e.action_repeat}, obs "
-                             f"{e.obs_mode!r}; the config asks {cfg.action_repeat}, "
-                             f"{cfg.obs!r}")
+                             f"{e.obs_type!r}; the config asks {cfg.action_repeat}, "
+                             f"{cfg.obs_type!r}")
     return venv, eval_env
 
 

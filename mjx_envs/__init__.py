@@ -1,7 +1,7 @@
 """Meta-World tasks on a Franka Panda as pure, vectorizable MuJoCo MJX envs.
 
     env = mjx_envs.make("drawer-open")                 # one env; batch with jax.vmap
-    venv = mjx_envs.make_vec("drawer-open", 1024, obs="pixels")   # the paper's setting
+    venv = mjx_envs.make_vec("drawer-open", 1024, obs_type="pixels")   # the paper's setting
 
 `base` (physics backends, `FrankaTaskEnv` with the abstract task hooks), `tasks/` (one task
 per file), `wrappers`, `vec` (`make_vec`'s `VecEnv`), `batched` (`BatchedEnv`: the batched-env
@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import importlib
 
-from mjx_envs.names import (ACTION_SIZE, IMPLS, MT10, OBS_MODES, OBS_SIZE, PAPER_TASKS, TASK_IDS,
+from mjx_envs.names import (ACTION_SIZE, IMPLS, MT10, OBS_TYPES, OBS_SIZE, PAPER_TASKS, TASK_IDS,
                             MT10_EXTRA, TASK_SETS, TASKS, canonical_task, check_choice, default_impl,
                             expand_tasks, task_id)
 
@@ -30,28 +30,28 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'mjx_envs' has no attribute {name!r}")
 
 
-def _check(task: str, obs: str, impl: str | None) -> tuple[str, str]:
-    name = check_choice(task, obs, impl)
-    return name, default_impl(obs) if impl is None else impl
+def _check(task: str, obs_type: str, impl: str | None) -> tuple[str, str]:
+    name = check_choice(task, obs_type, impl)
+    return name, default_impl(obs_type) if impl is None else impl
 
 
-def make(task: str, *, obs: str = "state", impl: str | None = None, **overrides):
+def make(task: str, *, obs_type: str = "state", impl: str | None = None, **overrides):
     """One env of `task`. `overrides` go to the task class (solver_iterations, ls_iterations,
-    max_worlds). With obs="pixels" the env renders exactly one world: vmapping it raises; use
+    max_worlds). With obs_type="pixels" the env renders exactly one world: vmapping it raises; use
     `make_vec` for batches."""
     from mjx_envs.tasks import TASK_CLASSES
 
-    name, impl = _check(task, obs, impl)
+    name, impl = _check(task, obs_type, impl)
     cls = TASK_CLASSES[name]
     _check_overrides(cls, overrides)
     env = cls(impl=impl, **overrides)
-    if obs == "pixels":
+    if obs_type == "pixels":
         from mjx_envs.pixels import PixelEnv
         return PixelEnv(env)
     return env
 
 
-def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int = 2,
+def make_vec(task: str, num_envs: int, *, obs_type: str = "state", action_repeat: int = 2,
              frame_stack: int = 3, horizon: int | None = None, impl: str | None = None,
              lazy_reset: bool = True, num_runs: int = 1, vmap_axis: str | None = None,
              **overrides):
@@ -66,7 +66,7 @@ def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int
     from mjx_envs.tasks import TASK_CLASSES
     from mjx_envs.vec import VecEnv
 
-    name, impl = _check(task, obs, impl)
+    name, impl = _check(task, obs_type, impl)
     if not isinstance(num_envs, int) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
     if not isinstance(num_runs, int) or num_runs < 1:
@@ -75,7 +75,7 @@ def make_vec(task: str, num_envs: int, *, obs: str = "state", action_repeat: int
     _check_overrides(cls, overrides)
     overrides.setdefault("max_worlds", num_envs)
     env = cls(impl=impl, **overrides)
-    return VecEnv(env, num_envs, obs=obs, action_repeat=action_repeat, frame_stack=frame_stack,
+    return VecEnv(env, num_envs, obs_type=obs_type, action_repeat=action_repeat, frame_stack=frame_stack,
                   horizon=env.horizon if horizon is None else horizon, lazy_reset=lazy_reset,
                   num_runs=num_runs, vmap_axis=vmap_axis)
 
@@ -94,6 +94,6 @@ def brax_env(task: str, action_repeat: int = 1, **make_kwargs):
 
 
 __all__ = ["TASKS", "PAPER_TASKS", "MT10", "MT10_EXTRA", "TASK_IDS", "TASK_SETS", "expand_tasks",
-           "OBS_MODES", "IMPLS", "task_id", "OBS_SIZE", "ACTION_SIZE",
+           "OBS_TYPES", "IMPLS", "task_id", "OBS_SIZE", "ACTION_SIZE",
            "make", "make_vec", "brax_env", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
            "BatchedEnv", "episode_steps", "canonical_task", "check_choice", "default_impl"]

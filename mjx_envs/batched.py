@@ -22,7 +22,7 @@ class BatchedEnv(Protocol):
     is `action_repeat` of them; states and actions are batched over `num_envs`."""
 
     num_envs: int
-    obs_mode: str  # "state" or "pixels"
+    obs_type: str  # "state" or "pixels"
     action_repeat: int
     horizon: int
 

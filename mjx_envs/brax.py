@@ -39,14 +39,14 @@ from mjx_envs.wrappers import ActionRepeat
 
 
 class BraxTaskEnv(brax_base.Env):
-    """One env of a task (`mjx_envs.make(task, obs="state", **make_kwargs)`) as a Brax env."""
+    """One env of a task (`mjx_envs.make(task, obs_type="state", **make_kwargs)`) as a Brax env."""
 
     def __init__(self, task: str, action_repeat: int = 1, **make_kwargs):
-        if make_kwargs.get("obs", "state") != "state":
+        if make_kwargs.get("obs_type", "state") != "state":
             raise ValueError("brax_env supports state observations only (Brax's trainers "
                              "take vectors); for pixels use mjx_envs.make_vec")
-        make_kwargs.pop("obs", None)
-        env = mjx_envs.make(task, obs="state", **make_kwargs)
+        make_kwargs.pop("obs_type", None)
+        env = mjx_envs.make(task, obs_type="state", **make_kwargs)
         self._env = ActionRepeat(env, action_repeat)
         self.action_repeat = self._env.repeat
         self.task = mjx_envs.canonical_task(task)

@@ -10,7 +10,7 @@ and out, the JAX state and the reset key held inside (this is the edge where sta
 reset and step jitted once per instance. Defaults are Meta-World's, not the paper's: one env
 step per agent step (`action_repeat=1`) and episodes truncated after the task's horizon (125
 steps, 175 for bin-picking and button-press-topdown), as Meta-World's `max_path_length`. Every
-other `mjx_envs.make_vec` option passes through (`obs="pixels"`: uint8 [n, 84, 84, 3 *
+other `mjx_envs.make_vec` option passes through (`obs_type="pixels"`: uint8 [n, 84, 84, 3 *
 frame_stack], `impl`, `frame_stack`, `horizon`, ...); `max_episode_steps` (Gymnasium's name)
 sets the horizon in agent steps.
 
@@ -158,7 +158,7 @@ def check_actions(actions, num_envs: int) -> np.ndarray:
 
 
 def _check_options(task: str, num_envs: int, autoreset_mode, render_mode, render_size: int,
-                   num_runs: int, impl: str | None, obs: str) -> AutoresetMode:
+                   num_runs: int, impl: str | None, obs_type: str) -> AutoresetMode:
     """Checks what make_vec does not, before anything is built; returns the autoreset mode."""
     mjx_envs.canonical_task(task)
     if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
@@ -178,7 +178,7 @@ def _check_options(task: str, num_envs: int, autoreset_mode, render_mode, render
     if num_runs != 1:
         raise ValueError("num_runs is for fac_jax's vmapped runs; a Gymnasium env steps one "
                          f"batch: leave it at 1, got {num_runs!r}")
-    if render_mode is not None and (impl or mjx_envs.default_impl(obs)) == "jax":
+    if render_mode is not None and (impl or mjx_envs.default_impl(obs_type)) == "jax":
         raise ValueError("render_mode='rgb_array' needs impl='cpu' or 'warp': MJX's JAX "
                          "backend cannot render")
     return mode
@@ -194,7 +194,7 @@ def _horizon(max_episode_steps, action_repeat: int, horizon) -> int:
 
 
 def _observation_space(venv: VecEnv) -> spaces.Box:
-    if venv.obs_mode == "pixels":
+    if venv.obs_type == "pixels":
         return spaces.Box(0, 255, venv.observation_shape, np.uint8)
     return spaces.Box(-np.inf, np.inf, venv.observation_shape, np.float32)
 
@@ -221,7 +221,7 @@ class TaskVectorEnv(VectorEnv):
                  max_episode_steps: int | None = None, **kwargs):
         mode = _check_options(task, num_envs, autoreset_mode, render_mode, render_size,
                               kwargs.get("num_runs", 1), kwargs.get("impl"),
-                              kwargs.get("obs", "state"))
+                              kwargs.get("obs_type", "state"))
         if max_episode_steps is not None:
             kwargs["horizon"] = _horizon(max_episode_steps, action_repeat, kwargs.get("horizon"))
         self.venv = mjx_envs.make_vec(task, num_envs, action_repeat=action_repeat, **kwargs)

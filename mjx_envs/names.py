@@ -22,7 +22,7 @@ TASK_IDS: tuple[str, ...] = PAPER_TASKS + tuple(t for t in MT10 if t not in PAPE
 # MT10's tasks beyond the paper's eight
 MT10_EXTRA: tuple[str, ...] = tuple(t for t in MT10 if t not in PAPER_TASKS)
 TASK_SETS: dict[str, tuple[str, ...]] = {"mt10": MT10, "paper": PAPER_TASKS}
-OBS_MODES = ("state", "pixels")
+OBS_TYPES = ("state", "pixels")
 # "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends
 IMPLS = ("cpu", "jax", "warp")
 ACTION_SIZE = 4
@@ -63,11 +63,11 @@ def expand_tasks(names) -> tuple[str, ...]:
     return tuple(out)
 
 
-def default_impl(obs: str = "state") -> str:
-    """The physics backend for `obs` here: MuJoCo's C engine ("cpu") where JAX runs on the CPU
+def default_impl(obs_type: str = "state") -> str:
+    """The physics backend for `obs_type` here: MuJoCo's C engine ("cpu") where JAX runs on the CPU
     (the fastest there: docs/performance.md), Warp on an accelerator (it renders, and is faster
     than MJX's JAX backend), JAX where Warp is not installed."""
-    del obs
+    del obs_type
     import jax
 
     if jax.default_backend() == "cpu":
@@ -79,16 +79,16 @@ def default_impl(obs: str = "state") -> str:
     return "warp"
 
 
-def check_choice(task: str, obs: str, impl: str | None) -> str:
-    """The canonical task name; raises ValueError for an unknown task, obs or impl, or pixels
+def check_choice(task: str, obs_type: str, impl: str | None) -> str:
+    """The canonical task name; raises ValueError for an unknown task, obs_type or impl, or pixels
     on MJX's JAX backend. `impl=None` (the default backend) is accepted."""
     name = canonical_task(task)
-    if obs not in OBS_MODES:
-        raise ValueError(f"obs must be one of {OBS_MODES}, got {obs!r}")
+    if obs_type not in OBS_TYPES:
+        raise ValueError(f"obs_type must be one of {OBS_TYPES}, got {obs_type!r}")
     if impl is not None and impl not in IMPLS:
         raise ValueError(f"impl must be one of {IMPLS} (or None: mjx_envs.default_impl()), "
                          f"got {impl!r}")
-    if obs == "pixels" and impl == "jax":
-        raise ValueError("obs='pixels' needs impl='cpu' or 'warp': MJX's JAX backend cannot "
+    if obs_type == "pixels" and impl == "jax":
+        raise ValueError("obs_type='pixels' needs impl='cpu' or 'warp': MJX's JAX backend cannot "
                          "render (Warp renders for both)")
     return name

@@ -6,7 +6,7 @@ A Warp render context is built for a fixed number of worlds: `Renderer(env, num_
 renders batches of `num_worlds` envs, and with `num_runs=R` also R vmapped runs of them in one
 call (the context then holds R x num_worlds worlds; a `jax.vmap` over exactly R runs, as
 `fac_jax.make_train(cfg, runs=R)` does, flattens runs and envs for the renderer).
-`Renderer(env, 1)` renders one env (what `mjx_envs.make(..., obs="pixels")` uses). A batch of
+`Renderer(env, 1)` renders one env (what `mjx_envs.make(..., obs_type="pixels")` uses). A batch of
 another size raises a ValueError before anything is compiled.
 
 Render contexts outlive their renderers: a compiled program names its context by a key and

@@ -223,7 +223,7 @@ class SawyerVecEnv(EpisodeSizes):
         self.action_repeat = int(action_repeat)
         self.horizon = int(horizon)
         self.frame_stack = int(frame_stack)
-        self.obs_mode = "state"
+        self.obs_type = "state"
         self.seed = int(seed)
         self._host = _SawyerBatch(self.task, self.num_envs, self.action_repeat, self.horizon,
                                 self.seed)
@@ -302,15 +302,15 @@ class SawyerVecEnv(EpisodeSizes):
 
 
 def make_sawyer_vec(task: str, num_envs: int, *, action_repeat: int = 2, horizon: int | None = None,
-                  seed: int = 0, obs: str = "state", frame_stack: int = 3) -> SawyerVecEnv:
+                  seed: int = 0, obs_type: str = "state", frame_stack: int = 3) -> SawyerVecEnv:
     """`num_envs` original Meta-World Sawyer envs of `task` ("drawer-close" or
     "drawer-close-v3"), VecEnv-compatible and callable inside jit / lax.scan (not vmap).
     `horizon`: env steps per episode (default: the task's, as `make_vec`); `seed`: mixed into
-    every reset's seeds; `obs`: "state" only; `frame_stack`: kept for the interface (state obs
+    every reset's seeds; `obs_type`: "state" only; `frame_stack`: kept for the interface (state obs
     are not stacked, as in make_vec)."""
-    if obs != "state":
-        raise ValueError(f"the Meta-World Sawyer env gives state observations only (obs='state'), "
-                         f"got obs={obs!r}; pixels need our MJX port (mjx_envs.make_vec)")
+    if obs_type != "state":
+        raise ValueError(f"the Meta-World Sawyer env gives state observations only (obs_type='state'), "
+                         f"got obs_type={obs_type!r}; pixels need our MJX port (mjx_envs.make_vec)")
     name = canonical_metaworld_task(task)
     if not isinstance(num_envs, int) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")

@@ -39,7 +39,7 @@ def check_step_inputs(num_envs: int, state: State, action, what: str) -> jax.Arr
 class VecEnv(EpisodeSizes):
     """The batched env of `make_vec` (module docstring); a `mjx_envs.BatchedEnv`."""
 
-    def __init__(self, env, num_envs: int, *, obs: str, action_repeat: int, frame_stack: int,
+    def __init__(self, env, num_envs: int, *, obs_type: str, action_repeat: int, frame_stack: int,
                  horizon: int, lazy_reset: bool = True, num_runs: int = 1,
                  vmap_axis: str | None = None):
         if num_envs < 1:
@@ -48,7 +48,7 @@ class VecEnv(EpisodeSizes):
             raise ValueError(f"frame_stack must be >= 1, got {frame_stack}")
         self.task_env = env
         self.num_envs = int(num_envs)
-        self.obs_mode = obs
+        self.obs_type = obs_type
         self.action_repeat = int(action_repeat)
         self.frame_stack = int(frame_stack)
         self.horizon = int(horizon)
@@ -65,7 +65,7 @@ class VecEnv(EpisodeSizes):
         self._inner = ActionRepeat(EpisodeLimit(env, horizon), action_repeat)
         self._auto = AutoReset(self._inner)
         self.num_runs = int(num_runs)
-        self.renderer = (Renderer(env, num_envs, num_runs=num_runs) if obs == "pixels"
+        self.renderer = (Renderer(env, num_envs, num_runs=num_runs) if obs_type == "pixels"
                          else None)
 
     @property

@@ -10,7 +10,7 @@ consecutive pair, and its last observation as the goal; r = 0 at the goal, else 
 The goal at use time is the mean embedding of the training episodes' final observations of
 the task. Works on the 39-float state (`reads="state"`) or on 84x84 frames (`reads="pixels"`).
 
-    python -m priors.vip --tasks drawer-open drawer-close --obs state --out vip.msgpack
+    python -m priors.vip --tasks drawer-open drawer-close --obs-type state --out vip.msgpack
     priors.make_value("vip:vip.msgpack")
 """
 
@@ -51,7 +51,7 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
     (other resets and noise): (train pairs, held-out pairs)."""
     prior = make_policy(source, task)
     venv = mjx_envs.make_vec(task, episodes + held_out, action_repeat=1, frame_stack=1,
-                             obs="pixels" if pixels else "state")
+                             obs_type="pixels" if pixels else "state")
 
     def run(key):  # reset and actions from the one key; one step short of the horizon
         return rollout(venv, prior, (key, key), steps=venv.episode_steps - 1,
@@ -166,7 +166,7 @@ def main(argv=None) -> None:
                                 "loss, held-out progress ranking per task) beside them as .json.")
     p.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
     p.add_argument("--source", default="expert+uniform(0.2)")
-    p.add_argument("--obs", choices=("state", "pixels"), default="state")
+    p.add_argument("--obs-type", choices=("state", "pixels"), default="state")
     p.add_argument("--episodes", type=int, default=32, help="rollouts per task")
     p.add_argument("--eval-episodes", type=int, default=16,
                    help="more rollouts per task (other resets and noise), held out for the "
@@ -183,7 +183,7 @@ def main(argv=None) -> None:
         p.error(str(e))
     if min(a.episodes, a.eval_episodes, a.steps) < 1:
         p.error("--episodes, --eval-episodes and --steps must be >= 1")
-    pixels = a.obs == "pixels"
+    pixels = a.obs_type == "pixels"
     data, held_out = {}, {}
     for tid, t in zip(tids, a.tasks):
         data[tid], held_out[tid] = collect_episodes(t, a.source, a.episodes, pixels, a.seed,
@@ -196,7 +196,7 @@ def main(argv=None) -> None:
     with open(a.out, "wb") as f:
         f.write(serialization.msgpack_serialize({"phi": serialization.to_state_dict(params),
                                                  "goals": np.asarray(goals), "pixels": pixels}))
-    record = {"out": a.out, "obs": a.obs, "tasks": a.tasks, "source": a.source,
+    record = {"out": a.out, "obs_type": a.obs_type, "tasks": a.tasks, "source": a.source,
               "steps": a.steps, "seed": a.seed, "final_loss": loss,
               "episodes": {mjx_envs.TASK_IDS[k]: len(v) for k, v in data.items()},
               "held_out_ranking": progress_ranking(vip_value(params, goals, pixels), obs_of),

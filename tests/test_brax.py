@@ -32,7 +32,7 @@ def test_brax_env_api_and_registry():
     register()  # again is harmless
     assert isinstance(envs.get_environment("door-open", impl="cpu"), type(env))
     with pytest.raises(ValueError, match="state observations only"):
-        brax_env("drawer-close", obs="pixels")
+        brax_env("drawer-close", obs_type="pixels")
 
 
 def test_first_success_counts_each_succeeding_episode_once_under_brax_wrappers():
@@ -100,4 +100,4 @@ def test_brax_ppo_and_sac_in_a_sweep_write_fac_metrics(tmp_path):
     assert variants == {"Brax PPO", "Brax SAC"}
     # pixel sweeps leave the Brax variants out
     from fac_jax.sweep import expand
-    assert expand(grid, extra={"obs": "pixels"}) == []
+    assert expand(grid, extra={"obs_type": "pixels"}) == []

@@ -93,7 +93,7 @@ def test_cpu_pixels_match_warp_rendering():
     """C-engine poses rendered by Warp: the same picture as the Warp backend's."""
     imgs = {}
     for impl in ("cpu", "warp"):
-        v = mjx_envs.make_vec("door-open", 2, impl=impl, obs="pixels", horizon=4)
+        v = mjx_envs.make_vec("door-open", 2, impl=impl, obs_type="pixels", horizon=4)
         s = jax.jit(v.reset)(jax.random.key(0))
         s = jax.jit(v.step)(s, jnp.tile(jnp.array([[0.0, 1.0, -0.5, -1.0]]), (2, 1)))
         imgs[impl] = np.asarray(s.obs).astype(int)

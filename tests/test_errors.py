@@ -8,9 +8,9 @@ from tests.conftest import compiled
 
 @pytest.mark.parametrize("kwargs, msg", [
     (dict(task="drawer-opn"), "unknown task"),
-    (dict(task="drawer-open", obs="rgb"), "obs must be"),
+    (dict(task="drawer-open", obs_type="rgb"), "obs_type must be"),
     (dict(task="drawer-open", impl="cuda"), "impl must be"),
-    (dict(task="drawer-open", obs="pixels", impl="jax"), "needs impl='cpu' or 'warp'"),
+    (dict(task="drawer-open", obs_type="pixels", impl="jax"), "needs impl='cpu' or 'warp'"),
     (dict(task="drawer-open", frictionless=True), "unsupported option"),
 ])
 def test_make_rejects_bad_input(kwargs, msg):
@@ -74,7 +74,7 @@ def test_fac_train_loads_warp_only_where_the_run_uses_it():
     state_cpu = TrainConfig(impl="cpu")
     assert not cli._uses_warp(state_cpu, video=False)  # the README's first command
     assert cli._uses_warp(state_cpu, video=True)  # the video renders with Warp
-    assert cli._uses_warp(dataclasses.replace(state_cpu, obs="pixels"), video=False)
+    assert cli._uses_warp(dataclasses.replace(state_cpu, obs_type="pixels"), video=False)
     assert cli._uses_warp(dataclasses.replace(state_cpu, impl="warp"), video=False)
 
 

@@ -3,6 +3,7 @@ seeds, and resumes bitwise."""
 
 import csv
 import dataclasses
+import json
 import os
 import signal
 import subprocess
@@ -26,7 +27,7 @@ def test_bad_configs_fail_before_compile():
     for cfg, msg in [
         (dataclasses.replace(TINY, agent=dataclasses.replace(TINY.agent, utd=0.25)), "whole number"),
         (C.replace_path(TINY, "prior.policy", "expert+flip"), "unknown corruption"),
-        (dataclasses.replace(TINY, obs="rgb"), "obs must be"),
+        (dataclasses.replace(TINY, obs_type="rgb"), "obs_type must be"),
         (C.replace_path(TINY, "agent.reward", "dense"), "agent.reward"),
         (C.replace_path(TINY, "agent.encoder_dtype", "float16"), "encoder_dtype"),
     ]:
@@ -101,6 +102,9 @@ def test_resume_ends_where_the_uninterrupted_run_does(tmp_path):
     runner.train_to_dir(TINY, str(cut), video=False, progress=False, stop_after_chunks=1)  # "killed"
     with pytest.raises(FileExistsError):
         runner.train_to_dir(TINY, str(cut), video=False, progress=False)
+    old = json.loads((cut / "config.json").read_text())
+    old["obs"] = old.pop("obs_type")  # a run written before obs was renamed obs_type
+    (cut / "config.json").write_text(json.dumps(old))
     resumed = runner.train_to_dir(TINY, str(cut), resume=True, video=False, progress=False)
     assert [r["frames"] for r in rows] == [r["frames"] for r in resumed] == [24, 48]
     for a, b in zip(rows, resumed):

@@ -218,7 +218,7 @@ def test_render(next_env, same_env):
 
 
 def test_pixels_same_step():
-    env = mg.make_vec(TASK, N, impl="cpu", obs="pixels", frame_stack=2, horizon=2,
+    env = mg.make_vec(TASK, N, impl="cpu", obs_type="pixels", frame_stack=2, horizon=2,
                       autoreset_mode=AutoresetMode.SAME_STEP)
     assert env.single_observation_space == gymnasium.spaces.Box(0, 255, (84, 84, 6), np.uint8)
     obs, _ = env.reset(seed=0)
@@ -237,7 +237,7 @@ def test_clear_errors(next_env):
            (dict(render_mode="human"), "render_mode"),
            (dict(impl="jax", render_mode="rgb_array"), "impl='cpu' or 'warp'"),
            (dict(num_runs=2), "num_runs"), (dict(horizon=5, max_episode_steps=5), "not both"),
-           (dict(obs="rgb"), "obs must be")]
+           (dict(obs_type="rgb"), "obs_type must be")]
     for kwargs, match in bad:
         with pytest.raises(ValueError, match=match):
             mg.make_vec(**({"task": TASK, "num_envs": N} | kwargs))

@@ -75,8 +75,8 @@ def test_expert_matches_metaworld_policy_near_the_hammer(seed):
 
 
 @pytest.mark.parametrize("obs", ["state", "pixels"])
-def test_make_vec_both_obs_modes(obs):
-    v = mjx_envs.make_vec("hammer-v3", 2, obs=obs, horizon=4)
+def test_make_vec_both_obs_types(obs):
+    v = mjx_envs.make_vec("hammer-v3", 2, obs_type=obs, horizon=4)
     assert v.horizon == 4 and v.task_env.spec.name == "hammer"
     s = jax.jit(v.reset)(jax.random.key(0))
     s1 = jax.jit(v.step)(s, jnp.tile(jnp.array([[0.0, 1.0, -1.0, 0.8]]), (2, 1)))

@@ -8,7 +8,7 @@ import pytest
 from fac_jax import TrainConfig, make_train
 from fac_jax.config import AgentConfig
 
-TINY = TrainConfig(task="drawer-close", obs="pixels", num_envs=2, eval_episodes=2, frames=64,
+TINY = TrainConfig(task="drawer-close", obs_type="pixels", num_envs=2, eval_episodes=2, frames=64,
                    seed_frames=8, replay_size=200, eval_every_frames=32,
                    success_buffer_episodes=4,
                    agent=AgentConfig(hidden_dim=32, batch_size=8, feature_dim=8))
@@ -41,7 +41,7 @@ def test_two_vmapped_pixel_runs_equal_each_run_alone():
 def test_a_pixel_renderer_made_for_two_runs_refuses_another_count():
     import mjx_envs
 
-    v = mjx_envs.make_vec("drawer-close", 2, obs="pixels", num_runs=2, lazy_reset=False)
+    v = mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", num_runs=2, lazy_reset=False)
     with pytest.raises(ValueError, match="num_runs=3"):
         jax.eval_shape(jax.vmap(v.reset), jax.random.split(jax.random.key(0), 3))
 
@@ -63,9 +63,9 @@ def test_vmapped_pixel_envs_reset_lazily_across_copies():
         one = lambda k, acts: jax.lax.scan(body, v.reset(k), acts)[1]  # noqa: E731
         return jax.jit(jax.vmap(one, axis_name=axis, in_axes=(0, 1)))(keys, actions)
 
-    every = rollout(mjx_envs.make_vec("drawer-close", 2, obs="pixels", num_runs=2,
+    every = rollout(mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", num_runs=2,
                                       lazy_reset=False), None)
-    lazy = rollout(mjx_envs.make_vec("drawer-close", 2, obs="pixels", num_runs=2,
+    lazy = rollout(mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", num_runs=2,
                                      vmap_axis="copies"), "copies")
     assert np.asarray(every[2]).sum() >= 4  # both copies' envs finished an episode
     for name, a, b in zip(("obs", "final_obs", "done", "reward"), every, lazy):

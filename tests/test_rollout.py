@@ -17,14 +17,14 @@ def test_vec_env_satisfies_the_contract_and_counts_agent_steps():
     v = mjx_envs.make_vec("drawer-close", 2, action_repeat=2, impl="cpu")
     assert isinstance(v, BatchedEnv) and not isinstance(object(), BatchedEnv)
     assert (v.horizon, v.action_repeat, v.episode_steps) == (125, 2, 63)
-    assert v.task_id == mjx_envs.task_id("drawer-close") and v.obs_mode == "state"
+    assert v.task_id == mjx_envs.task_id("drawer-close") and v.obs_type == "state"
     assert mjx_envs.make_vec("button-press-topdown", 1, impl="cpu").episode_steps == 88  # 175
     assert mjx_envs.make_vec("drawer-close", 1, action_repeat=3, horizon=7,
                              impl="cpu").episode_steps == 3
     assert [mjx_envs.episode_steps(h, r) for h, r in ((125, 2), (125, 1), (6, 3))] == [63, 125, 2]
     s = v.reset(jax.random.key(0))
     assert v.state_obs(s) is s.obs and v.final_state_obs(s) is s.info["final_obs"]
-    pix = mjx_envs.make_vec("drawer-close", 2, obs="pixels", horizon=4, impl="cpu")
+    pix = mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", horizon=4, impl="cpu")
     assert isinstance(pix, BatchedEnv) and pix.episode_steps == 2
     s = pix.reset(jax.random.key(0))
     assert pix.state_obs(s).shape == (2, mjx_envs.OBS_SIZE) and s.obs.shape == (2, 84, 84, 9)

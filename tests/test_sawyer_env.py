@@ -25,7 +25,7 @@ def _expert(task):
 
 def test_interface_and_shapes():
     env = make_sawyer_vec("drawer-close-v3", 2)
-    assert (env.num_envs, env.horizon, env.action_repeat, env.obs_mode) == (2, 125, 2, "state")
+    assert (env.num_envs, env.horizon, env.action_repeat, env.obs_type) == (2, 125, 2, "state")
     assert env.observation_shape == (39,) and env.action_size == 4 and env.frame_stack == 3
     assert make_sawyer_vec("button-press-topdown", 1).horizon == 175
     assert make_sawyer_vec("drawer-close", 1, horizon=7, action_repeat=3).horizon == 7
@@ -118,7 +118,7 @@ def test_expert_succeeds_in_jit_scan_and_state_continues():
 
 def test_errors():
     with pytest.raises(ValueError, match="state observations only"):
-        make_sawyer_vec("drawer-close", 2, obs="pixels")
+        make_sawyer_vec("drawer-close", 2, obs_type="pixels")
     with pytest.raises(ValueError, match="unknown Meta-World task"):
         make_sawyer_vec("drawer-shut", 2)
     with pytest.raises(ValueError, match="num_envs"):
@@ -144,7 +144,7 @@ def test_make_train_on_host_env():
     import fac_jax
     from fac_jax.config import AgentConfig, TrainConfig
 
-    cfg = TrainConfig(task="drawer-close", obs="state", num_envs=2, eval_episodes=2, frames=64,
+    cfg = TrainConfig(task="drawer-close", obs_type="state", num_envs=2, eval_episodes=2, frames=64,
                       seed_frames=0, eval_every_frames=64, replay_size=2000,
                       success_buffer_episodes=4,
                       agent=AgentConfig(hidden_dim=32, feature_dim=16, batch_size=16, utd=1.0))

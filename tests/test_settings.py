@@ -25,6 +25,10 @@ def test_disagreeing_or_bad_settings_fail_before_anything_runs():
         settle(TrainConfig(), ["--task", "nope"], [], "t")
     with pytest.raises(SystemExit):  # tyro: an unknown flag
         settle(TrainConfig(), ["--agent.no-such", "1"], [], "t")
+    with pytest.raises(ValueError, match="--obs is now --obs-type"):  # a renamed field
+        settle(TrainConfig(), ["--obs", "pixels"], [], "t")
+    with pytest.raises(ValueError, match="'obs'; it is now 'obs_type'"):
+        settle(TrainConfig(), [], ["obs=pixels"], "t")
 
 
 @pytest.mark.parametrize("script", ["eval_probe", "lazy_reset_bench", "determinism"])

@@ -46,7 +46,7 @@ def test_bad_grids_fail_before_compile(tmp_path):
                   extra={"prior.value": "oracle(0)", "agent.hidden_dim": 64})
     with pytest.raises(ValueError, match="PATH=VALUE"):
         parse_sets(["agent.lam"])
-    assert parse_sets(["agent.lam=10", "obs=pixels"]) == {"agent.lam": 10, "obs": "pixels"}
+    assert parse_sets(["agent.lam=10", "obs_type=pixels"]) == {"agent.lam": 10, "obs_type": "pixels"}
     assert cli.main(["sweep", "policy-noise", "--set", "agent.lam", "--out",
                      str(tmp_path / "o4")]) == 2
 
@@ -93,7 +93,7 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     progs = group(expand(g), max_runs=64)  # lr is a vmapped HParam: nan-lr joins clean
     assert sorted(len(p.runs) for p in progs) == [4, 6]
     assert [len(p.runs) for p in group(expand(g), max_runs=4)] == [4, 2, 4]
-    pixels = expand(g, extra={"obs": "pixels"})  # pixel runs batch like state runs
+    pixels = expand(g, extra={"obs_type": "pixels"})  # pixel runs batch like state runs
     assert sorted(len(p.runs) for p in group(pixels, max_runs=64, devices=2)) == [4, 6]
     # a memory cap splits a structure's programs
     assert [len(p.runs) for p in group(expand(g), 64, runs_that_fit=lambda cfg: 3)] == [

@@ -38,7 +38,7 @@ def test_a_pixel_sweep_batches_runs_and_resumes(tmp_path):
 
     grid = Grid("px", (Variant("fac"), Variant("lam 10", overrides={"agent.lam": 10.0})),
                 tasks=("drawer-close",), seeds=2, frames=48,
-                base=load_grid(GRID).base | {"obs": "pixels"})
+                base=load_grid(GRID).base | {"obs_type": "pixels"})
     assert [len(p.runs) for p in group(expand(grid), 64)] == [4]
     killed = run_grid(grid, str(tmp_path), progress=False, stop_after_chunks=1)
     assert killed["programs_run"] == 0

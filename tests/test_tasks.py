@@ -105,7 +105,7 @@ def test_scripted_policy_succeeds_with_valid_rewards(new_task):
 
 
 def test_pixels_obs(new_task):
-    env = mjx_envs.make(new_task, obs="pixels")
+    env = mjx_envs.make(new_task, obs_type="pixels")
     s = jax.jit(env.reset)(jax.random.key(0))
     assert s.obs.shape == (84, 84, 3) and s.obs.dtype == jnp.uint8
     assert s.info["state_obs"].shape == (39,)

@@ -8,7 +8,7 @@ import mjx_envs
 
 @pytest.fixture(scope="module")
 def venv():
-    v = mjx_envs.make_vec("drawer-close", 2, obs="state", action_repeat=2, horizon=4)
+    v = mjx_envs.make_vec("drawer-close", 2, obs_type="state", action_repeat=2, horizon=4)
     return v, jax.jit(v.reset), jax.jit(v.step)
 
 
@@ -38,7 +38,7 @@ def test_vec_rejects_wrong_batch(venv):
 
 
 def test_pixel_env_single_world_and_vmap_error():
-    env = mjx_envs.make("drawer-open", obs="pixels")
+    env = mjx_envs.make("drawer-open", obs_type="pixels")
     s = jax.jit(env.reset)(jax.random.key(0))
     assert s.obs.shape == (84, 84, 3) and s.obs.dtype == jnp.uint8
     assert s.info["state_obs"].shape == (39,)
@@ -68,7 +68,7 @@ def test_warp_vec_state_matches_jax_backend():
 
 
 def test_vec_pixels_frame_stack():
-    v = mjx_envs.make_vec("drawer-open", 2, obs="pixels", horizon=4)
+    v = mjx_envs.make_vec("drawer-open", 2, obs_type="pixels", horizon=4)
     s = jax.jit(v.reset)(jax.random.key(0))
     assert s.obs.shape == (2, 84, 84, 9) and s.obs.dtype == jnp.uint8
     assert s.info["state_obs"].shape == (2, 39)
@@ -89,7 +89,7 @@ def test_compiled_pixel_program_outlives_its_env():
 
     from mjx_envs.pixels import CONTEXTS
 
-    v = mjx_envs.make_vec("drawer-close", 2, obs="pixels", impl="cpu", horizon=4)
+    v = mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", impl="cpu", horizon=4)
     s = jax.jit(v.reset)(jax.random.key(0))
     step = jax.jit(v.step).lower(s, jnp.zeros((2, mjx_envs.ACTION_SIZE))).compile()
     first = step(s, jnp.zeros((2, mjx_envs.ACTION_SIZE)))
@@ -99,5 +99,5 @@ def test_compiled_pixel_program_outlives_its_env():
     np.testing.assert_array_equal(np.asarray(first.obs), np.asarray(again.obs))
     assert int(np.asarray(again.obs).max()) > 0
     made = CONTEXTS.created
-    mjx_envs.make_vec("drawer-close", 2, obs="pixels", impl="cpu", horizon=4)
+    mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", impl="cpu", horizon=4)
     assert CONTEXTS.created == made  # the freed context was handed on

@@ -61,17 +61,17 @@ keep_trace() {  # keep_trace TRACE_DIR NAME: the newest trace and the program's 
   [[ -n $t ]] && cp "${t#* }" "$results/$2.trace.json.gz"
   [[ -f $1/program.hlo.txt.gz ]] && cp "$1/program.hlo.txt.gz" "$results/$2.hlo.txt.gz"; true
 }
-px="bench train --task drawer-close --obs pixels"
+px="bench train --task drawer-close --obs-type pixels"
 bf="--set agent.encoder_dtype=bfloat16"
 for s in $steps; do case $s in
-  warmup) run 240 warmup $(fac bench env --task drawer-close --impl warp --obs pixels \
+  warmup) run 240 warmup $(fac bench env --task drawer-close --impl warp --obs-type pixels \
             --num-envs 16 --steps 2)
           [[ -d ~/.cache/warp ]] && tar -C ~/.cache/warp -czf "$results/warp-cache.tgz" . ;;
   pix1)   run 300 pix1 $(fac $px --runs 1 --iterations 100) ;;  # pays Warp's build if first
   pixR)   run 240 pixR $(fac $px --runs 16 --iterations 30) ;;
   pix1bf) run 150 pix1bf $(fac $px --runs 1 --iterations 100 $bf) ;;
   pixRbf) run 240 pixRbf $(fac $px --runs 16 --iterations 30 $bf) ;;
-  lazy)   run 300 lazy bash -c "python experiments/lazy_reset_bench.py --obs pixels --runs 16 \
+  lazy)   run 300 lazy bash -c "python experiments/lazy_reset_bench.py --obs-type pixels --runs 16 \
             --iterations 20 --repeats 1 && python experiments/lazy_reset_bench.py --runs 64 \
             --iterations 63 --repeats 1" ;;
   prof)   tr=$(mktemp -d); run 200 prof $(fac $px --runs --iterations 10 --profile "$tr")
@@ -79,15 +79,15 @@ for s in $steps; do case $s in
   profR)  tr=$(mktemp -d); run 300 profR $(fac $px --runs --profile-runs 16 --iterations 4 \
             --profile "$tr")
           keep_trace "$tr" prof-16 ;;
-  determinism) run 300 determinism python experiments/determinism.py --obs state pixels \
+  determinism) run 300 determinism python experiments/determinism.py --obs-type state pixels \
             --iterations 300
           XLA_FLAGS="${XLA_FLAGS:-} --xla_gpu_deterministic_ops=true" run 300 determinism-xla \
-            python experiments/determinism.py --obs state pixels --iterations 300 ;;
+            python experiments/determinism.py --obs-type state pixels --iterations 300 ;;
   prec)   for p in default tensorfloat32 highest; do
             JAX_DEFAULT_MATMUL_PRECISION=$p run 120 prec-$p python \
               experiments/drqv2_update_bench.py --runs 1 --encoder-dtype float32 --repeats 2
           done ;;
-  state)  run 240 state $(fac bench train --task drawer-close --obs state --runs 1 16 64 \
+  state)  run 240 state $(fac bench train --task drawer-close --obs-type state --runs 1 16 64 \
             --iterations 100) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
           else d=""; echo "no drqv2.py in $drqv2: ours only" | tee -a "$results/log.txt"; fi

@@ -14,7 +14,7 @@ sizes=${SIZES:-"1024 4096 16384"}
 for c in $combos; do
   impl=${c%%:*}; obs=${c##*:}
   for n in $sizes; do
-    python -m fac_jax.cli bench env --task "${TASK:-drawer-open}" --impl "$impl" --obs "$obs" \
+    python -m fac_jax.cli bench env --task "${TASK:-drawer-open}" --impl "$impl" --obs-type "$obs" \
       --num-envs "$n" --steps "${STEPS:-50}" 2>>"$dir/env-bench.log" | tee -a "$jsonl" \
       || echo "{\"impl\": \"$impl\", \"obs\": \"$obs\", \"num_envs\": $n, \"error\": true}" | tee -a "$jsonl"
   done

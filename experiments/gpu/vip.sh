@@ -20,7 +20,7 @@ tasks="drawer-open drawer-close button-press-topdown window-close door-open door
   bin-picking hammer"
 for obs in ${OBS:-pixels state}; do
   echo "== vip $obs start $(date -u +%T)" | tee -a "$dir/log.txt"
-  (cd "$here" && timeout "${TIMEOUT:-540}" python -m priors.vip --obs "$obs" --tasks $tasks \
+  (cd "$here" && timeout "${TIMEOUT:-540}" python -m priors.vip --obs-type "$obs" --tasks $tasks \
      --episodes "${EPISODES:-32}" --steps "${STEPS:-16000}" --out "$dir/vip-$obs.msgpack") \
     2>> "$dir/stderr.txt" | grep --line-buffered '^{' | tee -a "$dir/vip.jsonl"
   echo "== vip $obs end rc=${PIPESTATUS[0]} $(date -u +%T)" | tee -a "$dir/log.txt"

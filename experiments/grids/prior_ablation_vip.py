@@ -5,7 +5,7 @@ our default staged `oracle` potential.
     fac sweep experiments/grids/prior_ablation_vip.py --tasks door-open
 
 The shipped weights were trained on door-open only (python -m priors.vip --tasks door-open
---obs state --out experiments/results/priors/vip-state-door-open.msgpack); for other tasks
+--obs-type state --out experiments/results/priors/vip-state-door-open.msgpack); for other tasks
 train a VIP on them and point VIP at it.
 """
 

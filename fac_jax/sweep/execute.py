@@ -54,11 +54,9 @@ def check_run_dirs(out: str, runs: list[Run]) -> None:
     before anything compiles)."""
     for r in runs:
         path = os.path.join(run_dir(out, r), "config.json")
-        if os.path.exists(path):
-            with open(path) as f:
-                if json.load(f) != json.loads(run_config_json(r)):
-                    raise ValueError(f"{path} holds a different config than this sweep's run "
-                                     f"{r.name}; use another --out or delete that folder")
+        if os.path.exists(path) and not run_files.same_config(path, run_config_json(r)):
+            raise ValueError(f"{path} holds a different config than this sweep's run "
+                             f"{r.name}; use another --out or delete that folder")
 
 
 def make_mesh(devices=None) -> Mesh:
@@ -97,7 +95,7 @@ def runs_that_fit(cfg, mesh: Mesh, fraction: float = 0.8) -> int:
     if per_device < 1:
         gib = lambda b: f"{b / 2**30:.2f} GiB"  # noqa: E731
         raise ValueError(
-            f"one {cfg.task} {cfg.obs} run needs ~{gib(need['total_bytes'])} (train state "
+            f"one {cfg.task} {cfg.obs_type} run needs ~{gib(need['total_bytes'])} (train state "
             f"{gib(need['state_bytes'])}: replay, success buffer, networks; update working set "
             f"{gib(need['work_bytes'])}) but a device holds {gib(have)} ({fraction:.0%} of its "
             "memory); lower replay_size (or success_buffer_episodes, num_envs, batch size)")

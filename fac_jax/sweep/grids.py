@@ -4,7 +4,7 @@ A grid is variants x tasks x seeds. A variant is a preset plus dotted config ove
 (`{"prior.policy": "expert+invert(0.2)"}`), or, with `kind="prior"`, the prior policy alone
 (evaluated, never trained) or, with `kind="bc"`, an actor behaviour-cloned on prior demos and
 evaluated without RL, or, with `kind="brax-ppo"` / `"brax-sac"`, Brax's own trainer on the
-run's task, frames, seed and evaluation settings (state obs only: with obs=pixels such variants
+run's task, frames, seed and evaluation settings (state obs only: with obs_type=pixels such variants
 are left out). A GRID file is a Python file defining `GRID = Grid(...)`.
 """
 

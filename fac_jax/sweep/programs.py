@@ -83,7 +83,7 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
                 cfg = C.replace_paths(C.preset(v.preset),
                                       {k: x for k, x in over.items() if k not in own})
                 res = C.resolve(cfg)
-                if brax and cfg.obs != "state":
+                if brax and cfg.obs_type != "state":
                     continue  # Brax's trainers take state vectors
                 for s in range(seeds):
                     c = dataclasses.replace(cfg, seed=cfg.seed + s)
