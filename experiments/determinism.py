@@ -83,7 +83,8 @@ def env_twice(cfg: C.TrainConfig, steps: int) -> dict:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--obs-type", nargs="+", choices=("state", "pixels"), default=["state", "pixels"])
+    ap.add_argument("--obs-type", nargs="+", choices=("state", "pixels"),
+                    default=["state", "pixels"])
     ap.add_argument("--iterations", type=int, default=300, help="agent steps of all envs")
     add_set_argument(ap)
     args, rest = ap.parse_known_args(argv)

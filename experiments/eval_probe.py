@@ -34,7 +34,7 @@ import jax.numpy as jnp
 from fac_jax import losses, run_files
 from fac_jax.config import TrainConfig
 from fac_jax.settings import FIELDS_HELP, add_set_argument, settle
-from fac_jax.train import RUNS_AXIS, make_train
+from fac_jax.train import make_train
 from priors.experts import expert_action
 
 
@@ -144,7 +144,7 @@ def main(argv=None) -> None:
     init = jax.jit(trainer.init)
     run = jax.jit(lambda ts: trainer.run(ts, chunk))
     # the probe is one run's function of the trainer's setup: batched as make_train batches
-    probe = jax.jit(jax.vmap(make_probe(trainer, args.noise, args.prior_p), axis_name=RUNS_AXIS))
+    probe = jax.jit(jax.vmap(make_probe(trainer, args.noise, args.prior_p)))
     seeds = list(range(args.first_seed, args.first_seed + n))
     ts, t0 = init(jnp.stack([jax.random.key(s) for s in seeds])), time.perf_counter()
     for it in range(chunk, total + 1, chunk):

@@ -42,7 +42,8 @@ def main(argv=None) -> int:
     for _ in range(args.repeats):
         for lazy in (False, True):
             if args.env_only:
-                out = bench_env(cfg.task, cfg.num_envs, obs_type=cfg.obs_type, steps=args.iterations,
+                out = bench_env(cfg.task, cfg.num_envs, obs_type=cfg.obs_type,
+                                steps=args.iterations,
                                 action_repeat=cfg.action_repeat, runs=args.runs,
                                 lazy_resets=lazy)
             else:

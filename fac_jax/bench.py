@@ -20,7 +20,7 @@ import mjx_envs
 from fac_jax import config as C
 from fac_jax.agent import Networks, update
 from fac_jax.trace import summarize_trace
-from fac_jax.train import RUNS_AXIS, make_train
+from fac_jax.train import make_train
 
 # Dense peak rates per card (NVIDIA's data sheets, SXM parts): FLOP/s for float32 matmuls and
 # convolutions on tensor cores (TF32, XLA's default on these cards), for bfloat16, and HBM
@@ -37,13 +37,12 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs_type: st
     `profile`: a directory; one more timed rollout is traced there (jax.profiler) and the
     result gains `trace`: GPU time per kernel category (sim, render, xla). `runs` > 1: that
     many copies of the batch vmapped, as a sweep's runs are; `lazy_resets` False resets them
-    on every step (what a vmap without `vmap_axis` does)."""
+    on every step."""
     if steps < 1 or runs < 1:
         raise ValueError(f"steps and runs must be >= 1, got {steps}, {runs}")
-    axis = RUNS_AXIS if runs > 1 and lazy_resets else None
-    env = mjx_envs.make_vec(task, num_envs, obs_type=obs_type, impl=impl, action_repeat=action_repeat,
-                            num_runs=runs, max_worlds=num_envs * runs,
-                            lazy_reset=runs == 1 or lazy_resets, vmap_axis=axis)
+    env = mjx_envs.make_vec(task, num_envs, obs_type=obs_type, impl=impl,
+                            action_repeat=action_repeat,
+                            max_worlds=num_envs * runs, lazy_reset=runs == 1 or lazy_resets)
 
     def rollout(state, key):
         def body(s, k):
@@ -52,7 +51,7 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs_type: st
         return jax.lax.scan(body, state, jax.random.split(key, steps))
 
     if runs > 1:  # each copy its own keys
-        vmapped = jax.vmap(rollout, axis_name=axis)
+        vmapped = jax.vmap(rollout)
         run = jax.jit(lambda s, k: vmapped(s, jax.random.split(k, runs)))
         state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.key(0), runs))
     else:
@@ -74,11 +73,12 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs_type: st
         with jax.profiler.trace(profile, create_perfetto_trace=True):
             jax.block_until_ready(compiled(out[0], jax.random.key(3)))
         extra["trace"] = summarize_trace(profile, time.perf_counter() - t0)
-    return extra | {"task": mjx_envs.canonical_task(task), "num_envs": num_envs, "obs_type": obs_type,
-            "impl": env.task_env.impl, "action_repeat": action_repeat, "runs": runs,
-            "resets": "lazy" if lazy_resets or runs == 1 else "every step",
-            "env_steps_per_s": n * steps / run_s, "compile_s": compile_s, "timed_steps": steps,
-            "device": str(jax.devices()[0]), "backend": jax.default_backend()}
+    return extra | {
+        "task": mjx_envs.canonical_task(task), "num_envs": num_envs, "obs_type": obs_type,
+        "impl": env.task_env.impl, "action_repeat": action_repeat, "runs": runs,
+        "resets": "lazy" if lazy_resets or runs == 1 else "every step",
+        "env_steps_per_s": n * steps / run_s, "compile_s": compile_s, "timed_steps": steps,
+        "device": str(jax.devices()[0]), "backend": jax.default_backend()}
 
 
 def _steady(cfg: C.TrainConfig | C.Resolved, **agent) -> C.Resolved:

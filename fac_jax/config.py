@@ -139,8 +139,8 @@ def replace_paths(cfg, overrides: dict):
 
 
 def parse_sets(items: list[str]) -> dict:
-    """["agent.lam=10", "obs_type=pixels"] -> {"agent.lam": 10, "obs_type": "pixels"}: each value read
-    as JSON where it parses (numbers, booleans, null), else kept as a string."""
+    """["agent.lam=10", "obs_type=pixels"] -> {"agent.lam": 10, "obs_type": "pixels"}: each value
+    read as JSON where it parses (numbers, booleans, null), else kept as a string."""
     out = {}
     for item in items:
         path, eq, value = item.partition("=")

@@ -26,12 +26,13 @@ from flax import struct
 
 import mjx_envs
 import priors
+from mjx_envs.vec import any_over_copies
 from fac_jax import buffers, losses
 from fac_jax.agent import AgentState, HParams, Networks, update
 from fac_jax.config import Resolved, TrainConfig, resolve
 from fac_jax.warmup import collect_prior_demos, pretrain_actor
 
-__all__ = ["RUNS_AXIS", "Setup", "Sizes", "TrainState", "Trainer", "make_train", "run_memory_bytes"]
+__all__ = ["Setup", "Sizes", "TrainState", "Trainer", "make_train", "run_memory_bytes"]
 
 
 @struct.dataclass
@@ -85,7 +86,6 @@ class Setup:
     priors: dict   # {"policy", "value", "success"}
     sizes: Sizes
     task_id: int   # the prior input's task index
-    runs_axis: str | None = None  # the axis_name of make_train's vmap over runs, if any
 
     @property
     def pixels(self) -> bool:
@@ -113,8 +113,6 @@ class Trainer:
     def __iter__(self):
         return iter((self.init, self.run, self.evaluate))
 
-
-RUNS_AXIS = "fac_runs"  # the axis_name of make_train's own vmap over runs
 
 
 def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=None,
@@ -147,8 +145,7 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
     su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs_type == "pixels",
                                       vmapped_runs=runs is not None),
                venv=venv, eval_env=eval_env, priors=res.priors, sizes=Sizes.of(cfg, venv),
-               task_id=venv.task_id,
-               runs_axis=None if runs is None else RUNS_AXIS)
+               task_id=venv.task_id)
 
     def init(key, hparams: HParams | None = None, prior_params: dict | None = None):
         return init_state(su, key, hparams, prior_params)
@@ -162,17 +159,14 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
 
     if runs is None:
         return Trainer(init=init, run=run, evaluate=evaluate_, setup=su)
-    vmap = lambda f: jax.vmap(f, axis_name=RUNS_AXIS)  # noqa: E731
-    return Trainer(init=vmap(init), run=lambda ts, n: vmap(lambda t: run(t, n))(ts),
-                   evaluate=vmap(evaluate_), setup=su)
+    return Trainer(init=jax.vmap(init), run=lambda ts, n: jax.vmap(lambda t: run(t, n))(ts),
+                   evaluate=jax.vmap(evaluate_), setup=su)
 
 
 def _envs(res: Resolved, runs: int | None, lazy_resets: bool):
     cfg = res.cfg
-    axis = RUNS_AXIS if runs is not None and lazy_resets else None
     kw = dict(obs_type=cfg.obs_type, impl=res.impl, action_repeat=cfg.action_repeat,
-              frame_stack=cfg.frame_stack, lazy_reset=runs is None or lazy_resets,
-              num_runs=runs or 1, vmap_axis=axis)
+              frame_stack=cfg.frame_stack, lazy_reset=runs is None or lazy_resets)
     return tuple(mjx_envs.make_vec(res.task, n, max_worlds=n * (runs or 1), **kw)
                  for n in (cfg.num_envs, cfg.eval_episodes))
 
@@ -323,11 +317,10 @@ def learn(su: Setup, ts: TrainState, ready, std, key):
     def skip(ts):
         return ts, _zeros(jax.eval_shape(do_updates, ts)[1])
 
-    if su.runs_axis is not None:
-        # the runs of one program share frames, seed frames and replay size, so `ready` is the
-        # same in all; taken across them it stays unbatched and the cond a cond (a batched
-        # predicate makes it a select that computes every seed-frame iteration's updates)
-        ready = jax.lax.pmax(ready.astype(jnp.int32), su.runs_axis) > 0
+    # the runs of one program share frames, seed frames and replay size, so `ready` is the
+    # same in all; taken across them it stays unbatched and the cond a cond (a batched
+    # predicate makes it a select that computes every seed-frame iteration's updates)
+    ready = any_over_copies(ready)
     return jax.lax.cond(ready, do_updates, skip, ts)
 
 

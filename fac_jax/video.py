@@ -34,7 +34,8 @@ def rollout_frames(cfg: TrainConfig, agent, size: int = 256, episodes: int = 4,
     from fac_jax.agent import Networks
     from mjx_envs.pixels import Renderer
 
-    env = mjx_envs.make_vec(cfg.task, episodes, obs_type=cfg.obs_type, action_repeat=cfg.action_repeat,
+    env = mjx_envs.make_vec(cfg.task, episodes, obs_type=cfg.obs_type,
+                            action_repeat=cfg.action_repeat,
                             frame_stack=cfg.frame_stack, impl=cfg.impl)
     camera = Renderer(env.task_env, episodes, size=size)
     nets = Networks(cfg.agent, cfg.obs_type == "pixels")

@@ -53,31 +53,26 @@ def make(task: str, *, obs_type: str = "state", impl: str | None = None, **overr
 
 def make_vec(task: str, num_envs: int, *, obs_type: str = "state", action_repeat: int = 2,
              frame_stack: int = 3, horizon: int | None = None, impl: str | None = None,
-             lazy_reset: bool = True, num_runs: int = 1, vmap_axis: str | None = None,
-             **overrides):
+             lazy_reset: bool = True, **overrides):
     """`num_envs` envs of `task` in the paper's training setting (action repeat 2, 3 stacked
     84x84 frames for pixels, the task's horizon in env steps: 125, or 175 for bin-picking and
-    button-press-topdown), auto-reset. frame_stack only applies to pixels. Pass
-    lazy_reset=False to vmap the VecEnv itself (e.g. over seeds), or keep it and pass
-    `vmap_axis`, the axis_name of that `jax.vmap`: resets then run only on steps where an env
-    of some copy finished (see VecEnv). With pixels,
-    `num_runs=R` sizes the renderer for R vmapped copies (runs) of the batch; the VecEnv must
-    then be vmapped over exactly R."""
+    button-press-topdown), auto-reset. frame_stack only applies to pixels. Resets are computed
+    only on steps where an env finished, under a `jax.vmap` of the VecEnv (runs, seeds) where
+    an env of any copy did; lazy_reset=False computes them every step. Vmapped over R copies
+    on Warp, pass `max_worlds=R * num_envs` (Warp's buffers are sized for that many worlds)."""
     from mjx_envs.tasks import TASK_CLASSES
     from mjx_envs.vec import VecEnv
 
     name, impl = _check(task, obs_type, impl)
     if not isinstance(num_envs, int) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
-    if not isinstance(num_runs, int) or num_runs < 1:
-        raise ValueError(f"num_runs must be a positive int, got {num_runs!r}")
     cls = TASK_CLASSES[name]
     _check_overrides(cls, overrides)
     overrides.setdefault("max_worlds", num_envs)
     env = cls(impl=impl, **overrides)
-    return VecEnv(env, num_envs, obs_type=obs_type, action_repeat=action_repeat, frame_stack=frame_stack,
-                  horizon=env.horizon if horizon is None else horizon, lazy_reset=lazy_reset,
-                  num_runs=num_runs, vmap_axis=vmap_axis)
+    return VecEnv(env, num_envs, obs_type=obs_type, action_repeat=action_repeat,
+                  frame_stack=frame_stack,
+                  horizon=env.horizon if horizon is None else horizon, lazy_reset=lazy_reset)
 
 
 def _check_overrides(cls, overrides: dict) -> None:

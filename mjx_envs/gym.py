@@ -158,7 +158,7 @@ def check_actions(actions, num_envs: int) -> np.ndarray:
 
 
 def _check_options(task: str, num_envs: int, autoreset_mode, render_mode, render_size: int,
-                   num_runs: int, impl: str | None, obs_type: str) -> AutoresetMode:
+                   impl: str | None, obs_type: str) -> AutoresetMode:
     """Checks what make_vec does not, before anything is built; returns the autoreset mode."""
     mjx_envs.canonical_task(task)
     if not isinstance(num_envs, int) or isinstance(num_envs, bool) or num_envs < 1:
@@ -175,9 +175,6 @@ def _check_options(task: str, num_envs: int, autoreset_mode, render_mode, render
                          f"{render_mode!r}")
     if not isinstance(render_size, int) or render_size < 1:
         raise ValueError(f"render_size must be a positive int, got {render_size!r}")
-    if num_runs != 1:
-        raise ValueError("num_runs is for fac_jax's vmapped runs; a Gymnasium env steps one "
-                         f"batch: leave it at 1, got {num_runs!r}")
     if render_mode is not None and (impl or mjx_envs.default_impl(obs_type)) == "jax":
         raise ValueError("render_mode='rgb_array' needs impl='cpu' or 'warp': MJX's JAX "
                          "backend cannot render")
@@ -220,8 +217,7 @@ class TaskVectorEnv(VectorEnv):
                  render_mode: str | None = None, render_size: int = 240, action_repeat: int = 1,
                  max_episode_steps: int | None = None, **kwargs):
         mode = _check_options(task, num_envs, autoreset_mode, render_mode, render_size,
-                              kwargs.get("num_runs", 1), kwargs.get("impl"),
-                              kwargs.get("obs_type", "state"))
+                              kwargs.get("impl"), kwargs.get("obs_type", "state"))
         if max_episode_steps is not None:
             kwargs["horizon"] = _horizon(max_episode_steps, action_repeat, kwargs.get("horizon"))
         self.venv = mjx_envs.make_vec(task, num_envs, action_repeat=action_repeat, **kwargs)

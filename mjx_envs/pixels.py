@@ -3,9 +3,9 @@
 Frames are drawn from the poses a state holds (geoms, cameras, lights), copied into a Warp
 data: envs on the Warp backend and on MuJoCo's C engine (`impl="cpu"`) render the same way.
 A Warp render context is built for a fixed number of worlds: `Renderer(env, num_worlds)`
-renders batches of `num_worlds` envs, and with `num_runs=R` also R vmapped runs of them in one
-call (the context then holds R x num_worlds worlds; a `jax.vmap` over exactly R runs, as
-`fac_jax.make_train(cfg, runs=R)` does, flattens runs and envs for the renderer).
+renders batches of `num_worlds` envs; under a `jax.vmap` over R copies of the batch (runs, as
+`fac_jax.make_train(cfg, runs=R)` vmaps them) it renders all R x num_worlds worlds in one call,
+from a context of that many worlds built when the vmap is first traced.
 `Renderer(env, 1)` renders one env (what `mjx_envs.make(..., obs_type="pixels")` uses). A batch of
 another size raises a ValueError before anything is compiled.
 
@@ -80,14 +80,13 @@ CONTEXTS = _ContextPool()
 class Renderer:
     """Renders one camera of an env as uint8 (H, W, 3) images."""
 
-    def __init__(self, env: FrankaTaskEnv, num_worlds: int, *, num_runs: int = 1,
-                 camera: str = PIXEL_CAMERA, size: int = IMAGE_SIZE):
+    def __init__(self, env: FrankaTaskEnv, num_worlds: int, *, camera: str = PIXEL_CAMERA,
+                 size: int = IMAGE_SIZE):
         if env.impl not in RENDER_IMPLS:
             raise ValueError(f"pixel observations need impl in {RENDER_IMPLS} (MJX's JAX "
                              f"backend cannot render); got impl={env.impl!r}")
-        if num_worlds < 1 or num_runs < 1:
-            raise ValueError(f"num_worlds and num_runs must be >= 1, got {num_worlds}, "
-                             f"{num_runs}")
+        if num_worlds < 1:
+            raise ValueError(f"num_worlds must be >= 1, got {num_worlds}")
         m = env.mj_model
         try:
             cam_id = m.camera(camera).id
@@ -95,19 +94,28 @@ class Renderer:
             raise ValueError(f"unknown camera {camera!r}; the scene has "
                              f"{[m.camera(i).name for i in range(m.ncam)]}") from None
         self.num_worlds = num_worlds
-        self.num_runs = num_runs
         self.size = size
         self._mx = env.physics.mx if env.impl == "warp" else mjx.put_model(m, impl="warp")
         self._pose_data = mjx.make_data(m, impl="warp", naconmax=1, njmax=1)
-        self._rc = CONTEXTS.take(self, m, num_worlds * num_runs, size, cam_id)
-        from mujoco.mjx.warp import render_context  # only importable with Warp installed
-
-        self._rgb_adr = int(render_context.get(self._rc.pytree()).rgb_adr.numpy()[cam_id])
+        self._m, self._cam_id = m, cam_id
+        self._contexts: dict[int, tuple] = {}  # worlds -> (render context, rgb address)
+        self._context(num_worlds)  # the unbatched batch's: a bad model fails here, not in a trace
         self._runs = self._runs_fn()
+
+    def _context(self, nworld: int) -> tuple:
+        """(render context, its rgb buffer's address) for `nworld` worlds, built on first use
+        (a vmap over R copies of the batch asks for R x num_worlds while it is traced)."""
+        if nworld not in self._contexts:
+            from mujoco.mjx.warp import render_context  # only importable with Warp installed
+
+            rc = CONTEXTS.take(self, self._m, nworld, self.size, self._cam_id)
+            adr = int(render_context.get(rc.pytree()).rgb_adr.numpy()[self._cam_id])
+            self._contexts[nworld] = (rc, adr)
+        return self._contexts[nworld]
 
     def render_batch(self, data) -> jax.Array:
         """data batched over exactly `num_worlds` worlds -> uint8 [num_worlds, H, W, 3]
-        (under a vmap over `num_runs` runs: all runs' worlds in one render)."""
+        (under a vmap over R copies: all R x num_worlds worlds in one render)."""
         batch = data.qpos.shape[0] if data.qpos.ndim == 2 else None
         if batch != self.num_worlds:
             raise ValueError(
@@ -117,27 +125,20 @@ class Renderer:
         return self._runs(poses(data))
 
     def _runs_fn(self):
-        runs, n = self.num_runs, self.num_worlds
+        n = self.num_worlds
 
         @jax.custom_batching.custom_vmap
         def render(p):
-            # outside a vmap over runs: every run draws these poses (also the shape trace)
-            flat = {k: jnp.broadcast_to(v, (runs,) + v.shape).reshape((runs * n,) + v.shape[1:])
-                    for k, v in p.items()}
-            return self._render_flat(flat)[:n]
+            return self._render_flat(p)
 
         @render.def_vmap
-        def _(axis_size, in_batched, p):
-            if axis_size != runs:
-                raise ValueError(f"this renderer was made for {runs} vmapped run(s) of {n} "
-                                 f"worlds but was vmapped over {axis_size}; pass "
-                                 f"num_runs={axis_size} (make_vec / make_train)")
+        def _(axis_size, in_batched, p):  # R copies: their worlds flattened into one render
             batched = in_batched[0]  # one entry per argument: the dict of poses
-            p = {k: v if batched[k] else jnp.broadcast_to(v, (runs,) + v.shape)
+            p = {k: v if batched[k] else jnp.broadcast_to(v, (axis_size,) + v.shape)
                  for k, v in p.items()}
-            flat = {k: v.reshape((runs * n,) + v.shape[2:]) for k, v in p.items()}
+            flat = {k: v.reshape((axis_size * n,) + v.shape[2:]) for k, v in p.items()}
             img = self._render_flat(flat)
-            return img.reshape((runs, n) + img.shape[1:]), True
+            return img.reshape((axis_size, n) + img.shape[1:]), True
 
         return render
 
@@ -148,8 +149,9 @@ class Renderer:
                                "_impl.light_xdir": p["light_xdir"]})
 
     def _render_flat(self, p: dict[str, jax.Array]) -> jax.Array:
-        """Poses of all the context's worlds, batched [W] -> uint8 [W, H, W, 3]."""
-        rc = self._rc.pytree()
+        """Poses of W worlds, batched [W] -> uint8 [W, H, W, 3] (a context of W worlds)."""
+        rc, adr = self._context(p["geom_xpos"].shape[0])
+        rc = rc.pytree()
 
         def one(q):
             d = self._warp_data(q)
@@ -157,24 +159,25 @@ class Renderer:
             packed, _, _ = mjx.render(self._mx, d, rc)
             return packed
 
-        return self._unpack(jax.vmap(one)(p))
+        return self._unpack(jax.vmap(one)(p), adr)
 
     def render_one(self, data) -> jax.Array:
         """One unbatched world -> uint8 [H, W, 3]. Needs num_worlds == 1; refuses vmap."""
-        if self.num_worlds != 1 or self.num_runs != 1:
+        if self.num_worlds != 1:
             raise ValueError("render_one needs a renderer made for 1 world")
         return _render_single(self, data)
 
     def render_unbatched(self, data) -> jax.Array:
         """One world, rendered by a 1-world context (MJX-Warp runs unbatched calls as one)."""
-        rc = self._rc.pytree()
+        rc, adr = self._context(1)
+        rc = rc.pytree()
         d = mjx.refit_bvh(self._mx, self._warp_data(poses(data)), rc)
         packed, _, _ = mjx.render(self._mx, d, rc)
-        return self._unpack(packed)[0]
+        return self._unpack(packed, adr)[0]
 
-    def _unpack(self, packed: jax.Array) -> jax.Array:
+    def _unpack(self, packed: jax.Array, adr: int) -> jax.Array:
         n = self.size * self.size
-        packed = packed[..., self._rgb_adr:self._rgb_adr + n]
+        packed = packed[..., adr:adr + n]
         rgb = jnp.stack([(packed >> 16) & 0xFF, (packed >> 8) & 0xFF, packed & 0xFF], axis=-1)
         return rgb.astype(jnp.uint8).reshape(packed.shape[:-1] + (self.size, self.size, 3))
 

@@ -207,7 +207,7 @@ def _vmap_error(what: str) -> ValueError:
     return ValueError(
         f"Sawyer env {what}: the Meta-World envs are stateful host objects (ordered "
         "io_callback) and cannot be vmapped, e.g. over seeds or runs (make_train with "
-        "num_runs > 1, or jax.vmap(init/run)). Run each seed as its own program.")
+        "runs=R, or jax.vmap(init/run)). Run each seed as its own program.")
 
 
 class SawyerVecEnv(EpisodeSizes):
@@ -309,7 +309,8 @@ def make_sawyer_vec(task: str, num_envs: int, *, action_repeat: int = 2, horizon
     every reset's seeds; `obs_type`: "state" only; `frame_stack`: kept for the interface (state obs
     are not stacked, as in make_vec)."""
     if obs_type != "state":
-        raise ValueError(f"the Meta-World Sawyer env gives state observations only (obs_type='state'), "
+        raise ValueError(f"the Meta-World Sawyer env gives state observations only "
+                         f"(obs_type='state'), "
                          f"got obs_type={obs_type!r}; pixels need our MJX port (mjx_envs.make_vec)")
     name = canonical_metaworld_task(task)
     if not isinstance(num_envs, int) or num_envs < 1:

@@ -4,7 +4,8 @@
 actions of shape [num_envs, 4]. Inside: each env is ActionRepeat(EpisodeLimit(task)), vmapped;
 finished envs are reset in place (`AutoReset.merge`), with the reset computed only on steps where
 some env finished; pixels are rendered for the whole batch by one Warp render context sized for
-`num_envs` (times `num_runs`: a VecEnv made for R runs must be vmapped over exactly R), and stacked over `frame_stack` frames (uint8 [num_envs, 84, 84, 3 * frame_stack]).
+`num_envs` (under a vmap over R copies, all R x num_envs worlds in one render), and stacked over
+`frame_stack` frames (uint8 [num_envs, 84, 84, 3 * frame_stack]).
 With pixels, the 39-float state stays in `info["state_obs"]` (priors and success detectors read
 it) and `info["final_obs"]` holds the true last frame stack of a finished episode
 (`info["final_state_obs"]` its state).
@@ -24,6 +25,20 @@ from mjx_envs.pixels import Renderer
 from mjx_envs.wrappers import AUTO_RESET_KEYS, ActionRepeat, AutoReset, EpisodeLimit, _strip
 
 
+@jax.custom_batching.custom_vmap
+def any_over_copies(flag: jax.Array) -> jax.Array:
+    """`flag` (a bool scalar) unchanged; under a vmap, whether it holds in any copy, unbatched
+    (each enclosing vmap in turn), so a `lax.cond` on it stays a cond: a batched condition
+    would turn it into a select that computes both branches on every step."""
+    return flag
+
+
+@any_over_copies.def_vmap
+def _any_over_copies_vmap(axis_size, in_batched, flag):
+    del axis_size
+    return (any_over_copies(jnp.any(flag)) if in_batched[0] else flag), False
+
+
 def check_step_inputs(num_envs: int, state: State, action, what: str) -> jax.Array:
     """Actions [num_envs, 4] for a state batched over num_envs, else a clear error."""
     action = jnp.asarray(action)
@@ -40,8 +55,7 @@ class VecEnv(EpisodeSizes):
     """The batched env of `make_vec` (module docstring); a `mjx_envs.BatchedEnv`."""
 
     def __init__(self, env, num_envs: int, *, obs_type: str, action_repeat: int, frame_stack: int,
-                 horizon: int, lazy_reset: bool = True, num_runs: int = 1,
-                 vmap_axis: str | None = None):
+                 horizon: int, lazy_reset: bool = True):
         if num_envs < 1:
             raise ValueError(f"num_envs must be >= 1, got {num_envs}")
         if frame_stack < 1:
@@ -52,20 +66,14 @@ class VecEnv(EpisodeSizes):
         self.action_repeat = int(action_repeat)
         self.frame_stack = int(frame_stack)
         self.horizon = int(horizon)
-        # lazy: resets computed (lax.cond) only on steps where an env finished. Under an outer
-        # vmap (seeds) that cond turns into a select (both branches, every step) whose
-        # constants Warp's custom_vmap rejects. `vmap_axis`, the outer vmap's axis_name, takes
-        # the condition across the copies (pmax): unbatched, the cond stays a cond. Without
-        # it, vmapped copies pass lazy_reset=False and reset (and render twice) every step.
+        # lazy: resets computed (lax.cond) only on steps where an env finished; under a vmap
+        # (runs, seeds) on steps where an env of any copy did (`any_over_copies`), so the cond
+        # stays a cond (a select would reset and render every step, and carry constants
+        # Warp's batching rejects). lazy_reset=False resets every step.
         self.lazy_reset = bool(lazy_reset)
-        self.vmap_axis = vmap_axis
-        if vmap_axis is not None and not self.lazy_reset:
-            raise ValueError("vmap_axis takes the lazy reset's condition across an outer vmap; "
-                             "it needs lazy_reset=True")
         self._inner = ActionRepeat(EpisodeLimit(env, horizon), action_repeat)
         self._auto = AutoReset(self._inner)
-        self.num_runs = int(num_runs)
-        self.renderer = (Renderer(env, num_envs, num_runs=num_runs) if obs_type == "pixels"
+        self.renderer = (Renderer(env, num_envs) if obs_type == "pixels"
                          else None)
 
     @property
@@ -113,9 +121,7 @@ class VecEnv(EpisodeSizes):
         # across worlds (contacts, constraint rows) unbatched, and Data.where merges around them.
         stepped = jax.vmap(self._inner.step)(_strip(inner), action)
         keys = jax.vmap(jax.random.split)(inner.info["rng"])
-        any_done = jnp.any(stepped.done > 0)
-        if self.vmap_axis is not None:  # some env of some vmapped copy finished
-            any_done = jax.lax.pmax(any_done.astype(jnp.int32), self.vmap_axis) > 0
+        any_done = any_over_copies(jnp.any(stepped.done > 0))
         reset = lambda: jax.vmap(self._inner.reset)(keys[:, 1])  # noqa: E731
         fresh = jax.lax.cond(any_done, reset, lambda: stepped) if self.lazy_reset else reset()
         merged = jax.vmap(AutoReset.merge)(

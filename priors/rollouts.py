@@ -72,8 +72,7 @@ def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = N
         raise ValueError(f"runs must be >= 1 (or None: one unbatched run), got {runs}")
     prior = make_policy(policy, task)
     venv = mjx_envs.make_vec(task, episodes, action_repeat=action_repeat, impl=impl,
-                             max_worlds=episodes * (runs or 1), lazy_reset=runs is None,
-                             **overrides)
+                             max_worlds=episodes * (runs or 1), **overrides)
     after = None if record is None else (lambda s, a, s2: record(s2))
 
     def one(key, params=None):

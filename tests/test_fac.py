@@ -58,7 +58,7 @@ def tiny_vmapped():
 
 
 def test_vmapped_runs_reset_lazily_across_runs():
-    """`runs=R` resets under a real lax.cond whose condition is taken across runs (pmax), and
+    """`runs=R` resets under a real lax.cond whose condition is taken across runs, and
     trains exactly as with resets on every step, across episode ends (and the seed frames'
     end: 70 iterations of 2 envs pass TINY's seed frames)."""
     keys = jax.random.split(jax.random.key(3), 2)
@@ -69,11 +69,10 @@ def test_vmapped_runs_reset_lazily_across_runs():
         step = lambda t: run(t, 70)  # noqa: E731  (past one episode: 62 agent steps)
         out[lazy] = jax.device_get(jax.jit(step)(ts)[1]), str(jax.make_jaxpr(step)(ts))
     (m0, jaxpr0), (m1, jaxpr1) = out[False], out[True]
-    assert jaxpr1.count("pmax") > jaxpr0.count("pmax")
     assert jaxpr1.count("cond[") > jaxpr0.count("cond[")
     # the learning stage's condition is taken across runs either way: a cond, not a select
     # that computes the updates of every seed-frame iteration
-    assert "pmax" in jaxpr0 and "cond[" in jaxpr0
+    assert "cond[" in jaxpr0
     assert (m1["episodes_done"].sum(axis=1) >= 2).all()  # every run finished its first episodes
     for k in m0:
         np.testing.assert_array_equal(m1[k], m0[k], err_msg=k)

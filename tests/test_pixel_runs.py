@@ -38,35 +38,42 @@ def test_two_vmapped_pixel_runs_equal_each_run_alone():
     assert float(np.asarray(m2["critic_loss"]).max()) > 0  # updates ran
 
 
-def test_a_pixel_renderer_made_for_two_runs_refuses_another_count():
+def test_one_pixel_renderer_serves_vmaps_of_any_size():
+    """A VecEnv is told only its worlds: vmapped over R copies, its renderer builds a context
+    of R x num_envs worlds while the vmap is traced, one per R, and reuses it."""
     import mjx_envs
+    from mjx_envs.pixels import CONTEXTS
 
-    v = mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", num_runs=2, lazy_reset=False)
-    with pytest.raises(ValueError, match="num_runs=3"):
-        jax.eval_shape(jax.vmap(v.reset), jax.random.split(jax.random.key(0), 3))
+    v = mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", impl="cpu", horizon=4)
+    assert set(v.renderer._contexts) == {2}
+    for runs in (3, 2, 3):
+        s = jax.eval_shape(jax.vmap(v.reset), jax.random.split(jax.random.key(0), runs))
+        assert s.obs.shape == (runs, 2, 84, 84, 9)
+    assert set(v.renderer._contexts) == {2, 4, 6}
+    before = CONTEXTS.created
+    jax.eval_shape(jax.vmap(v.reset), jax.random.split(jax.random.key(0), 2))
+    assert CONTEXTS.created == before  # the 4-world context of runs=2 is reused
 
 
 @pytest.mark.slow
 def test_vmapped_pixel_envs_reset_lazily_across_copies():
     """Two vmapped copies of a pixel VecEnv through an episode's end: resets and final frames
-    under one cond taken across copies (`vmap_axis`) equal those computed every step."""
+    under one cond taken across copies (`any_over_copies`) equal those computed every step."""
     import mjx_envs
 
     keys = jax.random.split(jax.random.key(1), 2)
     actions = jax.random.uniform(jax.random.key(2), (64, 2, 2, 4), minval=-1, maxval=1)
 
-    def rollout(v, axis):
+    def rollout(v):
         def body(s, a):
             s = v.step(s, a)
             return s, (s.obs, s.info["final_obs"], s.done, s.reward)
 
         one = lambda k, acts: jax.lax.scan(body, v.reset(k), acts)[1]  # noqa: E731
-        return jax.jit(jax.vmap(one, axis_name=axis, in_axes=(0, 1)))(keys, actions)
+        return jax.jit(jax.vmap(one, in_axes=(0, 1)))(keys, actions)
 
-    every = rollout(mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", num_runs=2,
-                                      lazy_reset=False), None)
-    lazy = rollout(mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", num_runs=2,
-                                     vmap_axis="copies"), "copies")
+    every = rollout(mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", lazy_reset=False))
+    lazy = rollout(mjx_envs.make_vec("drawer-close", 2, obs_type="pixels"))
     assert np.asarray(every[2]).sum() >= 4  # both copies' envs finished an episode
     for name, a, b in zip(("obs", "final_obs", "done", "reward"), every, lazy):
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)
@@ -75,28 +82,27 @@ def test_vmapped_pixel_envs_reset_lazily_across_copies():
 @pytest.mark.slow
 def test_vmapped_warp_envs_reset_lazily_only_across_copies():
     """Warp's physics (here on the CPU) under a vmap over copies: a lax.cond reset whose
-    condition is batched becomes a select that Warp's batching rejects; taken across the
-    copies (`vmap_axis`) it stays a cond and equals resets on every step through an
-    episode's end."""
+    condition were batched would become a select that Warp's batching rejects; taken across
+    the copies (`any_over_copies`) it stays a cond and equals resets on every step through
+    an episode's end."""
     import mjx_envs
 
     keys = jax.random.split(jax.random.key(1), 2)
     actions = jax.random.uniform(jax.random.key(2), (64, 2, 2, 4), minval=-1, maxval=1)
 
-    def rollout(axis, **kw):
-        v = mjx_envs.make_vec("drawer-close", 2, impl="warp", num_runs=2, max_worlds=4, **kw)
+    def rollout(**kw):
+        v = mjx_envs.make_vec("drawer-close", 2, impl="warp", max_worlds=4, **kw)
 
         def body(s, a):
             s = v.step(s, a)
             return s, (s.obs, s.done, s.reward)
 
         one = lambda k, acts: jax.lax.scan(body, v.reset(k), acts)[1]  # noqa: E731
-        return jax.jit(jax.vmap(one, axis_name=axis, in_axes=(0, 1)))(keys, actions)
+        f = jax.vmap(one, in_axes=(0, 1))
+        return jax.jit(f)(keys, actions), str(jax.make_jaxpr(f)(keys, actions))
 
-    every = rollout(None, lazy_reset=False)
-    lazy = rollout("copies", vmap_axis="copies")
+    (every, _), (lazy, jaxpr) = rollout(lazy_reset=False), rollout()
+    assert "cond[" in jaxpr
     assert np.asarray(every[1]).sum() >= 4  # both copies' envs finished an episode
     for name, a, b in zip(("obs", "done", "reward"), every, lazy):
         np.testing.assert_array_equal(np.asarray(a), np.asarray(b), err_msg=name)
-    with pytest.raises(Exception):  # the batched condition: what vmap_axis avoids
-        rollout(None)

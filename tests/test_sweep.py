@@ -46,7 +46,8 @@ def test_bad_grids_fail_before_compile(tmp_path):
                   extra={"prior.value": "oracle(0)", "agent.hidden_dim": 64})
     with pytest.raises(ValueError, match="PATH=VALUE"):
         parse_sets(["agent.lam"])
-    assert parse_sets(["agent.lam=10", "obs_type=pixels"]) == {"agent.lam": 10, "obs_type": "pixels"}
+    assert parse_sets(["agent.lam=10", "obs_type=pixels"]) == {"agent.lam": 10,
+                                                               "obs_type": "pixels"}
     assert cli.main(["sweep", "policy-noise", "--set", "agent.lam", "--out",
                      str(tmp_path / "o4")]) == 2
 

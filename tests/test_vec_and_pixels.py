@@ -101,3 +101,18 @@ def test_compiled_pixel_program_outlives_its_env():
     made = CONTEXTS.created
     mjx_envs.make_vec("drawer-close", 2, obs_type="pixels", impl="cpu", horizon=4)
     assert CONTEXTS.created == made  # the freed context was handed on
+
+
+def test_any_over_copies_reduces_every_enclosing_vmap_and_stays_unbatched():
+    from mjx_envs.vec import any_over_copies
+
+    def f(flag, x):  # a cond on the flag: a batched flag would make it a select
+        return jax.lax.cond(any_over_copies(flag), lambda: x * 0, lambda: x + 1)
+
+    flags = jnp.zeros((3, 2), bool).at[1, 0].set(True)
+    x = jnp.ones((3, 2))
+    assert f(jnp.bool_(True), jnp.float32(1.0)) == 0.0  # unbatched: the flag itself
+    np.testing.assert_array_equal(jax.vmap(f)(flags[0], x[0]), [2.0, 2.0])  # none set
+    np.testing.assert_array_equal(jax.vmap(f)(flags[1], x[1]), [0.0, 0.0])  # one of two
+    np.testing.assert_array_equal(jax.vmap(jax.vmap(f))(flags, x), np.zeros((3, 2)))
+    assert "cond[" in str(jax.make_jaxpr(jax.vmap(jax.vmap(f)))(flags, x))
