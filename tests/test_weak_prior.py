@@ -60,4 +60,5 @@ def test_calibration_writes_a_resumable_record(tmp_path, capsys):
     assert row["target"] == 0.1 and row["rate_episodes"] == 4
     capsys.readouterr()
     main(args)  # done already: skipped, the record kept
-    assert capsys.readouterr().out == "" and json.loads(out.read_text())["tasks"]["drawer-close"] == row
+    assert capsys.readouterr().out == ""
+    assert json.loads(out.read_text())["tasks"]["drawer-close"] == row
