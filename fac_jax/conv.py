@@ -7,7 +7,7 @@ canonical NHWC x HWIO form that its fast convolution kernels take, but not insid
 generic kernel. `conv_general_dilated` here writes the gradient as canonical forward
 convolutions with explicit transposes on the CPU, and leaves it to autodiff on other
 platforms (`lax.platform_dependent`), where cuDNN takes every form. The forward pass is
-`lax.conv_general_dilated` everywhere. Measured: `experiments/cpu_conv_bench.py`.
+`lax.conv_general_dilated` everywhere. Measured: `experiments/conv_bench.py`.
 """
 
 from __future__ import annotations
@@ -48,23 +48,71 @@ def _grads_canonical(strides, x, w, g):
     return dx, dw
 
 
-@functools.partial(jax.custom_vjp, nondiff_argnums=(2,))
-def _conv(x, w, strides):
-    return _forward(x, w, strides)
+def _space_to_depth(x, w, strides):
+    """A 3x3 stride-2 VALID convolution as a 2x2 stride-1 one on 2x2 blocks of pixels (4x the
+    channels) with the kernel zero-padded to 4x4: the same sums, a form cuDNN runs with its
+    stride-1 kernels. Other shapes go to `_forward`."""
+    (kh, kw), (n, h, wd, c) = w.shape[:2], x.shape
+    if strides != (2, 2) or (kh, kw) != (3, 3):
+        return _forward(x, w, strides)
+    ho, wo = (h - kh) // 2 + 1, (wd - kw) // 2 + 1
+    he, we = 2 * ho + 2, 2 * wo + 2  # the last row / column read only zero taps
+    x = jnp.pad(x[:, :he, :we], ((0, 0), (0, he - min(h, he)), (0, we - min(wd, we)), (0, 0)))
+    xs = x.reshape(n, he // 2, 2, we // 2, 2, c).transpose(0, 1, 3, 2, 4, 5)
+    ws = jnp.pad(w, ((0, 1), (0, 1), (0, 0), (0, 0))).reshape(2, 2, 2, 2, c, -1)
+    return _forward(xs.reshape(n, he // 2, we // 2, 4 * c),
+                    ws.transpose(0, 2, 1, 3, 4, 5).reshape(2, 2, 4 * c, -1), (1, 1))
 
 
-def _conv_fwd(x, w, strides):
-    return _forward(x, w, strides), (x, w)
+def _grads_patches(strides, x, w, g):
+    """(dx, dw) of a strided VALID convolution, dw as one matrix product of the input's
+    patches (kh*kw strided slices) with g: cuDNN's filter gradient of the 9-channel stride-2
+    first layer ran at a few % of the memory bound (docs/performance.md). dx is autodiff's
+    (the encoder's input needs none, and XLA drops it)."""
+    if strides == (1, 1):
+        return _grads_autodiff(strides, x, w, g)
+    (kh, kw), (sh, sw), (ho, wo) = w.shape[:2], strides, g.shape[1:3]
+    patches = jnp.stack([x[:, i:i + sh * (ho - 1) + 1:sh, j:j + sw * (wo - 1) + 1:sw]
+                         for i in range(kh) for j in range(kw)], axis=3)
+    dw = jnp.einsum("nyxkc,nyxo->kco", patches, g.astype(patches.dtype),
+                    preferred_element_type=jnp.float32)
+    dx = _grads_autodiff(strides, x, w, g)[0]
+    return dx, dw.reshape(w.shape).astype(w.dtype)
 
 
-def _conv_bwd(strides, res, g):
-    x, w = res
-    return lax.platform_dependent(
-        x, w, g, cpu=functools.partial(_grads_canonical, strides),
-        default=functools.partial(_grads_autodiff, strides))
+# how a convolution runs off the CPU: (forward, gradient), chosen by `make_conv(gpu=...)`
+GPU_FORMS = {"autodiff": (_forward, _grads_autodiff),
+             "s2d": (_space_to_depth, None),
+             "patches": (_forward, _grads_patches)}
 
 
-_conv.defvjp(_conv_fwd, _conv_bwd)
+def _conv_of(form: str):
+    fwd, grads = GPU_FORMS[form]
+
+    def primal(x, w, strides):
+        return lax.platform_dependent(x, w, cpu=lambda x, w: _forward(x, w, strides),
+                                      default=lambda x, w: fwd(x, w, strides))
+
+    def bwd_default(strides, x, w, g):
+        if grads is None:  # autodiff of this form's forward
+            return jax.vjp(lambda x, w: fwd(x, w, strides), x, w)[1](g)
+        return grads(strides, x, w, g)
+
+    @functools.partial(jax.custom_vjp, nondiff_argnums=(2,))
+    def conv(x, w, strides):
+        return primal(x, w, strides)
+
+    def conv_fwd(x, w, strides):
+        return primal(x, w, strides), (x, w)
+
+    def conv_bwd(strides, res, g):
+        x, w = res
+        return lax.platform_dependent(
+            x, w, g, cpu=functools.partial(_grads_canonical, strides),
+            default=functools.partial(bwd_default, strides))
+
+    conv.defvjp(conv_fwd, conv_bwd)
+    return conv
 
 
 def _is_nhwc_valid(padding, lhs_dilation, rhs_dilation, dimension_numbers, groups) -> bool:
@@ -82,17 +130,27 @@ def _is_nhwc_valid(padding, lhs_dilation, rhs_dilation, dimension_numbers, group
             and dn.rhs_spec == (3, 2, 0, 1) and dn.out_spec == (0, 3, 1, 2))
 
 
-def conv_general_dilated(lhs, rhs, window_strides, padding, lhs_dilation=None,
-                         rhs_dilation=None, dimension_numbers=None, feature_group_count=1,
-                         precision=None, **kw):
-    """`lax.conv_general_dilated` (for `nn.Conv(conv_general_dilated=...)`); a VALID,
-    undilated NHWC x HWIO convolution of 4-d arrays gets the CPU-friendly gradient."""
-    if (lhs.ndim == 4 and precision is None and not kw
-            and _is_nhwc_valid(padding, lhs_dilation, rhs_dilation, dimension_numbers,
-                               feature_group_count)):
-        return _conv(lhs, rhs, tuple(window_strides))
-    return lax.conv_general_dilated(lhs, rhs, window_strides, padding, lhs_dilation=lhs_dilation,
-                                    rhs_dilation=rhs_dilation,
-                                    dimension_numbers=dimension_numbers,
-                                    feature_group_count=feature_group_count, precision=precision,
-                                    **kw)
+def make_conv(gpu: str = "autodiff"):
+    """-> a `lax.conv_general_dilated` (for `nn.Conv(conv_general_dilated=...)`) whose VALID,
+    undilated NHWC x HWIO convolutions of 4-d arrays take the CPU-friendly gradient on the CPU
+    and the `GPU_FORMS[gpu]` forward and gradient elsewhere; other convolutions are lax's."""
+    if gpu not in GPU_FORMS:
+        raise ValueError(f"gpu must be one of {sorted(GPU_FORMS)}, got {gpu!r}")
+    conv = _conv_of(gpu)
+
+    def conv_general_dilated(lhs, rhs, window_strides, padding, lhs_dilation=None,
+                             rhs_dilation=None, dimension_numbers=None, feature_group_count=1,
+                             precision=None, **kw):
+        if (lhs.ndim == 4 and precision is None and not kw
+                and _is_nhwc_valid(padding, lhs_dilation, rhs_dilation, dimension_numbers,
+                                   feature_group_count)):
+            return conv(lhs, rhs, tuple(window_strides))
+        return lax.conv_general_dilated(
+            lhs, rhs, window_strides, padding, lhs_dilation=lhs_dilation,
+            rhs_dilation=rhs_dilation, dimension_numbers=dimension_numbers,
+            feature_group_count=feature_group_count, precision=precision, **kw)
+
+    return conv_general_dilated
+
+
+conv_general_dilated = make_conv()

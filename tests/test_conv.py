@@ -9,7 +9,8 @@ import numpy as np
 import pytest
 from jax import lax
 
-from fac_jax.conv import _grads_canonical, conv_general_dilated
+from fac_jax.conv import (GPU_FORMS, _grads_canonical, _grads_patches, _space_to_depth,
+                          conv_general_dilated, make_conv)
 from fac_jax.networks import Encoder
 
 NHWC = ("NHWC", "HWIO", "NHWC")
@@ -32,6 +33,32 @@ def test_gradient_equals_autodiff(shape, cin, stride):
         for a, b in zip(got, want):
             assert a.shape == b.shape
             np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-4)
+
+
+@pytest.mark.parametrize("shape,cin", [((17, 14), 3), ((84, 84), 9), ((9, 10), 2)])
+def test_gpu_forms_equal_lax(shape, cin):
+    """The space-to-depth forward and the patches filter gradient compute lax's numbers."""
+    k = jax.random.split(jax.random.key(1), 3)
+    x = jax.random.normal(k[0], (2, *shape, cin))
+    w = jax.random.normal(k[1], (3, 3, cin, 4))
+    ref = lambda x, w: lax.conv_general_dilated(  # noqa: E731
+        x, w, (2, 2), "VALID", dimension_numbers=NHWC)
+    y = ref(x, w)
+    np.testing.assert_allclose(np.asarray(_space_to_depth(x, w, (2, 2))), np.asarray(y),
+                               rtol=1e-5, atol=1e-4)
+    g = jax.random.normal(k[2], y.shape)
+    want = jax.vjp(ref, x, w)[1](g)
+    s2d = jax.vjp(lambda x, w: _space_to_depth(x, w, (2, 2)), x, w)[1](g)
+    for got in (_grads_patches((2, 2), x, w, g), s2d):
+        for a, b in zip(got, want):
+            assert a.shape == b.shape
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-3)
+
+
+def test_make_conv_refuses_an_unknown_form():
+    assert set(GPU_FORMS) == {"autodiff", "s2d", "patches"}
+    with pytest.raises(ValueError, match="gpu must be one of"):
+        make_conv("fft")
 
 
 def test_other_convolutions_pass_through_to_lax():

@@ -22,6 +22,9 @@
 #   profR    the same of 16 vmapped pixel runs (what costs more per run than one run alone)
 #   determinism  experiments/determinism.py: the same short state and pixel run twice with one
 #            seed (and the env batch alone twice), then again with XLA's deterministic ops
+#   conv     experiments/conv_bench.py: the encoder's value and gradient (256 images, 512 more
+#            without gradient, as in an update) with each of fac_jax.conv's GPU forms, float32
+#            and bf16
 #   prec     our pixel update alone (1 run, float32) under jax_default_matmul_precision
 #            default / tensorfloat32 / highest: is TF32 on, and what it is worth
 # Results: RESULTS_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
@@ -32,7 +35,7 @@
 # commit measured, where this is no git checkout).
 set -u -o pipefail
 results=${1:?usage: bench.sh RESULTS_DIR [STEP...]}; shift
-steps=${*:-warmup lazy pix1 pixR drqv2 state pix1bf pixRbf prof profR official determinism prec}
+steps=${*:-warmup lazy pix1 pixR drqv2 state pix1bf pixRbf prof profR official determinism prec conv}
 here=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$results"; results=$(cd "$results" && pwd)
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
@@ -87,6 +90,10 @@ for s in $steps; do case $s in
             JAX_DEFAULT_MATMUL_PRECISION=$p run 120 prec-$p python \
               experiments/drqv2_update_bench.py --runs 1 --encoder-dtype float32 --repeats 2
           done ;;
+  conv)   for d in float32 bfloat16; do
+            run 150 conv-$d python experiments/conv_bench.py --batch 256 --rest 512 --steps 8 \
+              --forms autodiff s2d patches --encoder-dtype $d
+          done ;;
   state)  run 240 state $(fac bench train --task drawer-close --obs-type state --runs 1 16 64 \
             --iterations 100) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
@@ -97,7 +104,7 @@ for s in $steps; do case $s in
   official) export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
           run 150 official python experiments/drqv2_update_bench.py --drqv2-dir "$drqv2" \
             --runs 1 --official-only ;;
-  *) echo "unknown step $s (known: warmup lazy pix1 pixR pix1bf pixRbf prof profR state drqv2 official determinism prec)" >&2
+  *) echo "unknown step $s (known: warmup lazy pix1 pixR pix1bf pixRbf prof profR state drqv2 official determinism prec conv)" >&2
      exit 2 ;;
 esac; done
 ls -la "$results" >> "$results/log.txt"
