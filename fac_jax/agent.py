@@ -14,6 +14,7 @@ from mjx_envs.names import ACTION_SIZE
 
 from fac_jax import losses
 from fac_jax.config import AgentConfig
+from fac_jax.conv import make_conv
 from fac_jax.networks import Actor, Critic, Encoder, per_run, random_shift
 
 
@@ -57,7 +58,8 @@ class Networks:
     def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int = 4,
                  vmapped_runs: bool = False):
         self.cfg, self.pixels = cfg, pixels
-        self.encoder = Encoder(cfg.encoder_dtype) if pixels else None
+        self.encoder = (Encoder(cfg.encoder_dtype, conv=make_conv(cfg.encoder_conv)) if pixels
+                        else None)
         apply = self.encoder.apply if pixels else None
         self._encode = per_run(apply) if pixels and vmapped_runs else apply
         self.actor = Actor(action_dim, cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp,

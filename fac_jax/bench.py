@@ -131,6 +131,7 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
     per_run_fps = frames / runs / run_s
     return {"task": cfg.task, "obs_type": cfg.obs_type, "num_envs": cfg.num_envs, "runs": runs,
             "hidden_dim": cfg.agent.hidden_dim, "batch_size": cfg.agent.batch_size,
+            "encoder_dtype": cfg.agent.encoder_dtype, "encoder_conv": cfg.agent.encoder_conv,
             "frames_per_s": frames / run_s, "updates_per_s": updates / run_s,
             "runs_of_100k_frames_per_hour": 3600 * per_run_fps * runs / 100_000,
             "compile_s": compile_s, "timed_iterations": iterations, "timed_updates": updates,

@@ -64,6 +64,11 @@ class AgentConfig:
     # conv encoder compute dtype; parameters and optimizer stay float32. "bfloat16" is a
     # speed option for GPUs (tensor cores), not the paper's setting
     encoder_dtype: str = "float32"
+    # how the encoder's convolutions run on a GPU (ENCODER_CONVS; the same numbers up to float
+    # rounding, `fac_jax.conv.GPU_FORMS`): "autodiff" (cuDNN's forward and gradient kernels),
+    # "s2d" (the strided first layer as a stride-1 convolution on 2x2 pixel blocks), "patches"
+    # (its filter gradient as one matrix product); the CPU runs its own form whatever this says
+    encoder_conv: str = "autodiff"
     # the networks' initialisation (INITS): "drqv2" as DrQ-v2's `utils.weight_init`
     # (orthogonal, gain 1, on every Linear; gain sqrt(2) on convs; zero biases); "relu_gain":
     # hidden Linears at gain sqrt(2) and the trunk's Linear lecun-normal (results measured
@@ -72,6 +77,7 @@ class AgentConfig:
 
 
 INITS = ("drqv2", "relu_gain")
+ENCODER_CONVS = ("autodiff", "s2d", "patches")
 
 
 @dataclass(frozen=True)
@@ -200,6 +206,9 @@ def validate(cfg: TrainConfig) -> None:
     if a.encoder_dtype not in ("float32", "bfloat16"):
         raise ValueError(f"agent.encoder_dtype must be float32 or bfloat16, got "
                          f"{a.encoder_dtype!r}")
+    if a.encoder_conv not in ENCODER_CONVS:
+        raise ValueError(f"agent.encoder_conv must be one of {ENCODER_CONVS}, got "
+                         f"{a.encoder_conv!r}")
     if a.success_buffer_rule not in SUCCESS_RULES:
         raise ValueError(f"agent.success_buffer_rule must be one of {SUCCESS_RULES}, got "
                          f"{a.success_buffer_rule!r}")

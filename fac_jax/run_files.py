@@ -15,7 +15,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from fac_jax.config import TrainConfig, upgrade_config_dict
+from fac_jax.config import TrainConfig, config_from_dict
 
 # the gradient updates' means (NaN before the first update) and the stored reward's terms
 UPDATE_FIELDS = ("critic_loss", "actor_loss", "actor_q", "l_reg", "l_succ", "alpha_l_succ",
@@ -73,9 +73,14 @@ def config_json(cfg: TrainConfig) -> str:
 
 def same_config(path: str, config_text: str) -> bool:
     """Whether the config.json at `path` holds the config `config_text` (`config_json`), read
-    with today's field names (a run written before a field's rename still matches)."""
+    as today's TrainConfig: a run written before a field's rename, or before a field was added
+    (it ran what the field's default does), still matches."""
     with open(path) as f:
-        return upgrade_config_dict(json.load(f)) == json.loads(config_text)
+        d = json.load(f)
+    try:
+        return config_json(config_from_dict(d)) == config_text
+    except TypeError:  # a field today's config no longer has
+        return False
 
 
 def eval_schedule(cfg: TrainConfig, frames_per_iteration: int) -> tuple[int, int]:

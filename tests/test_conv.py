@@ -56,7 +56,9 @@ def test_gpu_forms_equal_lax(shape, cin):
 
 
 def test_make_conv_refuses_an_unknown_form():
-    assert set(GPU_FORMS) == {"autodiff", "s2d", "patches"}
+    from fac_jax.config import ENCODER_CONVS
+
+    assert tuple(GPU_FORMS) == ENCODER_CONVS  # the config's names are the forms
     with pytest.raises(ValueError, match="gpu must be one of"):
         make_conv("fft")
 

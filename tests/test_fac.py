@@ -30,6 +30,7 @@ def test_bad_configs_fail_before_compile():
         (dataclasses.replace(TINY, obs_type="rgb"), "obs_type must be"),
         (C.replace_path(TINY, "agent.reward", "dense"), "agent.reward"),
         (C.replace_path(TINY, "agent.encoder_dtype", "float16"), "encoder_dtype"),
+        (C.replace_path(TINY, "agent.encoder_conv", "fft"), "encoder_conv must be one of"),
     ]:
         with pytest.raises(ValueError, match=msg):
             make_train(cfg)
@@ -103,6 +104,7 @@ def test_resume_ends_where_the_uninterrupted_run_does(tmp_path):
         runner.train_to_dir(TINY, str(cut), video=False, progress=False)
     old = json.loads((cut / "config.json").read_text())
     old["obs"] = old.pop("obs_type")  # a run written before obs was renamed obs_type
+    del old["agent"]["encoder_conv"]  # and before encoder_conv was added
     (cut / "config.json").write_text(json.dumps(old))
     resumed = runner.train_to_dir(TINY, str(cut), resume=True, video=False, progress=False)
     assert [r["frames"] for r in rows] == [r["frames"] for r in resumed] == [24, 48]

@@ -40,3 +40,21 @@ def test_experiment_scripts_take_the_same_settings(script, capsys):
         main(["--task", "drawer-close", "--agent.hidden-dim", "64", "--set",
               "agent.hidden_dim=32"])
     assert e.value.code == 2 and "disagree" in capsys.readouterr().err
+
+
+def test_a_run_config_written_by_older_code_still_matches(tmp_path):
+    """Resuming compares config.json as today's config: renamed fields and fields added since
+    (at their defaults) match; a changed value or a field that no longer exists does not."""
+    import json
+
+    from fac_jax.run_files import config_json, same_config
+
+    text = config_json(TrainConfig())
+    old = json.loads(text)
+    old["obs"] = old.pop("obs_type")
+    del old["agent"]["encoder_conv"]
+    path = tmp_path / "config.json"
+    for d, same in [(old, True), ({**old, "seed": old["seed"] + 1}, False),
+                    ({**old, "gone": 1}, False), (json.loads(text), True)]:
+        path.write_text(json.dumps(d))
+        assert same_config(str(path), text) is same

@@ -29,7 +29,8 @@
 #            default / tensorfloat32 / highest: is TF32 on, and what it is worth
 # Results: RESULTS_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
 # RESULTS_DIR/log.txt (step times), RESULTS_DIR/stderr.txt, RESULTS_DIR/nvidia-smi.txt.
-# Environment: BENCH_SECONDS (whole budget, default 3600; a step that would pass it is cut to
+# Environment: BENCH_SET (config overrides for the `fac bench train` steps, e.g.
+# "agent.encoder_conv=s2d"; the JSON lines name encoder_dtype and encoder_conv), BENCH_SECONDS (whole budget, default 3600; a step that would pass it is cut to
 # what is left, and skipped under 40 s), DRQV2_DIR (default .ref/drqv2), WARP_CACHE (an
 # archive made by an earlier run, restored into ~/.cache/warp first), FAC_COMMIT (the
 # commit measured, where this is no git checkout).
@@ -64,16 +65,16 @@ keep_trace() {  # keep_trace TRACE_DIR NAME: the newest trace and the program's 
   [[ -n $t ]] && cp "${t#* }" "$results/$2.trace.json.gz"
   [[ -f $1/program.hlo.txt.gz ]] && cp "$1/program.hlo.txt.gz" "$results/$2.hlo.txt.gz"; true
 }
-px="bench train --task drawer-close --obs-type pixels"
-bf="--set agent.encoder_dtype=bfloat16"
+px="bench train --task drawer-close --obs-type pixels --set ${BENCH_SET:-}"  # --set ends it
+bf="agent.encoder_dtype=bfloat16"
 for s in $steps; do case $s in
   warmup) run 240 warmup $(fac bench env --task drawer-close --impl warp --obs-type pixels \
             --num-envs 16 --steps 2)
           [[ -d ~/.cache/warp ]] && tar -C ~/.cache/warp -czf "$results/warp-cache.tgz" . ;;
   pix1)   run 300 pix1 $(fac $px --runs 1 --iterations 100) ;;  # pays Warp's build if first
   pixR)   run 240 pixR $(fac $px --runs 16 --iterations 30) ;;
-  pix1bf) run 150 pix1bf $(fac $px --runs 1 --iterations 100 $bf) ;;
-  pixRbf) run 240 pixRbf $(fac $px --runs 16 --iterations 30 $bf) ;;
+  pix1bf) run 150 pix1bf $(fac $px $bf --runs 1 --iterations 100) ;;
+  pixRbf) run 240 pixRbf $(fac $px $bf --runs 16 --iterations 30) ;;
   lazy)   run 300 lazy bash -c "python experiments/lazy_reset_bench.py --obs-type pixels --runs 16 \
             --iterations 20 --repeats 1 && python experiments/lazy_reset_bench.py --runs 64 \
             --iterations 63 --repeats 1" ;;
@@ -95,7 +96,7 @@ for s in $steps; do case $s in
               --forms autodiff s2d patches --encoder-dtype $d
           done ;;
   state)  run 240 state $(fac bench train --task drawer-close --obs-type state --runs 1 16 64 \
-            --iterations 100) ;;
+            --iterations 100 --set ${BENCH_SET:-}) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
           else d=""; echo "no drqv2.py in $drqv2: ours only" | tee -a "$results/log.txt"; fi
           export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
