@@ -50,10 +50,8 @@ class AgentState:
 
 class Networks:
     """The modules of one config; `pixels` adds the conv encoder (identity for state).
-    `vmapped_runs`: the agent will be vmapped over more than one run; the encoder then runs
-    once per run (`networks.per_run`) rather than as one grouped convolution. (A vmap of one
-    run needs no such loop: its batched convolutions are plain ones, and autodiff keeps the
-    forward pass's activations where `per_run` recomputes them.)"""
+    `vmapped_runs`: the agent will be vmapped over runs; the encoder then runs once per run
+    (`networks.per_run`) rather than as one grouped convolution."""
 
     def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int = 4,
                  vmapped_runs: bool = False):

@@ -121,8 +121,9 @@ def per_run(apply):
     params: under `jax.vmap` it runs once per run (a loop unrolled at trace time) instead of
     being batched. JAX batches per-run convolution weights into one grouped convolution
     (`feature_group_count` = runs), which is several times slower on GPU and CPU. The
-    gradient w.r.t. params recomputes each run's forward pass; `x` gets no gradient (the
-    encoder's input is data). Unvmapped, it is `apply` (plus that recompute under `grad`)."""
+    gradient w.r.t. params writes each run's forward pass again (XLA merges it with the
+    forward's: the compiled update has as many convolutions as autodiff's); `x` gets no
+    gradient (the encoder's input is data). Unvmapped, it is `apply`."""
 
     def split(tree, batched, i):
         return jax.tree.map(lambda a, b: a[i] if b else a, tree, batched)

@@ -143,7 +143,7 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
     venv, eval_env = (_envs(res, runs, lazy_resets) if envs is None
                       else _check_envs(cfg, envs))
     su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs_type == "pixels",
-                                      vmapped_runs=(runs or 1) > 1),
+                                      vmapped_runs=runs is not None),
                venv=venv, eval_env=eval_env, priors=res.priors, sizes=Sizes.of(cfg, venv),
                task_id=venv.task_id)
 

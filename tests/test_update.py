@@ -81,23 +81,3 @@ def test_the_shifted_pixel_batches_are_materialized_before_the_encoder():
     assert [(v.aval.dtype, v.aval.shape) for e in eqns if e.primitive.name ==
             "optimization_barrier" for v in e.invars] == [(jnp.int32, (4, 2))]
 
-
-def _update_convolutions(nets, agent, hp, batch, succ) -> int:
-    """Convolutions in the compiled update of one vmapped run."""
-    one = lambda t: jax.tree.map(lambda a: a[None], t)  # noqa: E731
-    f = jax.vmap(lambda ag, bt, sc: update(nets, ag, hp, bt, sc, jax.random.key(2), 0.2, 1.0))
-    return jax.jit(f).lower(one(agent), one(batch), one(succ)).as_text().count(
-        "stablehlo.convolution")
-
-
-def test_one_vmapped_run_does_not_recompute_the_encoder():
-    """`make_train(cfg, runs=1)` builds its networks without `per_run`, whose gradient runs the
-    encoder's forward pass a second time."""
-    hp = HParams.from_config(CFG)
-    batch, succ = _batch(jax.random.key(1))
-    plain, looped = Networks(CFG, pixels=True), Networks(CFG, pixels=True, vmapped_runs=True)
-    agent = plain.init(jax.random.key(0), batch["obs"][0], hp)
-    n_plain = _update_convolutions(plain, agent, hp, batch, succ)
-    n_looped = _update_convolutions(looped, agent, hp, batch, succ)
-    # forward: 4 on obs, 4 on next and success obs; gradient: 4 filters, 3 inputs
-    assert n_plain == 15 and n_looped > n_plain, (n_plain, n_looped)
