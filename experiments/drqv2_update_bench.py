@@ -99,7 +99,8 @@ def official(drqv2_dir: str, updates: int, batches: int, repeats: int,
             "drqv2_commit": _commit(drqv2_dir)}
 
 
-def ours(runs: int, updates: int, batches: int, repeats: int, encoder_dtype: str) -> dict:
+def ours(runs: int, updates: int, batches: int, repeats: int, encoder_dtype: str,
+         encoder_conv: str = "autodiff") -> dict:
     """`fac_jax.agent.update` of the `drqv2` preset on pixels, `updates` per timing, one jitted
     scan; vmapped over `runs` runs when runs > 1."""
     import dataclasses
@@ -111,7 +112,7 @@ def ours(runs: int, updates: int, batches: int, repeats: int, encoder_dtype: str
     from fac_jax.agent import HParams, Networks, update
 
     cfg = C.preset("drqv2", C.TrainConfig(obs_type="pixels"))
-    a = dataclasses.replace(cfg.agent, encoder_dtype=encoder_dtype)
+    a = dataclasses.replace(cfg.agent, encoder_dtype=encoder_dtype, encoder_conv=encoder_conv)
     nets = Networks(a, pixels=True, vmapped_runs=runs > 1)
     hp = HParams.from_config(a)
 
@@ -167,6 +168,7 @@ def ours(runs: int, updates: int, batches: int, repeats: int, encoder_dtype: str
     flops = _flops(one.lower(agent, data, keys))
     flops = flops / runs if flops else None
     return {"impl": "fac-jax", "runs": runs, "encoder_dtype": encoder_dtype,
+            "encoder_conv": encoder_conv,
             "updates_per_s": runs * updates / t, "s_per_update": t / (runs * updates),
             "flops_per_update": flops,
             "tflop_per_s": flops * runs * updates / t / 1e12 if flops else None,
@@ -210,6 +212,9 @@ def main(argv=None) -> int:
     p.add_argument("--torch-device", default="cuda", help="the official agent's device")
     p.add_argument("--encoder-dtype", nargs="+", default=["float32"],
                    choices=("float32", "bfloat16"))
+    from fac_jax.config import ENCODER_CONVS
+    p.add_argument("--encoder-conv", nargs="+", default=["autodiff"], choices=ENCODER_CONVS,
+                   help="agent.encoder_conv forms, each timed (the GPU's convolution forms)")
     args = p.parse_args(argv)
     if args.drqv2_dir and not os.path.isfile(os.path.join(args.drqv2_dir, "drqv2.py")):
         p.error(f"--drqv2-dir {args.drqv2_dir}: no drqv2.py there")
@@ -224,10 +229,12 @@ def main(argv=None) -> int:
         return 0
     for dtype in args.encoder_dtype:
         for r in args.runs:
-            rows.append(ours(r, args.updates, args.batches, args.repeats, dtype))
-            if rows[0]["impl"] == "official-drqv2":
-                rows[-1]["ratio_to_official"] = rows[-1]["updates_per_s"] / rows[0]["updates_per_s"]
-            print(json.dumps(rows[-1]), flush=True)
+            for form in args.encoder_conv:
+                rows.append(ours(r, args.updates, args.batches, args.repeats, dtype, form))
+                if rows[0]["impl"] == "official-drqv2":
+                    rows[-1]["ratio_to_official"] = (rows[-1]["updates_per_s"]
+                                                     / rows[0]["updates_per_s"])
+                print(json.dumps(rows[-1]), flush=True)
     return 0
 
 

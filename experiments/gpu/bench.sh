@@ -24,7 +24,8 @@
 #            seed (and the env batch alone twice), then again with XLA's deterministic ops
 #   conv     experiments/conv_bench.py: the encoder's value and gradient (256 images, 512 more
 #            without gradient, as in an update) with each of fac_jax.conv's GPU forms, float32
-#            and bf16
+#            and bf16; then our whole pixel update (drqv2_update_bench.py) with each form, 1 and
+#            16 runs (needs no MuJoCo or Warp)
 #   prec     our pixel update alone (1 run, float32) under jax_default_matmul_precision
 #            default / tensorfloat32 / highest: is TF32 on, and what it is worth
 # Results: RESULTS_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
@@ -94,7 +95,9 @@ for s in $steps; do case $s in
   conv)   for d in float32 bfloat16; do
             run 150 conv-$d python experiments/conv_bench.py --batch 256 --rest 512 --steps 8 \
               --forms autodiff s2d patches --encoder-dtype $d
-          done ;;
+          done
+          run 360 conv-update python experiments/drqv2_update_bench.py --runs 1 16 --repeats 2 \
+            --encoder-conv autodiff s2d patches ;;
   state)  run 240 state $(fac bench train --task drawer-close --obs-type state --runs 1 16 64 \
             --iterations 100 --set ${BENCH_SET:-}) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
