@@ -15,7 +15,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from fac_jax.config import TrainConfig, config_from_dict
+from fac_jax.config import TrainConfig, config_from_dict, upgrade_config_dict
 
 # the gradient updates' means (NaN before the first update) and the stored reward's terms
 UPDATE_FIELDS = ("critic_loss", "actor_loss", "actor_q", "l_reg", "l_succ", "alpha_l_succ",
@@ -73,13 +73,15 @@ def config_json(cfg: TrainConfig) -> str:
 
 def same_config(path: str, config_text: str) -> bool:
     """Whether the config.json at `path` holds the config `config_text` (`config_json`), read
-    as today's TrainConfig: a run written before a field's rename, or before a field was added
-    (it ran what the field's default does), still matches."""
+    with today's field names or as today's TrainConfig: a run written before a field's rename,
+    or before a field was added (it ran what the field's default does), still matches."""
     with open(path) as f:
         d = json.load(f)
+    if upgrade_config_dict(d) == json.loads(config_text):  # also Brax trainers' configs
+        return True
     try:
         return config_json(config_from_dict(d)) == config_text
-    except TypeError:  # a field today's config no longer has
+    except TypeError:  # a field today's TrainConfig does not have (or another config kind)
         return False
 
 

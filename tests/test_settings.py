@@ -58,3 +58,7 @@ def test_a_run_config_written_by_older_code_still_matches(tmp_path):
                     ({**old, "gone": 1}, False), (json.loads(text), True)]:
         path.write_text(json.dumps(d))
         assert same_config(str(path), text) is same
+    other = json.dumps({"algo": "ppo", "num_timesteps": 100})  # another config kind (Brax's)
+    path.write_text(other)
+    assert same_config(str(path), other)
+    assert not same_config(str(path), json.dumps({"algo": "ppo", "num_timesteps": 200}))
