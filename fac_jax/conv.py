@@ -6,8 +6,9 @@ canonical NHWC x HWIO form that its fast convolution kernels take, but not insid
 (`lax.scan`, `fori_loop`), where training runs: there those convolutions fall back to a slow
 generic kernel. `conv_general_dilated` here writes the gradient as canonical forward
 convolutions with explicit transposes on the CPU, and leaves it to autodiff on other
-platforms (`lax.platform_dependent`), where cuDNN takes every form. The forward pass is
-`lax.conv_general_dilated` everywhere. Measured: `experiments/conv_bench.py`.
+platforms (`lax.platform_dependent`), where cuDNN takes every form; its forward pass is
+`lax.conv_general_dilated`. `make_conv(gpu=...)` picks other GPU forms of the strided first
+layer (`GPU_FORMS`; the CPU path stays as it is). Measured: `experiments/conv_bench.py`.
 """
 
 from __future__ import annotations
@@ -25,8 +26,8 @@ def _forward(x, w, strides):
     return lax.conv_general_dilated(x, w, strides, "VALID", dimension_numbers=_NHWC)
 
 
-def _grads_autodiff(strides, x, w, g):
-    return jax.vjp(lambda x, w: _forward(x, w, strides), x, w)[1](g)
+def _grads_autodiff(strides, x, w, g, forward=_forward):
+    return jax.vjp(lambda x, w: forward(x, w, strides), x, w)[1](g)
 
 
 def _grads_canonical(strides, x, w, g):
@@ -82,7 +83,8 @@ def _grads_patches(strides, x, w, g):
 
 # how a convolution runs off the CPU: (forward, gradient), chosen by `make_conv(gpu=...)`
 GPU_FORMS = {"autodiff": (_forward, _grads_autodiff),
-             "s2d": (_space_to_depth, None),
+             "s2d": (_space_to_depth,
+                     functools.partial(_grads_autodiff, forward=_space_to_depth)),
              "patches": (_forward, _grads_patches)}
 
 
@@ -92,11 +94,6 @@ def _conv_of(form: str):
     def primal(x, w, strides):
         return lax.platform_dependent(x, w, cpu=lambda x, w: _forward(x, w, strides),
                                       default=lambda x, w: fwd(x, w, strides))
-
-    def bwd_default(strides, x, w, g):
-        if grads is None:  # autodiff of this form's forward
-            return jax.vjp(lambda x, w: fwd(x, w, strides), x, w)[1](g)
-        return grads(strides, x, w, g)
 
     @functools.partial(jax.custom_vjp, nondiff_argnums=(2,))
     def conv(x, w, strides):
@@ -109,7 +106,7 @@ def _conv_of(form: str):
         x, w = res
         return lax.platform_dependent(
             x, w, g, cpu=functools.partial(_grads_canonical, strides),
-            default=functools.partial(bwd_default, strides))
+            default=functools.partial(grads, strides))
 
     conv.defvjp(conv_fwd, conv_bwd)
     return conv

@@ -53,6 +53,12 @@ def test_gpu_forms_equal_lax(shape, cin):
         for a, b in zip(got, want):
             assert a.shape == b.shape
             np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-3)
+    for name, (fwd, grads) in GPU_FORMS.items():  # each form's pair, as make_conv wires it
+        np.testing.assert_allclose(np.asarray(fwd(x, w, (2, 2))), np.asarray(y), rtol=1e-5,
+                                   atol=1e-4, err_msg=name)
+        for a, b in zip(grads((2, 2), x, w, g), want):
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-3,
+                                       err_msg=name)
 
 
 def test_make_conv_refuses_an_unknown_form():
