@@ -1,34 +1,21 @@
-"""Success rates of policy priors on our envs: `episodes` random resets rolled in parallel for
-the task's horizon, the prior in the jitted loop. Prints one JSON line per (task, prior), then
-a markdown table (tasks x priors).
+"""Success rates of policy priors on our envs, as training acts (its action repeat, the task's
+horizon): `episodes` random resets rolled in parallel, the prior in the jitted loop, each rate
+with its Wilson 95% interval (`priors.rates.success_rate`). Prints one JSON line per (task,
+prior), then a markdown table (tasks x priors); `--out FILE` also appends the JSON lines there.
 
     python -m experiments.prior_rates                      # the paper's expert corruptions
-    python -m experiments.prior_rates --policies expert distilled:distilled.msgpack
+    python -m experiments.prior_rates --policies weak --episodes 200 --impl warp
 """
 
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
-import time
-
-import jax
 
 import mjx_envs
 import priors
-from priors.rollouts import prior_rollout
-
-
-def prior_success_rate(task: str, policy: str = "expert", episodes: int = 50, seed: int = 0,
-                       impl: str | None = None) -> dict:
-    rollout = prior_rollout(task, policy, episodes, impl=impl)
-    t0 = time.perf_counter()
-    won, _, dist = jax.device_get(jax.jit(rollout)(jax.random.key(seed)))
-    return {"task": mjx_envs.canonical_task(task), "policy": rollout.name, "episodes": episodes,
-            "success_rate": float(won.mean()), "impl": rollout.impl,
-            "final_obj_to_target_failed": [round(float(d), 3) for d, w in zip(dist, won) if not w],
-            "wall_s": time.perf_counter() - t0}
-
+from priors.rates import ACTION_REPEAT, success_rate
 
 PAPER_POLICIES = ("expert", "expert+discretize", "expert+uniform(0.2)", "expert+uniform(0.5)",
                   "expert+invert(0.2)", "expert+invert(0.5)")
@@ -38,23 +25,35 @@ def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--tasks", nargs="+", default=list(mjx_envs.TASKS))
     p.add_argument("--policies", nargs="+", default=list(PAPER_POLICIES))
-    p.add_argument("--episodes", type=int, default=50)
+    p.add_argument("--episodes", type=int, default=200)
+    p.add_argument("--action-repeat", type=int, default=ACTION_REPEAT)
+    p.add_argument("--seed", type=int, default=1)
     p.add_argument("--impl", default=None)
+    p.add_argument("--out", default=None, help="append the JSON lines to this file too")
     a = p.parse_args(argv)
-    for spec in a.policies:  # bad specs fail here, before any compile
-        priors.make_policy(spec)
-    rates = {}
-    for t in a.tasks:
+    tasks = [mjx_envs.canonical_task(t) for t in a.tasks]  # bad input fails before any compile
+    for t in tasks:
         for spec in a.policies:
-            r = prior_success_rate(t, spec, a.episodes, impl=a.impl)
-            rates[t, spec] = r["success_rate"]
-            print(json.dumps({k: v for k, v in r.items() if k != "final_obj_to_target_failed"}),
-                  flush=True)
-    names = [s.split(":")[0] for s in a.policies]
-    print("| task | " + " | ".join(names) + " |")
-    print("|---" * (len(names) + 1) + "|")
-    for t in a.tasks:
-        print(f"| {t} | " + " | ".join(f"{rates[t, s]:.2f}" for s in a.policies) + " |")
+            priors.make_policy(spec, t)
+    if a.episodes < 1 or a.action_repeat < 1:
+        p.error("--episodes and --action-repeat must be >= 1")
+    rates = {}
+    for t in tasks:
+        for spec in a.policies:
+            r = {"task": t, "policy": spec} | success_rate(
+                t, spec, a.episodes, seed=a.seed, impl=a.impl, action_repeat=a.action_repeat)
+            r["date"] = datetime.date.today().isoformat()
+            rates[t, spec] = r
+            print(json.dumps(r), flush=True)
+            if a.out:
+                with open(a.out, "a") as f:
+                    f.write(json.dumps(r) + "\n")
+    print("| task | " + " | ".join(a.policies) + " |")
+    print("|---" * (len(a.policies) + 1) + "|")
+    for t in tasks:
+        print(f"| {t} | " + " | ".join(
+            "{:.2f} [{:.2f}, {:.2f}]".format(rates[t, s]["rate"], *rates[t, s]["ci95"])
+            for s in a.policies) + " |")
 
 
 if __name__ == "__main__":

@@ -43,6 +43,23 @@ def test_calibration_picks_the_weakest_informative_level():
     assert choose(levels, [1.0, 0.6, 0.25, 0.2], target=0.0, tolerance=0.05) == (0.7, True)
     # no level below random is weak enough: the weakest one, never random itself
     assert choose(levels, [1.0, 0.6, 0.3, 0.0], target=0.0, tolerance=0.05) == (0.7, False)
+    # a lucky level in a non-monotonic search is not the choice: every level after it must hold
+    levels = (0.3, 0.5, 0.7, 0.9, 1.0)
+    assert choose(levels, [0.5, 0.04, 0.2, 0.0, 0.0], target=0.0, tolerance=0.05) == (0.9, True)
+
+
+def test_rates_carry_a_wilson_interval_and_the_trainings_action_repeat():
+    from fac_jax import TrainConfig
+    from priors.rates import ACTION_REPEAT, wilson_interval
+
+    assert ACTION_REPEAT == TrainConfig().action_repeat
+    lo, hi = wilson_interval(0, 10)
+    assert lo == 0 and abs(hi - 0.2775) < 1e-3
+    lo, hi = wilson_interval(5, 10)
+    assert abs(lo - 0.2366) < 1e-3 and abs(hi - 0.7634) < 1e-3
+    assert wilson_interval(200, 200)[1] == 1.0 and wilson_interval(100, 200)[1] < 0.57
+    with pytest.raises(ValueError, match="at least one episode"):
+        wilson_interval(0, 0)
 
 
 def test_calibration_writes_a_resumable_record(tmp_path, capsys):
@@ -57,7 +74,9 @@ def test_calibration_writes_a_resumable_record(tmp_path, capsys):
     main(args)
     row = json.loads(out.read_text())["tasks"]["drawer-close"]
     assert row["p"] == 0.5 and set(row["search"]) == {"0.5", "1.0"}
-    assert row["target"] == 0.1 and row["rate_episodes"] == 4
+    assert row["target"] == 0.1 and row["rate_episodes"] == 4 and row["action_repeat"] == 2
+    lo, hi = row["rate_ci95"]
+    assert lo <= row["rate"] <= hi and row["checks"][-1]["p"] == row["p"]
     capsys.readouterr()
     main(args)  # done already: skipped, the record kept
     assert capsys.readouterr().out == ""
