@@ -166,9 +166,13 @@ def config_json(cfg: BraxConfig) -> str:
                       sort_keys=True)
 
 
-def train(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict]:
-    """Runs Brax's trainer for `cfg` into `out` (config.json, metrics.csv); returns the rows."""
+def train(cfg: BraxConfig, out: str, *, progress: bool = True, json_lines: bool | None = None,
+          label: str = "") -> list[dict]:
+    """Runs Brax's trainer for `cfg` into `out` (config.json, metrics.csv); returns the rows.
+    With `progress` each evaluation is printed as a JSON line (`json_lines`, default: when
+    stdout is not a terminal) or `format_row`'s line after `label`."""
     import mjx_envs
+    from fac_jax.progress import format_row, json_output
     from fac_jax.run_files import write_rows
     from mjx_envs.brax import brax_env
 
@@ -184,6 +188,7 @@ def train(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict]:
     rows: list[dict] = []
     t0 = time.perf_counter()
     path = os.path.join(out, "metrics.csv")
+    as_json = json_output() if json_lines is None else json_lines
 
     def progress_fn(step, metrics):
         rows.append({"frames": int(step) * cfg.action_repeat,
@@ -192,10 +197,12 @@ def train(cfg: BraxConfig, out: str, *, progress: bool = True) -> list[dict]:
                      "wall_time_s": time.perf_counter() - t0,
                      "diverged": int(metrics.get("eval/episode_diverged", 0) > 0)})
         write_rows(path, rows)
-        if progress:
-            print(json.dumps({k: rows[-1][k] for k in ("frames", "eval_success_rate",
-                                                       "eval_return", "wall_time_s")}),
-                  flush=True)
+        r = rows[-1]
+        if progress and as_json:
+            print(json.dumps({k: r[k] for k in ("frames", "eval_success_rate", "eval_return",
+                                                "wall_time_s")}), flush=True)
+        elif progress:
+            print(format_row(r, r["frames"] / max(r["wall_time_s"], 1e-9), label), flush=True)
 
     with jax_compat():
         _trainer(cfg, env, progress_fn)()

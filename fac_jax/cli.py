@@ -13,8 +13,13 @@ import json
 import os
 import sys
 
+from fac_jax.progress import format_summary, json_output
 from fac_jax.settings import FIELDS_HELP
 from mjx_envs.names import DEFAULT_TASK
+
+
+JSON_HELP = ("print JSON lines (each evaluation, the closing line), as when stdout is not a "
+             "terminal; on one, the default is a short line per evaluation")
 
 
 def _env_info(args) -> int:
@@ -110,7 +115,8 @@ def _sweep(args) -> int:
         out = run_grid(grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
                        tasks=args.tasks, seeds=args.seeds, frames=args.frames,
                        overrides=over, max_runs_per_program=args.max_runs_per_program,
-                       time_limit_s=args.time_limit, checkpoint_every_s=args.checkpoint_every)
+                       time_limit_s=args.time_limit, checkpoint_every_s=args.checkpoint_every,
+                       json_lines=json_output(args.json))
     except (ValueError, FileNotFoundError) as e:
         print(f"fac sweep: error: {e}", file=sys.stderr)
         return 2
@@ -147,6 +153,7 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--checkpoint-every", type=float, default=0.0, metavar="S",
                     help="least seconds between checkpoints (default 0: after every "
                          "evaluation chunk)")
+    sw.add_argument("--json", action="store_true", help=JSON_HELP)
     mh = sw.add_argument_group("multi-process (jax.distributed; --out on a shared filesystem)")
     mh.add_argument("--coordinator", default=None, metavar="HOST:PORT",
                     help="process 0's address, the same on every process")
@@ -212,6 +219,7 @@ def _train(argv: list[str], verbose: bool) -> int:
                      help="also log to Weights & Biases (pip install wandb; WANDB_MODE=offline "
                           "keeps it on this machine)")
     pre.add_argument("--wandb-project", default="fac-jax")
+    pre.add_argument("--json", action="store_true", help=JSON_HELP)
     S.add_set_argument(pre)
     known, rest = pre.parse_known_args(argv)
     known.verbose = verbose
@@ -245,23 +253,20 @@ def _train(argv: list[str], verbose: bool) -> int:
 
         rows = runner.train_to_dir(cfg, out, resume=bool(known.resume),
                                    video=not known.no_video, video_size=known.video_size,
-                                   video_episodes=known.video_episodes, wandb=known.wandb,
+                                   video_episodes=known.video_episodes,
+                                   json_lines=json_output(known.json), wandb=known.wandb,
                                    wandb_project=known.wandb_project)
     except (ValueError, FileExistsError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2
-    _print_summary(runner.summary(rows, out))
+    _print_summary(runner.summary(rows, out), json_output(known.json))
     return 0
 
 
-def _print_summary(s: dict) -> None:
-    """One line at the end of a run: JSON, or a sentence on a terminal."""
-    if not sys.stdout.isatty() or "final_success" not in s:
-        print(json.dumps(s), flush=True)
-        return
-    print(f"done: {s['frames']:,} frames in {s['wall_time_s']:.0f} s; success final "
-          f"{s['final_success']:.2f}, best {s['best_success']:.2f} at {s['best_at_frames']:,} "
-          f"frames; files in {s['out']}: {', '.join(s['files'])}", flush=True)
+def _print_summary(s: dict, as_json: bool) -> None:
+    """One line at the end of a run: JSON, or `format_summary`'s sentence."""
+    as_json = as_json or "final_success" not in s  # no evaluation: nothing to say in words
+    print(json.dumps(s) if as_json else format_summary(s), flush=True)
 
 
 def _train_brax(known, rest: list[str]) -> int:
@@ -287,11 +292,11 @@ def _train_brax(known, rest: list[str]) -> int:
         _quiet_warp(known)
         from fac_jax.runner import summary as runner_summary
 
-        rows = B.train(cfg, out)  # validates before anything compiles
+        rows = B.train(cfg, out, json_lines=json_output(known.json))  # validates first
     except (ValueError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2
-    _print_summary(runner_summary(rows, out))
+    _print_summary(runner_summary(rows, out), json_output(known.json))
     return 0
 
 

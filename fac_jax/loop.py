@@ -82,7 +82,8 @@ def train_loop(c: Chunks, ts, it: int, t0: float, rows: list[list[dict]], *, sav
                show, after_eval: Callable, stop_after_chunks: int | None = None):
     """Runs chunks from iteration `it` until `c.total` -> (ts, it, finished). After each chunk
     (and once, if `c.total` is 0): evaluate, append each run's row to `rows[i]`, call
-    `after_eval(ts, new_rows, frames)` (files, logs; it returns the line `show` prints),
+    `after_eval(ts, new_rows, frames)` (files, logs; it returns the row `show` prints, with
+    this call's frames/s),
     then checkpoint through `saver` unless finished. Stops unfinished after
     `stop_after_chunks` chunks (as a kill would), or, checkpointed, before a chunk that would
     end past the saver's deadline (the first chunk, which compiles, always runs). `t0`: the
@@ -118,7 +119,7 @@ def train_loop(c: Chunks, ts, it: int, t0: float, rows: list[list[dict]], *, sav
             r.append(x)
         line = after_eval(ts, new, frames)
         show.update(frames, rate(), float(np.mean([x["eval_success_rate"] for x in new])))
-        show.row(line)
+        show.row(line, rate())
         if it >= c.total:
             return ts, it, True
         saver.after_chunk(ts, it, wall)

@@ -29,13 +29,14 @@ from fac_jax.video import write_eval_video
 def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: bool = True,
                  progress: bool = True, stop_after_chunks: int | None = None,
                  envs=None, video_size: int = 256, video_episodes: int = 4,
-                 bar: bool | None = None, wandb: bool = False,
-                 wandb_project: str = "fac-jax") -> list[dict]:
+                 bar: bool | None = None, json_lines: bool | None = None,
+                 wandb: bool = False, wandb_project: str = "fac-jax") -> list[dict]:
     """Runs (or resumes) `cfg` into `out`; returns the metrics rows. `stop_after_chunks`
     stops early as a kill would (tests use it). `envs`: (train_env, eval_env) for
     `make_train`, e.g. Meta-World's Sawyer envs (`mjx_envs.sawyer`); no resume, no video then. The video
     (`fac_jax.video`): `video_episodes` episodes at `video_size` pixels. `bar`: a progress
-    bar (default: when stdout is a terminal); JSON rows are printed with `progress`.
+    bar (default: when stdout is a terminal); with `progress`, each evaluation is printed as
+    a JSON line (`json_lines`, default: when stdout is not a terminal) or a short line.
     `wandb`: also log the evaluation rows to Weights & Biases (`fac_jax.loggers`)."""
     res = resolve(cfg)
     if envs is not None and resume:
@@ -69,7 +70,7 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
         return new[0]
 
     show = Progress(total * per_iter, cfg.task, enabled=progress, bar=bar,
-                    done_frames=it * per_iter)
+                    done_frames=it * per_iter, json_lines=json_lines)
     evaluate = lambda ts, it: eval_j(ts, eval_key(cfg.seed, it))  # noqa: E731
     chunks = loop.Chunks(run=run_j, evaluate=evaluate,
                          sub=sub, chunk=chunk, total=total, per_iter=per_iter)

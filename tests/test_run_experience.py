@@ -2,14 +2,17 @@
 summary line."""
 
 import glob
+import json
 import os
+import sys
 
 import jax
 import numpy as np
 
 from fac_jax import TrainConfig, make_train, runner, video
 from fac_jax.config import AgentConfig
-from fac_jax.progress import Progress, sub_chunk
+from fac_jax.progress import (Progress, duration, format_row, format_sweep_done,
+                              format_sweep_plan, sub_chunk)
 
 TINY = TrainConfig(task="drawer-close", num_envs=2, eval_episodes=2, frames=32, seed_frames=8,
                    replay_size=200, eval_every_frames=16, success_buffer_episodes=4,
@@ -41,19 +44,109 @@ def test_eval_video_renders_its_own_size(tmp_path, monkeypatch):
     assert path.endswith(".gif") and os.path.getsize(path) > 0
 
 
+ROW = {"frames": 12500, "eval_success_rate": 0.75, "eval_return": 312.4567,
+       "wall_time_s": 746.2, "critic_loss": 0.123456, "train_episodes": 3}
+
+
 def test_sub_chunks_divide_evenly_and_bar_prints_rows(capsys):
     assert [sub_chunk(c) for c in (1, 7, 40, 100, 313)] == [1, 1, 2, 5, 313]
-    p = Progress(100, "t", bar=True)
+    p = Progress(100, "t", bar=True, json_lines=True)
     p.update(50, 10.0, 0.5)
-    p.row({"frames": 50, "eval_success_rate": 0.5})
+    p.row({"frames": 50, "eval_success_rate": 0.5}, 10.0)
     p.close()
     assert '"frames": 50' in capsys.readouterr().out
 
 
-def test_train_ends_with_a_summary_of_its_rows_and_logs_to_wandb(tmp_path, monkeypatch):
+def test_an_evaluation_is_one_short_line_for_people():
+    assert format_row(ROW, 1234.4) == ("12,500 frames | success 0.75 | return 312.5 | "
+                                       "1,234 frames/s | 12 min 26 s elapsed")
+    # a sweep program's row: one success per run
+    prog = {"program": "p", "frames": 24, "eval_success_rate": [0.0, 0.5, 1.0],
+            "wall_time_s": 3.04}
+    assert format_row(prog, 16.0, "program 2/5, 3 runs") == (
+        "program 2/5, 3 runs | 24 frames | success mean 0.50, min 0.00, max 1.00 | "
+        "16 frames/s | 3 s elapsed")
+    assert format_row({**prog, "eval_success_rate": [0.5]}, 0.0, "run-s1") == (
+        "run-s1 | 24 frames | success 0.50 | 3 s elapsed")  # evaluated only: no rate
+    assert [duration(s) for s in (0.4, 59.6, 61, 3600, 7385)] == [
+        "0 s", "1 min 00 s", "1 min 01 s", "1 h 00 min", "2 h 03 min"]
+
+
+def test_rows_are_json_lines_when_asked_or_not_on_a_terminal(capsys, monkeypatch):
+    def printed(**kw):
+        p = Progress(100, "t", bar=False, **kw)
+        p.row(ROW, 1234.4)
+        return capsys.readouterr().out.splitlines()
+
+    (line,) = printed()  # pytest's stdout is no terminal
+    assert json.loads(line) == {**ROW, "eval_return": 312.4567, "critic_loss": 0.1235}
+    monkeypatch.setattr(sys.stdout, "isatty", lambda: True)
+    assert printed() == [format_row(ROW, 1234.4)]
+    assert printed(json_lines=True) == [line]
+    assert printed(label="x") == [format_row(ROW, 1234.4, "x")]
+
+
+def test_train_and_sweep_json_flag_and_terminal_pick_the_lines(tmp_path, monkeypatch, capsys):
+    """`--json` (or no terminal) reaches the loop and the summary; a terminal alone gets
+    sentences."""
+    from fac_jax import cli, sweep
+
+    seen = []
+
+    def fake_train(cfg, out, **kw):
+        seen.append(kw["json_lines"])
+        os.makedirs(out, exist_ok=True)
+        return [{**ROW, "frames": 16, "eval_success_rate": 0.25}, ROW]
+
+    monkeypatch.setattr(runner, "train_to_dir", fake_train)
+    monkeypatch.setattr(sweep, "run_grid", lambda *a, **kw: seen.append(kw["json_lines"]) or {})
+    argv = ["train", "--out", str(tmp_path / "run"), "--no-video"]
+    grid = ["sweep", os.path.join(os.path.dirname(__file__), "data", "tiny_grid.py"),
+            "--out", str(tmp_path / "sweep")]
+    assert cli.main(argv) == 0 and cli.main(grid) == 0
+    (summary,) = capsys.readouterr().out.splitlines()
+    assert json.loads(summary)["final_success"] == 0.75
+    monkeypatch.setattr(sys.stdout, "isatty", lambda: True)
+    assert cli.main(argv) == 0 and cli.main(grid) == 0
+    (summary,) = capsys.readouterr().out.splitlines()
+    assert summary.startswith("done: 12,500 frames in 12 min 26 s; success final 0.75, best "
+                              "0.75 at 12,500 frames; files in ")
+    assert cli.main(argv + ["--json"]) == 0 and cli.main(grid + ["--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["frames"] == 12500
+    assert seen == [True, True, False, False, True, True]
+    # contradicting flags: one line, before anything runs
+    assert cli.main(argv + ["--json", "--agent.lr", "0.1", "--set", "agent.lr=0.2"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("fac train: error: --agent.lr 0.1 and --set agent.lr=0.2 disagree")
+    assert len(err.splitlines()) == 1 and len(seen) == 6, err
+
+
+def test_sweep_plan_and_end_lines_for_people():
+    plan = {"sweep": "tiny", "runs": 10, "missing": 4, "programs": 1, "devices": 2}
+    assert format_sweep_plan(plan) == "sweep tiny: 10 runs, 4 to run in 1 program (2 devices)"
+    assert format_sweep_plan(plan | {"programs": 3, "devices": 1, "process": 0,
+                                     "processes": 2}) == (
+        "sweep tiny: 10 runs, 4 to run in 3 programs (process 0 of 2, 1 device)")
+    end = {"programs_run": 1, "programs": 2, "complete": False, "wall_time_s": 75.0,
+           "summary": "o/summary.csv", "figure": "o/tiny.png", "report": "o/report.md"}
+    assert format_sweep_done(end) == (
+        "stopped after 1 of 2 programs in 1 min 15 s; summary o/summary.csv; figure "
+        "o/tiny.png; report o/report.md; rerun the same command to resume")
+    assert format_sweep_done(end | {"programs_run": 2, "complete": True}).startswith(
+        "done: 2 of 2 programs in 1 min 15 s; summary o/summary.csv;")
+
+
+def test_train_ends_with_a_summary_of_its_rows_and_logs_to_wandb(tmp_path, monkeypatch,
+                                                                   capsys):
     monkeypatch.setenv("WANDB_MODE", "offline")
     monkeypatch.setenv("WANDB_SILENT", "true")
-    rows = runner.train_to_dir(TINY, str(tmp_path), video=False, progress=False, wandb=True)
+    rows = runner.train_to_dir(TINY, str(tmp_path), video=False, bar=False, json_lines=False,
+                               wandb=True)
+    lines = [x for x in capsys.readouterr().out.splitlines() if " frames | success " in x]
+    assert len(lines) == len(rows)  # one short line per evaluation, its numbers the row's
+    assert lines[-1].startswith(f"{rows[-1]['frames']:,} frames | success "
+                                f"{rows[-1]['eval_success_rate']:.2f} | return ")
+    assert " frames/s | " in lines[-1] and lines[-1].endswith(" s elapsed")
     s = runner.summary(rows, str(tmp_path))
     assert s["frames"] == rows[-1]["frames"] >= 32 and len(rows) >= 2
     assert s["final_success"] == rows[-1]["eval_success_rate"]

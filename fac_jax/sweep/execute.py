@@ -117,13 +117,16 @@ def _finite(tree) -> np.ndarray:
 
 def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
                 stop_after_chunks: int | None = None, deadline: float | None = None,
-                checkpoint_every_s: float = 0.0) -> bool:
+                checkpoint_every_s: float = 0.0, json_lines: bool | None = None,
+                label: str = "") -> bool:
     """Trains (or evaluates) every run of `prog` into out/runs/NAME through the shared host
     loop (`fac_jax.loop`). Returns True when the program finished; False when stopped early:
     after `stop_after_chunks` chunks (as a kill would), or, with `deadline` (a
     `time.perf_counter()` value), before a chunk and its checkpoint would end past it (the
     checkpoint is written first, so the program resumes). A checkpoint is written after a
-    chunk when `checkpoint_every_s` have passed since the last one (0: after every chunk)."""
+    chunk when `checkpoint_every_s` have passed since the last one (0: after every chunk).
+    Each evaluation is printed (with `progress`) as a JSON line (`json_lines`, default: when
+    stdout is not a terminal) or a short line after `label` (default: the program's id)."""
     runs = list(prog.runs)
     n_dev = mesh.devices.size
     padded = runs + [runs[-1]] * (-len(runs) % n_dev)
@@ -135,7 +138,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     if prog.kind == "prior":
         return _prior_program(prog, out, mesh, padded, local)
     if prog.kind.startswith("brax-"):
-        return _brax_program(prog, out, mesh, progress)
+        return _brax_program(prog, out, mesh, progress, json_lines)
 
     put = lambda t: jax.device_put(t, NamedSharding(mesh, P(AXIS)))  # noqa: E731
     init_j, chunks = _programs(prog, runs[0], mesh, local, padded, put)
@@ -162,7 +165,8 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
                 "wall_time_s": round(new[0]["wall_time_s"], 1)}
 
     show = Progress(chunks.total * chunks.per_iter, f"{prog.id} ({len(runs)} runs)",
-                    enabled=progress, done_frames=it * chunks.per_iter)
+                    enabled=progress, done_frames=it * chunks.per_iter,
+                    json_lines=json_lines, label=label or prog.id)
     saver = loop.Saver(ckpt, ts, deadline, checkpoint_every_s)
     ts, it, finished = loop.train_loop(chunks, ts, it, t_start - wall0, rows, saver=saver,
                                        show=show, after_eval=after_eval,
@@ -249,13 +253,14 @@ def _prior_program(prog, out, mesh, padded, local):
     return True
 
 
-def _brax_program(prog, out, mesh, progress):
+def _brax_program(prog, out, mesh, progress, json_lines):
     """Brax's trainer, one run after another (no checkpoint: a killed run starts again)."""
     from fac_jax import brax_train
 
     for r in prog.runs:
         t0 = time.perf_counter()
-        rows = brax_train.train(r.brax, run_dir(out, r), progress=progress)
+        rows = brax_train.train(r.brax, run_dir(out, r), progress=progress,
+                                json_lines=json_lines, label=r.name)
         ok = np.array([bool(rows) and all(np.isfinite(x["eval_return"]) for x in rows)])
         _finish(Program(prog.id, prog.kind, (r,)), out, [r], {r.name: rows}, ok,
                 time.perf_counter() - t0, mesh)
