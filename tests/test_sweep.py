@@ -2,11 +2,14 @@
 a diverging run kept apart, resume (between and inside programs), and sharding over two fake
 CPU devices in each of two jax.distributed processes giving the results of one device."""
 
+import contextlib
 import csv
 import functools
 import glob
+import io
 import json
 import os
+import re
 import socket
 import subprocess
 import sys
@@ -116,15 +119,29 @@ def _by_run(rows):
 @pytest.fixture(scope="module")
 def tiny_sweep(tmp_path_factory):
     out = str(tmp_path_factory.mktemp("sweep"))
-    first = run_grid(GRID, out, stop_after_programs=1, progress=False)
+    with contextlib.redirect_stdout(io.StringIO()) as said:  # as on a terminal, no bar
+        first = run_grid(GRID, out, stop_after_programs=1, json_lines=False)
     assert first["programs_run"] == 1
+    plan, *evals, end = said.getvalue().splitlines()
+    assert plan == "sweep tiny: 10 runs, 10 to run in 2 programs (1 device)"
+    assert [x.split(" | success ")[0] for x in evals] == [
+        "program 1/2, 6 runs | 24 frames", "program 1/2, 6 runs | 48 frames"]
+    assert re.fullmatch(r".* \| success mean \d\.\d\d, min \d\.\d\d, max \d\.\d\d \| [\d,]+ "
+                        r"frames/s \| (\d+ min )?\d+ s elapsed", evals[-1]), evals[-1]
+    assert end.startswith("stopped after 1 of 2 programs in ") and end.endswith("resume")
     done = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*/metrics.csv")
             if os.path.exists(os.path.join(os.path.dirname(p), "status.json"))}
     assert len(done) == 6  # the 6-run program
     # the rest, stopped at a time limit after its first chunk; periodic checkpoints off, so
     # the checkpoint found is the one written at the stop
-    killed = run_grid(GRID, out, time_limit_s=1e-6, checkpoint_every_s=1e9, progress=False)
+    with contextlib.redirect_stdout(io.StringIO()) as said:  # as in a pipe
+        killed = run_grid(GRID, out, time_limit_s=1e-6, checkpoint_every_s=1e9)
     assert killed["programs_run"] == 0 and not killed["complete"]
+    plan, row, end = map(json.loads, said.getvalue().splitlines())  # today's objects
+    assert plan == {"sweep": "tiny", "runs": 10, "missing": 4, "programs": 1, "devices": 1}
+    assert row.keys() == {"program", "frames", "eval_success_rate", "wall_time_s"}
+    assert row["frames"] == 24 and len(row["eval_success_rate"]) == 4
+    assert end["programs_run"] == 0 and end["complete"] is False
     assert len(glob.glob(f"{out}/programs/*/checkpoint.npz")) == 1
     last = run_grid(GRID, out, progress=False)
     assert last["programs_run"] == 1
