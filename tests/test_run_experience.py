@@ -1,5 +1,5 @@
-"""What a `fac train` user sees: the tiled evaluation video, the progress bar's pieces, the
-summary line."""
+"""What a `fac train` user sees: the tiled evaluation video, the progress bar's pieces, a
+line per evaluation (short on a terminal, JSON in a pipe or with `--json`), the summary line."""
 
 import glob
 import json
