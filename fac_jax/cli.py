@@ -90,27 +90,49 @@ def _demo(args) -> int:
     return 0
 
 
+def program_range(text: str | None) -> tuple[int, int] | None:
+    """`--program K` -> (K, K+1); `--program A:B` -> (A, B): programs A..B-1."""
+    if text is None:
+        return None
+    parts = text.split(":")
+    try:
+        start, stop = (int(parts[0]), int(parts[0]) + 1) if len(parts) == 1 else map(int, parts)
+    except ValueError:
+        raise ValueError(f"--program takes K or A:B (programs A..B-1), got {text!r}") from None
+    if start < 0 or stop <= start:
+        raise ValueError(f"--program takes K >= 0 or A:B with 0 <= A < B, got {text!r}")
+    return start, stop
+
+
 def _sweep(args) -> int:
+    from fac_jax import gpu_capture
     from fac_jax.config import TrainConfig
     from fac_jax.settings import overrides
     from fac_jax.sweep import load_grid
     from fac_jax.sweep.grids import check_fixed
     from mjx_envs.names import expand_tasks
 
+    gpu_capture.apply()  # before JAX starts its GPU backend
     try:
         grid = load_grid(args.grid)
         expand_tasks(args.tasks or ())  # set names expand; unknown names fail here
         over = overrides(args.rest, args.set, TrainConfig(), "fac sweep")
         check_fixed(grid, args.frames, over)
+        select = program_range(args.program)
         _quiet_warp(args)
         from fac_jax.sweep import processes, run_grid
+        from fac_jax.sweep.run import list_programs
 
         processes.initialize(args.coordinator, args.num_processes, args.process_id,
                              auto=args.distributed)
-        out = run_grid(grid, args.out or os.path.join("sweeps", os.path.basename(args.grid)),
-                       tasks=args.tasks, seeds=args.seeds, frames=args.frames,
-                       overrides=over, max_runs_per_program=args.max_runs_per_program,
-                       time_limit_s=args.time_limit, checkpoint_every_s=args.checkpoint_every)
+        out_dir = args.out or os.path.join("sweeps", os.path.basename(args.grid))
+        common = dict(tasks=args.tasks, seeds=args.seeds, frames=args.frames, overrides=over,
+                      max_runs_per_program=args.max_runs_per_program)
+        if args.list_programs:
+            print(json.dumps(list_programs(grid, out_dir, **common)), flush=True)
+            return 0
+        out = run_grid(grid, out_dir, **common, time_limit_s=args.time_limit,
+                       checkpoint_every_s=args.checkpoint_every, select=select)
     except (ValueError, FileNotFoundError) as e:
         print(f"fac sweep: error: {e}", file=sys.stderr)
         return 2
@@ -147,6 +169,12 @@ def build_parser() -> argparse.ArgumentParser:
     sw.add_argument("--checkpoint-every", type=float, default=0.0, metavar="S",
                     help="least seconds between checkpoints (default 0: after every "
                          "evaluation chunk)")
+    sw.add_argument("--program", default=None, metavar="K|A:B",
+                    help="run only program K (or A..B-1) of the grid's programs, in the "
+                         "fixed order --list-programs prints; its finished runs are skipped")
+    sw.add_argument("--list-programs", action="store_true",
+                    help="print the grid's programs (index, id, runs, missing) as one JSON "
+                         "line and exit; compiles nothing")
     mh = sw.add_argument_group("multi-process (jax.distributed; --out on a shared filesystem)")
     mh.add_argument("--coordinator", default=None, metavar="HOST:PORT",
                     help="process 0's address, the same on every process")
@@ -320,14 +348,10 @@ def _init_warp_muted_without_cuda(warp) -> None:
     """Where there is no CUDA driver, Warp's native init writes a "Warp CUDA warning" to stderr
     when it first runs (at the end of `fac train`, for the video) that tells a CPU user
     nothing; there Warp is initialized once now, with stderr muted."""
-    import ctypes
+    from fac_jax.gpu_capture import has_cuda_driver
 
-    for lib in ("libcuda.so.1", "libcuda.so"):
-        try:
-            ctypes.CDLL(lib)
-            return
-        except OSError:
-            pass
+    if has_cuda_driver():
+        return
     sys.stderr.flush()
     saved, devnull = os.dup(2), os.open(os.devnull, os.O_WRONLY)
     try:

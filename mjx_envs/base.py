@@ -89,6 +89,23 @@ class TaskSpec:
     max_contacts: int = 16
 
 
+GRAPH_MODES = ("NONE", "JAX", "WARP", "WARP_STAGED", "WARP_STAGED_EX")
+
+
+def warp_graph_mode(impl: str):
+    """The CUDA graph mode of MJX's Warp calls: FAC_WARP_GRAPH_MODE (one of GRAPH_MODES) where
+    set (`fac_jax.gpu_capture` sets it for `fac sweep` on a GPU), else None (MJX's default:
+    WARP on a GPU, JAX on a CPU)."""
+    name = os.environ.get("FAC_WARP_GRAPH_MODE", "")
+    if impl != "warp" or not name:
+        return None
+    if name not in GRAPH_MODES:
+        raise ValueError(f"FAC_WARP_GRAPH_MODE={name!r}: must be one of {GRAPH_MODES}")
+    import warp
+
+    return warp.JaxCallableGraphMode[name]
+
+
 class MjxPhysics:
     """MJX's backends ("jax", "warp") behind the interface the tasks use: `make_data()`,
     `forward(data)`, `step(data, nstep)`; `mjx_envs.cpu.CpuPhysics` is the C engine's."""
@@ -100,7 +117,8 @@ class MjxPhysics:
         self.impl = impl
         self.mj_model = m
         try:
-            self.mx = mjx.put_model(m, device=self.device, impl=impl)
+            self.mx = mjx.put_model(m, device=self.device, impl=impl,
+                                    graph_mode=warp_graph_mode(impl))
         except NotImplementedError as e:  # e.g. the puck tasks' cylinder-box contacts
             raise ValueError(f"MJX's {impl!r} backend cannot simulate this task ({e}); use "
                              "impl='cpu' or 'warp'") from None

@@ -25,7 +25,7 @@ import weakref
 
 import jax
 import jax.numpy as jnp
-from mjx_envs.base import FrankaTaskEnv, mjx
+from mjx_envs.base import FrankaTaskEnv, mjx, warp_graph_mode
 
 IMAGE_SIZE = 84
 RENDER_IMPLS = ("warp", "cpu")
@@ -95,7 +95,8 @@ class Renderer:
                              f"{[m.camera(i).name for i in range(m.ncam)]}") from None
         self.num_worlds = num_worlds
         self.size = size
-        self._mx = env.physics.mx if env.impl == "warp" else mjx.put_model(m, impl="warp")
+        self._mx = env.physics.mx if env.impl == "warp" else mjx.put_model(
+            m, impl="warp", graph_mode=warp_graph_mode("warp"))
         self._pose_data = mjx.make_data(m, impl="warp", naconmax=1, njmax=1)
         self._m, self._cam_id = m, cam_id
         self._contexts: dict[int, tuple] = {}  # worlds -> (render context, rgb address)

@@ -145,9 +145,15 @@ def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
             cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].resolved))
         for i in range(0, len(rs), cap):
             part = tuple(rs[i:i + cap])
-            h = hashlib.sha1("\n".join(r.name for r in part).encode()).hexdigest()[:10]
-            programs.append(Program(f"{part[0].task}-{h}", part[0].kind, part))
+            programs.append(renamed(Program("", part[0].kind, part)))
     return programs
+
+
+def renamed(prog: Program) -> Program:
+    """`prog` with the id its runs give it (task, a hash of their names): the folder of its
+    checkpoint."""
+    h = hashlib.sha1("\n".join(r.name for r in prog.runs).encode()).hexdigest()[:10]
+    return Program(f"{prog.runs[0].task}-{h}", prog.kind, prog.runs)
 
 
 def share(prog: Program, index: int, count: int) -> Program | None:

@@ -14,7 +14,7 @@ from fac_jax.sweep import processes
 from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, plot_runs, run_program,
                                    runs_that_fit)
 from fac_jax.sweep.grids import Grid, load_grid
-from fac_jax.sweep.programs import Run, expand, group, share
+from fac_jax.sweep.programs import Program, Run, expand, group, renamed, share
 from fac_jax.sweep.report import collect, plot, write_report, write_summary
 
 
@@ -22,10 +22,13 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
              frames: int | None = None, overrides: dict | None = None,
              max_runs_per_program: int = 64, devices=None, progress: bool = True,
              stop_after_programs: int | None = None, stop_after_chunks: int | None = None,
-             time_limit_s: float | None = None, checkpoint_every_s: float = 0.0) -> dict:
-    """Runs every missing run of `grid` into `out`; writes summary.csv, GRID.png, report.md.
-    Every config is validated before anything compiles. `stop_after_programs` /
-    `stop_after_chunks` (per program) stop early as a kill would (tests use them).
+             time_limit_s: float | None = None, checkpoint_every_s: float = 0.0,
+             select: tuple[int, int] | None = None) -> dict:
+    """Runs every missing run of `grid` into `out`; writes summary.csv, GRID.png, report.md
+    of the runs finished so far. Every config is validated before anything compiles.
+    `select` = (start, stop): only programs start..stop-1 of `plan`'s list (all the grid's
+    programs, in a fixed order; one process per program resumes a sweep alike).
+    `stop_after_programs` / `stop_after_chunks` (per program) stop early as a kill would.
     `time_limit_s`: stop, checkpointed, before an evaluation chunk that would end later than
     this many seconds from the start (a program's first chunk, which compiles, always runs);
     rerun to resume. `checkpoint_every_s`: the least time between checkpoints (0: after
@@ -42,37 +45,26 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     processes.check_shared_out(out)
     check_run_dirs(out, runs)
     mesh = make_mesh(devices)
-    todo = [r for r in runs if not is_done(out, r)]
+    every = plan(runs, mesh, max_runs_per_program)
+    start, stop = check_select(select, len(every))
+    programs = [p for p in (pending(q, out) for q in every[start:stop]) if p is not None]
+    todo = [r for p in programs for r in p.runs]
     processes.check_same_todo([r.name for r in todo])
     processes.barrier("fac-sweep-todo")  # nobody writes a status before everyone has read them
-    # max_runs is per process; each process takes its share of every program
-    # programs no larger than the devices hold (estimated per structure, before any compile)
-    programs = group(todo, max_runs_per_program * count, devices=mesh.devices.size * count,
-                     runs_that_fit=lambda cfg: runs_that_fit(cfg, mesh) * count)
     if index == 0:
         _write_plan(out, g, runs, count, mesh)
     if progress:
         print(json.dumps({"sweep": g.name, "runs": len(runs), "missing": len(todo),
                           "programs": len(programs), "devices": mesh.devices.size}
+                         | ({"selected": [start, stop]} if select is not None else {})
                          | ({"process": index, "processes": count} if count > 1 else {})),
               flush=True)
     t0 = time.perf_counter()
     deadline = None if time_limit_s is None else t0 + time_limit_s
-    finished = 0
-    # a finished program's plots are drawn by one worker thread while the next program runs
-    # (matplotlib takes ~1 s per run: device time otherwise idle); waited for below
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="fac-plots") as plots:
-        for prog in programs:  # every process walks every program, so they stop alike
-            if stop_after_programs is not None and finished >= stop_after_programs:
-                break
-            mine = share(prog, index, count)
-            if mine is not None and not run_program(
-                    mine, out, mesh, progress=progress, stop_after_chunks=stop_after_chunks,
-                    deadline=deadline, checkpoint_every_s=checkpoint_every_s):
-                break
-            if mine is not None:
-                plots.submit(plot_runs, out, mine.runs)
-            finished += 1
+    n = len(programs) if stop_after_programs is None else stop_after_programs
+    finished = _run_programs(programs[:n], out, mesh, progress=progress, deadline=deadline,
+                             stop_after_chunks=stop_after_chunks,
+                             checkpoint_every_s=checkpoint_every_s)
     processes.barrier("fac-sweep-done")
     outputs = {"programs_run": finished, "programs": len(programs),
                "complete": finished == len(programs), "wall_time_s": time.perf_counter() - t0}
@@ -82,6 +74,70 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     if progress:
         print(json.dumps(outputs), flush=True)
     return outputs
+
+
+def _run_programs(programs, out, mesh, **kw) -> int:
+    """Runs the programs in order (this process's share of each) until one stops early;
+    -> how many finished."""
+    index, count = jax.process_index(), jax.process_count()
+    finished = 0
+    # a finished program's plots are drawn by one worker thread while the next program runs
+    # (matplotlib takes ~1 s per run: device time otherwise idle); waited for below
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="fac-plots") as plots:
+        for prog in programs:  # every process walks every program, so they stop alike
+            mine = share(prog, index, count)
+            if mine is not None and not run_program(mine, out, mesh, **kw):
+                break
+            if mine is not None:
+                plots.submit(plot_runs, out, mine.runs)
+            finished += 1
+    return finished
+
+
+def plan(runs: list[Run], mesh, max_runs_per_program: int) -> list[Program]:
+    """Every program of the grid's runs, finished or not, in a fixed order: an index names
+    the same program in every later call on the same `--out` (`select`, `--program K`)."""
+    count = jax.process_count()
+    # max_runs is per process; each process takes its share of every program
+    # programs no larger than the devices hold (estimated per structure, before any compile)
+    return group(runs, max_runs_per_program * count, devices=mesh.devices.size * count,
+                 runs_that_fit=lambda cfg: runs_that_fit(cfg, mesh) * count)
+
+
+def pending(prog: Program, out: str) -> Program | None:
+    """`prog` without its finished runs (the same program when none is finished, so its
+    checkpoint resumes); None when all are finished."""
+    left = tuple(r for r in prog.runs if not is_done(out, r))
+    if len(left) == len(prog.runs):
+        return prog
+    return renamed(Program(prog.id, prog.kind, left)) if left else None
+
+
+def check_select(select: tuple[int, int] | None, n: int) -> tuple[int, int]:
+    """(start, stop) of the programs to run; a range outside 0..n is a clear error."""
+    if select is None:
+        return 0, n
+    start, stop = select
+    if not 0 <= start < stop <= n:
+        shown = str(start) if stop == start + 1 else f"{start}:{stop}"
+        raise ValueError(f"--program {shown}: this sweep has {n} programs (indices 0.."
+                         f"{n - 1}; `fac sweep ... --list-programs` lists them)")
+    return start, stop
+
+
+def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
+                  frames: int | None = None, overrides: dict | None = None,
+                  max_runs_per_program: int = 64, devices=None) -> dict:
+    """The grid's programs (`plan`'s order) and how many runs of each are missing in `out`;
+    compiles nothing, writes nothing."""
+    g = load_grid(grid) if isinstance(grid, str) else grid
+    runs = expand(g, tasks, seeds, frames, overrides)
+    check_run_dirs(out, runs)
+    every = plan(runs, make_mesh(devices), max_runs_per_program)
+    rows = [{"index": i, "id": p.id, "kind": p.kind, "runs": len(p.runs),
+             "missing": sum(not is_done(out, r) for r in p.runs)} for i, p in enumerate(every)]
+    return {"sweep": g.name, "programs": len(rows),
+            "missing": sum(1 for r in rows if r["missing"]), "list": rows}
 
 
 def _write_plan(out, g, runs, count, mesh) -> None:
