@@ -251,3 +251,48 @@ def test_multi_process_input_is_checked_before_compiling(tmp_path):
     for p in procs:
         assert p.returncode == 2 and "shared filesystem" in p.stderr_text, p.stderr_text[-2000:]
     assert not glob.glob(str(tmp_path / "host*" / "runs"))
+
+
+def _finished(out):
+    return {os.path.basename(os.path.dirname(p)) for p in glob.glob(f"{out}/runs/*/status.json")}
+
+
+def test_one_process_per_program_gives_the_one_sweep_runs(tiny_sweep, tmp_path):
+    """`fac sweep --program K`, K over --list-programs' list, finishes the runs one sweep does
+    (program K's only per call; a finished program is skipped, nothing retrained)."""
+    from fac_jax.sweep.run import list_programs
+
+    out = str(tmp_path / "loop")
+    listing = list_programs(GRID, out)
+    assert [(p["index"], p["runs"], p["missing"]) for p in listing["list"]] == [(0, 6, 6),
+                                                                                (1, 4, 4)]
+    assert cli.main(["sweep", GRID, "--out", out, "--program", "1"]) == 0
+    names = {r.name for r in expand(load_grid(GRID))}
+    second = {n for n in names if "invert" in n}  # the prior program's runs
+    assert _finished(out) == second
+    assert [p["missing"] for p in list_programs(GRID, out)["list"]] == [6, 0]
+    kept = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*invert*/metrics.csv")}
+    for k in range(listing["programs"]):
+        assert cli.main(["sweep", GRID, "--out", out, "--program", str(k)]) == 0
+    assert _finished(out) == names
+    assert {p: os.path.getmtime(p) for p in kept} == kept
+    one, loop = _by_run(_summary(tiny_sweep)), _by_run(_summary(out))  # written by the last call
+    assert set(loop) == set(one)
+    for name in one:
+        assert [r["status"] for r in loop[name]] == [r["status"] for r in one[name]], name
+        if "nan_lr" not in name:
+            np.testing.assert_allclose([[float(r[k]) for k in NUMERIC] for r in loop[name]],
+                                       [[float(r[k]) for k in NUMERIC] for r in one[name]],
+                                       rtol=1e-4, atol=1e-6, err_msg=name)
+
+
+@pytest.mark.parametrize("bad, says", [("2", "this sweep has 2 programs"),
+                                       ("0:3", "this sweep has 2 programs"),
+                                       ("1:1", "0 <= A < B"), ("-1", "K >= 0"),
+                                       ("one", "takes K or A:B")])
+def test_bad_program_is_one_line_before_any_compile(tmp_path, capsys, bad, says):
+    out = str(tmp_path / "o")
+    assert cli.main(["sweep", GRID, "--out", out, "--program", bad]) == 2
+    err = capsys.readouterr().err.strip()
+    assert says in err and err.startswith("fac sweep: error: --program") and "\n" not in err
+    assert not os.path.exists(os.path.join(out, "runs"))
