@@ -1,4 +1,4 @@
-"""Meta-World's MT10 tasks beyond the paper's eight (issue 27): each reward term against
+"""Meta-World's MT10 tasks beyond the paper's eight: each reward term against
 Meta-World's own `compute_reward` on the same numbers, the JAX experts against Meta-World's
 scripted policies, scripted success with action noise, MT10 names and prior coverage."""
 
