@@ -90,7 +90,9 @@ class TrainConfig:
     frame_stack: int = 3
     frames: int = 100_000  # env steps (agent steps x action repeat), as DrQ-v2 and the paper
     seed_frames: int = 4000
-    warmup_prior_episodes: int = 0  # real-robot option: act with the prior for N episodes
+    # real-robot option: the prior acts the first N episodes, counted over all envs (the
+    # paper's real-robot warm-up: its first 10 trajectories)
+    warmup_prior_episodes: int = 0
     replay_size: int = 1_000_000  # transitions, split evenly over envs
     success_buffer_episodes: int = 256
     eval_every_frames: int = 10_000
@@ -117,7 +119,7 @@ PRESETS: dict[str, dict] = {
     "no-success-buffer": {"agent.use_success_buffer": False},
     "real-robot": {"agent.utd": 20.0, "agent.layernorm_mlp": True, "agent.q_filter": True,
                    "agent.constant_std": 0.1, "agent.feature_dim": 512, "frame_stack": 1,
-                   "action_repeat": 1},
+                   "action_repeat": 1, "warmup_prior_episodes": 10},
 }
 
 

@@ -243,7 +243,12 @@ def act(su: Setup, ts: TrainState, inp, std, keys):
     frames = ts.agent_steps * su.sizes.frames_per_iteration
     action = jnp.where(frames < cfg.seed_frames, random_a, action)
     if cfg.warmup_prior_episodes > 0:
-        action = jnp.where(ts.episodes < cfg.warmup_prior_episodes, prior_a, action)
+        # the first N episodes of all envs: env i's while fewer than N - i have ended. A run's
+        # envs end their episodes together (one horizon), so N = 10 of 16 envs is envs 0-9's
+        # first episode, N = 16 every env's first
+        env = jnp.arange(action.shape[0])
+        warm = ts.episodes + env < cfg.warmup_prior_episodes
+        action = jnp.where(warm[:, None], prior_a, action)
     return action, prior_a, carry
 
 

@@ -178,6 +178,28 @@ def test_behaviour_noise_is_the_unclipped_scheduled_gaussian_as_in_drqv2():
     assert np.abs(np.asarray(action - mu)).max() <= 0.3 + 1e-6  # the option: clipped at 0.3
 
 
+def test_prior_acts_the_first_warmup_episodes_of_all_envs():
+    """`warmup_prior_episodes` N counts episodes over all envs: the prior acts env i's episode
+    while fewer than N - i have ended, so the real-robot preset's 10 (the paper's warm-up: its
+    first 10 trajectories) are envs 0-9's first episodes with 16 envs, not every env's."""
+    from fac_jax import train as T
+
+    assert preset("real-robot").warmup_prior_episodes == 10
+    assert TrainConfig().warmup_prior_episodes == 0
+    cfg = dataclasses.replace(TINY, num_envs=16, seed_frames=0, replay_size=16 * 100)
+    trainer = make_train(cfg)
+    su, ts = trainer.setup, jax.jit(trainer.init)(jax.random.key(0))
+    inp = su.prior_in(su.venv.state_obs(ts.env_state), frames=ts.env_state.obs)
+    keys = tuple(jax.random.split(jax.random.key(1), 3))
+    for warmup, ended, prior_envs in ((10, 0, 10), (10, 16, 0), (16, 0, 16), (20, 16, 4)):
+        s = dataclasses.replace(su, cfg=dataclasses.replace(cfg, warmup_prior_episodes=warmup))
+        action, prior_a, _ = T.act(s, ts.replace(episodes=jax.numpy.int32(ended)), inp, 0.5,
+                                   keys)
+        by_prior = np.all(np.asarray(action) == np.asarray(prior_a), axis=1)
+        np.testing.assert_array_equal(by_prior, np.arange(16) < prior_envs,
+                                      err_msg=f"N={warmup}, {ended} ended")
+
+
 def test_warmup_pretrains_the_actor_on_successful_prior_demos():
     from fac_jax.agent import HParams, Networks
     from fac_jax.warmup import pretrain_actor
