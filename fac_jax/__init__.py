@@ -2,7 +2,8 @@
 
     from fac_jax import TrainConfig, make_train, preset
 
-- `config`: frozen dataclasses with the paper's defaults; `resolve` checks a config once and
+- `config`: frozen dataclasses (defaults: the paper's where it gives one, else DrQ-v2's or
+  ours: docs/design.md, "Where each default comes from"); `resolve` checks a config once and
   builds its backend choice and priors.
 - `train`: `make_train` -> `Trainer(init, run, evaluate)`, pure and vmappable, in named
   stages (act, reward, store, learn); `agent`, `networks`, `losses`, `buffers`, `warmup`.

@@ -1,4 +1,8 @@
-"""FAC configuration: frozen dataclasses with the paper's defaults (Sec. 3.2, App. B, DrQ-v2)."""
+"""FAC configuration: frozen dataclasses. Defaults are the paper's where it gives one (lambda,
+frames, seed frames, frame stack, action repeat, feature_dim, the std's ends), DrQ-v2's where it
+defers to DrQ-v2 (App., "Experimental Details of FAC": lr, batch, n-step, gamma, tau, hidden, std clip, the std schedule's
+length, one update per 2 agent steps), ours elsewhere (alpha, beta, sigma-hat, 16 envs, state
+observations, the scripted priors): docs/design.md, "Where each default comes from"."""
 
 from __future__ import annotations
 

@@ -1,7 +1,7 @@
 """Meta-World tasks on a Franka Panda as pure, vectorizable MuJoCo MJX envs.
 
     env = mjx_envs.make("drawer-open")                 # one env; batch with jax.vmap
-    venv = mjx_envs.make_vec("drawer-open", 1024, obs_type="pixels")   # the paper's setting
+    venv = mjx_envs.make_vec("drawer-open", 1024, obs_type="pixels")   # the paper's observations
 
 `base` (physics backends, `FrankaTaskEnv` with the abstract task hooks), `tasks/` (one task
 per file), `wrappers`, `vec` (`make_vec`'s `VecEnv`), `batched` (`BatchedEnv`: the batched-env
