@@ -19,8 +19,9 @@ import mjx_envs
 
 @functools.cache
 def compiled(task: str):
-    """One jitted (env, reset, step) per task, shared by the whole session (CPU compiles are slow)."""
-    env = mjx_envs.make(task)  # the default backend (Warp here: compiles in seconds)
+    """One jitted (env, reset, step) per task, shared by every test of the process (CPU compiles
+    are slow)."""
+    env = mjx_envs.make(task)  # the default backend (`mjx_envs.default_impl`: the C engine on a CPU)
     return env, jax.jit(env.reset), jax.jit(env.step)
 
 
