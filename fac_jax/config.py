@@ -1,4 +1,8 @@
-"""FAC configuration: frozen dataclasses with the paper's defaults (Sec. 3.2, App. B, DrQ-v2)."""
+"""FAC configuration: frozen dataclasses. Defaults are the paper's where it gives one (lambda,
+frames, seed frames, frame stack, action repeat, feature_dim, the std's ends), DrQ-v2's where it
+defers to DrQ-v2 (App., "Experimental Details of FAC": lr, batch, n-step, gamma, tau, hidden, std clip, the std schedule's
+length, one update per 2 agent steps), ours elsewhere (alpha, beta, sigma-hat, 16 envs, state
+observations, the scripted priors): docs/design.md, "Where each default comes from"."""
 
 from __future__ import annotations
 
@@ -90,7 +94,9 @@ class TrainConfig:
     frame_stack: int = 3
     frames: int = 100_000  # env steps (agent steps x action repeat), as DrQ-v2 and the paper
     seed_frames: int = 4000
-    warmup_prior_episodes: int = 0  # real-robot option: act with the prior for N episodes
+    # real-robot option: the prior acts the first N episodes, counted over all envs (the
+    # paper's real-robot warm-up: its first 10 trajectories)
+    warmup_prior_episodes: int = 0
     replay_size: int = 1_000_000  # transitions, split evenly over envs
     success_buffer_episodes: int = 256
     eval_every_frames: int = 10_000
@@ -117,7 +123,7 @@ PRESETS: dict[str, dict] = {
     "no-success-buffer": {"agent.use_success_buffer": False},
     "real-robot": {"agent.utd": 20.0, "agent.layernorm_mlp": True, "agent.q_filter": True,
                    "agent.constant_std": 0.1, "agent.feature_dim": 512, "frame_stack": 1,
-                   "action_repeat": 1},
+                   "action_repeat": 1, "warmup_prior_episodes": 10},
 }
 
 
