@@ -48,7 +48,10 @@ class AgentConfig:
     # as DrQ-v2. Not the paper's setting; 0 or 0.1 does not stop FAC's collapses after
     # success (docs/results.md, "What holds it")
     target_std: float | None = None
-    layernorm_mlp: bool = False  # real-robot option: LayerNorm in every MLP layer
+    # LayerNorm in every actor and critic MLP layer: the paper's real-robot setting, ours by
+    # default (runs fall back after success less often: README, "FAC after success"); the
+    # DrQ-v2 presets keep DrQ-v2's MLPs without it
+    layernorm_mlp: bool = True
     lam: float = 100.0  # lambda on the success reward
     alpha: float = 1.0  # weight of L_succ (success-buffer imitation)
     beta: float = 1.0  # weight of L_reg (KL to the policy prior)
@@ -108,15 +111,17 @@ class TrainConfig:
 
 PRESETS: dict[str, dict] = {
     "fac": {},
-    "drqv2": {"agent.reward": "env", "agent.use_success_buffer": False, "prior.policy": "none",
-              "prior.value": "none", "prior.success": "none"},
-    "drqv2-success": {"agent.reward": "success", "agent.lam": 1.0,
-                      "agent.use_success_buffer": False, "prior.policy": "none",
-                      "prior.value": "none"},
+    # DrQ-v2 as published: its MLPs without LayerNorm
+    "drqv2": {"agent.layernorm_mlp": False, "agent.reward": "env",
+              "agent.use_success_buffer": False, "prior.policy": "none", "prior.value": "none",
+              "prior.success": "none"},
+    "drqv2-success": {"agent.layernorm_mlp": False, "agent.reward": "success",
+                      "agent.lam": 1.0, "agent.use_success_buffer": False,
+                      "prior.policy": "none", "prior.value": "none"},
     # the actor pre-trained on 10 successful prior demos; then plain DrQ-v2 on the dense reward
-    "drqv2-warmup": {"agent.reward": "env", "agent.use_success_buffer": False,
-                     "agent.pretrain_demos": 10, "agent.beta": 0.0, "prior.value": "none",
-                     "prior.success": "none"},
+    "drqv2-warmup": {"agent.layernorm_mlp": False, "agent.reward": "env",
+                     "agent.use_success_buffer": False, "agent.pretrain_demos": 10,
+                     "agent.beta": 0.0, "prior.value": "none", "prior.success": "none"},
     "no-policy-prior": {"prior.policy": "none"},
     "no-value-prior": {"prior.value": "none"},
     "no-success-prior": {"prior.success": "none"},

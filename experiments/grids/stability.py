@@ -18,7 +18,7 @@ from fac_jax.sweep.grids import CORRUPTED_PRIOR
 # sigma-hat: the actor's own std (the default) against a fixed 0.1 (agent.kl_std, a vmapped
 # hyper-parameter); LayerNorm changes the networks, so it makes programs of its own
 KL = {"actor std": {}, "kl_std 0.1": {"agent.kl_std": 0.1}}
-LN = {"": {}, ", LayerNorm": {"agent.layernorm_mlp": True}}
+LN = {"": {"agent.layernorm_mlp": False}, ", LayerNorm": {"agent.layernorm_mlp": True}}
 PRIORS = {"expert": {"prior.policy": "expert"}, "main prior": CORRUPTED_PRIOR}
 GRID = Grid(
     "stability",

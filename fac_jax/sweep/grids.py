@@ -26,6 +26,9 @@ class Variant:
     preset: str = "fac"
     overrides: dict = field(default_factory=dict)
     kind: str = "train"
+    # more overrides per observation type ({"pixels": {...}}), e.g. a value prior that reads
+    # what the agent sees; --set still replaces them
+    by_obs: dict = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -75,13 +78,16 @@ LEARNED_SUCCESS = priors.weights_path("success.msgpack")
 # the paper's policy prior succeeds alone 0-45% of the time, per task (App. Tab. 2): `weak` is
 # the corrupted expert calibrated to each task's rate (priors.weak; priors/weights/weak.json)
 MAIN_PRIOR = {"prior.policy": "weak"}
+# the `main` grid's FAC values states with VIP trained on what it sees (priors.vip): the state
+# VIP on state runs, the pixel VIP on pixel runs, as the paper's VIP saw images
+MAIN_VALUE = {"state": {"prior.value": "vip-state"}, "pixels": {"prior.value": "vip"}}
 # one corruption level for every task (the `main` grid's prior before `weak`; the stability and
 # success-rule grids use it)
 CORRUPTED_PRIOR = {"prior.policy": "expert+discretize+uniform(0.5)"}
 
 BUILTIN: dict[str, Grid] = {
     "main": Grid("main", (
-        V("FAC", overrides=MAIN_PRIOR),
+        V("FAC", overrides=MAIN_PRIOR, by_obs=MAIN_VALUE),
         V("DrQ-v2", preset="drqv2"),
         V("DrQ-v2 warm-up", preset="drqv2-warmup", overrides=MAIN_PRIOR),
         V("prior policy", overrides=MAIN_PRIOR, kind="prior"),
@@ -90,7 +96,8 @@ BUILTIN: dict[str, Grid] = {
                                                       "agent.pretrain_rounds": 8}, kind="bc"),
         V("Brax PPO", kind="brax-ppo"),  # state obs only
         V("Brax SAC", kind="brax-sac"),
-    ), description="Fig. 3: FAC against DrQ-v2, DrQ-v2 with a BC warm-up, the prior alone, "
+    ), description="Fig. 3: FAC (the calibrated `weak` policy prior, VIP value prior, ground-"
+                   "truth success) against DrQ-v2, DrQ-v2 with a BC warm-up, the prior alone, "
                    "an actor behaviour-cloned on up to 100 successful prior demos and (state "
                    "obs) Brax's PPO and SAC on the dense reward"),
     "prior-ablation": Grid("prior-ablation", (

@@ -80,6 +80,9 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
             own = {k: x for k, x in v.overrides.items() if brax and k.split(".")[0] in B.ALGOS}
             try:
                 over = {**grid.base, **v.overrides, **extra, "task": task, "frames": frames}
+                obs = over.get("obs_type", C.preset(v.preset).obs_type)
+                over = {**grid.base, **v.overrides, **v.by_obs.get(obs, {}), **extra,
+                        "task": task, "frames": frames}
                 cfg = C.replace_paths(C.preset(v.preset),
                                       {k: x for k, x in over.items() if k not in own})
                 res = C.resolve(cfg)

@@ -24,7 +24,7 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
              max_runs_per_program: int = 64, devices=None, progress: bool = True,
              stop_after_programs: int | None = None, stop_after_chunks: int | None = None,
              time_limit_s: float | None = None, checkpoint_every_s: float = 0.0,
-             select: tuple[int, int] | None = None) -> dict:
+             select: tuple[int, int] | None = None, json_lines: bool | None = None) -> dict:
     """Runs every missing run of `grid` into `out`; writes summary.csv, GRID.png, report.md
     of the runs finished so far. Every config is validated before anything compiles.
     `select` = (start, stop): only programs start..stop-1 of `plan`'s list (all the grid's
