@@ -66,8 +66,8 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     t0 = time.perf_counter()
     deadline = None if time_limit_s is None else t0 + time_limit_s
     n = len(programs) if stop_after_programs is None else stop_after_programs
-    finished = _run_programs(programs[:n], out, mesh, progress=progress, deadline=deadline,
-                             stop_after_chunks=stop_after_chunks,
+    finished = _run_programs(programs[:n], len(programs), out, mesh, progress=progress,
+                             deadline=deadline, stop_after_chunks=stop_after_chunks,
                              checkpoint_every_s=checkpoint_every_s, json_lines=as_json)
     processes.barrier("fac-sweep-done")
     outputs = {"programs_run": finished, "programs": len(programs),
@@ -80,9 +80,9 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     return outputs
 
 
-def _run_programs(programs, out, mesh, **kw) -> int:
+def _run_programs(programs, total: int, out, mesh, **kw) -> int:
     """Runs the programs in order (this process's share of each) until one stops early;
-    -> how many finished."""
+    lines name program k as k of `total` -> how many finished."""
     index, count = jax.process_index(), jax.process_count()
     finished = 0
     # a finished program's plots are drawn by one worker thread while the next program runs
@@ -92,7 +92,7 @@ def _run_programs(programs, out, mesh, **kw) -> int:
         for k, prog in enumerate(programs):
             mine = share(prog, index, count)
             if mine is not None and not run_program(
-                    mine, out, mesh, label=program_label(mine, k, len(programs)), **kw):
+                    mine, out, mesh, label=program_label(mine, k, total), **kw):
                 break
             if mine is not None:
                 plots.submit(plot_runs, out, mine.runs)
