@@ -4,18 +4,18 @@ our default staged `oracle` potential.
 
     fac sweep experiments/grids/prior_ablation_vip.py --tasks door-open
 
-The shipped weights were trained on door-open only (python -m priors.vip --tasks door-open
---obs-type state --out experiments/results/priors/vip-state-door-open.msgpack); for other tasks
-train a VIP on them and point VIP at it.
+The weights, shipped as `priors/weights/vip-state-door-open.msgpack`, were trained on door-open
+only (python -m priors.vip --tasks door-open --obs-type state --out
+priors/weights/vip-state-door-open.msgpack); for other tasks train a VIP on them and point VIP
+at it.
 """
 
 import dataclasses
-import os
 
+import priors
 from fac_jax.sweep import BUILTIN
 
-VIP = os.path.join(os.path.dirname(os.path.dirname(os.path.abspath(__file__))), "results",
-                   "priors", "vip-state-door-open.msgpack")
+VIP = priors.weights_path("vip-state-door-open.msgpack")
 
 _base = BUILTIN["prior-ablation"]
 GRID = dataclasses.replace(
