@@ -345,6 +345,10 @@ def test_shipped_weights_go_by_name():
         assert (a == b).all()
     with pytest.raises(ValueError, match="no goal for reach"):
         make_value("vip-state", "reach")
+    door = make_value("vip:" + weights_path("vip-state-door-open.msgpack"), "door-open")
+    assert door.reads == "state"  # experiments/grids/prior_ablation_vip.py's, door-open only
+    with pytest.raises(ValueError, match="no goal for drawer-close"):
+        make_value("vip:" + weights_path("vip-state-door-open.msgpack"), "drawer-close")
     if not os.path.isfile(weights_path("vip.msgpack")):
         with pytest.raises(ValueError, match="no shipped 'vip' weights"):
             make_value("vip", "drawer-close")
