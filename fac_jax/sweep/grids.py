@@ -72,7 +72,7 @@ POLICY_NOISE = (
 # our distilled success classifier (python -m priors.learned_success; its training record and
 # held-out error rates: priors/weights/success.json)
 LEARNED_SUCCESS = priors.weights_path("success.msgpack")
-# the paper's policy prior succeeds alone 0-45% of the time, per task (App. Tab. 2): `weak` is
+# the paper's policy prior succeeds alone 0-45% of the time, per task (App. A.5, Tab. 6): `weak` is
 # the corrupted expert calibrated to each task's rate (priors.weak; priors/weights/weak.json)
 MAIN_PRIOR = {"prior.policy": "weak"}
 # one corruption level for every task (the `main` grid's prior before `weak`; the stability and
