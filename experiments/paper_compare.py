@@ -107,7 +107,7 @@ def t_invert(stats, ev, rates):
         m, s = _c(stats, mild, t), _c(stats, strong, t)
         flags.append(m["reached"] == m["seeds"] and s["reached"] < s["seeds"])
         parts.append(f"{t} invert(0.2) {kfr(m['first'])} ({m['reached']}/{m['seeds']}), "
-                     f"invert(0.5) {kfr(s['first'])} ({s['reached']}/{s['seeds']}, best "
+                     f"invert(0.5) {kfr(s['first'])} ({s['reached']}/{s['seeds']}, "
                      f"final {s['final']:.2f})")
     return flags, "; ".join(parts)
 

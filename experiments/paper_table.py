@@ -1,7 +1,8 @@
 """The paper's simulated claims beside our committed results, as markdown tables.
 
-Every number comes from a committed file under RESULTS through the reducers below; the claims,
-their sources and the paper's numbers are data (`experiments/paper_claims.py`).
+Every number comes from a committed file under RESULTS through the reducers below and the
+comparisons of `experiments/paper_compare.py`; the claims, their sources and the paper's
+numbers are data (`experiments/paper_claims.py`).
 
     python -m experiments.paper_table                    # print the tables
     python -m experiments.paper_table --write docs/paper.md   # replace the page's tables
