@@ -105,8 +105,8 @@ MAIN = (
               Evidence(STABILITY, "solves", (FAC,), STAB),
               Evidence(HAMMER, "solves", ("FAC",), ("hammer",)),
               Evidence(PIXELS, "solves", ("FAC",), ("drawer-close", "door-open")),
-              Evidence(None, setting="pixels, `weak` policy prior (0.01-0.35 alone), oracle "
-                       "value (no pixel VIP here), ground-truth success, 3 seeds",
+              Evidence(None, setting="pixels, `weak` policy prior (alone: the table below), "
+                       "oracle value (no pixel VIP here), ground-truth success, 3 seeds",
                        command="fac sweep main --set obs_type=pixels")), tasks=SEVEN),
     Claim("fac-1h", "FAC's 100k frames take about an hour of training (1h11m17s on average)",
           "Sec. 1, App. A.4; pixels, one RTX 3090", (
@@ -133,8 +133,8 @@ MAIN = (
           "Sec. 4.2, Fig. 6; the prior 0-45% alone (Tab. 6)", (
               Evidence(STABILITY_NOISY, "far_below", (NOISY,), STAB,
                        prior_alone="expert+discretize+uniform(0.5)"),
-              Evidence(None, setting="state, `weak` (alone 0.01-0.35, 200 resets)",
-                       note="`weak` alone: the table below",
+              Evidence(None, setting="state, `weak` policy prior (alone: the table below), "
+                       "oracle value, ground-truth success, 3 seeds",
                        command="fac sweep main")), tasks=EIGHT),
     Claim("unipi-distilled", "UniPi outperforms the distilled prior on most tasks",
           "Sec. 4.2, Fig. 6; both without interaction", (
