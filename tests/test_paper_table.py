@@ -126,3 +126,35 @@ def test_sources_code_dates_are_their_commits():
         if out.returncode:
             pytest.skip(f"commit {commit} not in this checkout")
         assert out.stdout.strip() == src.code_date, commit
+
+
+def test_sources_commits_are_the_ones_their_notes_name():
+    """A source's commit appears in the NOTES.md / README.md nearest its files."""
+    checked = 0
+    for src in sources():
+        folder = pt.results_path(src.paths[0])
+        folder = folder if folder.is_dir() else folder.parent
+        while folder != pt.results_path("").parent:
+            notes = [folder / n for n in ("NOTES.md", "README.md") if (folder / n).exists()]
+            if notes:
+                text = " ".join(n.read_text() for n in notes)
+                assert all(c in text for c in src.commit.split("/")), (src.paths, src.commit)
+                checked += 1
+                break
+            folder = folder.parent
+    assert checked >= 6
+
+
+def test_probe_and_curve_files_become_runs():
+    probe = [{"seed": 2, "frames": 10000, "success": 1.0, "wall_s": 5.0},
+             {"seed": 2, "frames": 5000, "success": 0.0, "wall_s": 2.0}]
+    (run,) = pt.to_runs(probe, "probe", task="hammer", variant="FAC")
+    assert (run["task"], run["variant"], run["seed"]) == ("hammer", "FAC", 2)
+    assert [p[:2] for p in run["curve"]] == [(5000, 0.0), (10000, 1.0)]
+    curve = [{"variant": "clean", "frames": "10016", "eval_success_rate": "0.2",
+              "wall_time_s": "131.2"},
+             {"variant": "invert(0.5)", "frames": "10016.0", "eval_success_rate": "0.0",
+              "wall_time_s": "131.2"}]
+    runs = pt.to_runs(curve, "curve", task="door-open")
+    assert [(r["variant"], r["seed"], r["curve"][0][0]) for r in runs] == [
+        ("clean", 1, 10016), ("invert(0.5)", 1, 10016)]
