@@ -29,7 +29,7 @@ from pathlib import Path
 from experiments.paper_compare import TESTS, kfr, policy_rate, span
 
 ROOT = Path(__file__).resolve().parents[1]
-RESULTS = "experiments/results"  # every source path is relative to this folder
+RESULTS = "results"  # every source path is relative to this folder
 BEGIN, END = "<!-- paper_table:begin -->", "<!-- paper_table:end -->"
 PAPER = {"obs": "pixels", "hidden": 1024, "seeds": 3, "prior_max": 0.45}
 

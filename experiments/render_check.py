@@ -7,9 +7,9 @@ montage PNG, and prints one JSON line per task; with --reference (an npz written
 on another backend or machine) each line also carries the mean absolute pixel difference and the
 fraction of pixels that differ by more than 32 in some channel.
 
-    python -m experiments.render_check --impl cpu --out experiments/results/mt10/render
+    python -m experiments.render_check --impl cpu --out results/mt10/render
     python -m experiments.render_check --impl warp --out DIR \\
-        --reference experiments/results/mt10/render/frames-cpu.npz
+        --reference results/mt10/render/frames-cpu.npz
 """
 
 from __future__ import annotations

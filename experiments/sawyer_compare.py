@@ -2,7 +2,7 @@
 MJX Franka port and on Meta-World's own Sawyer tasks (CPU MuJoCo, `mjx_envs.sawyer`).
 
     python -m experiments.sawyer_compare --tasks drawer-close button-press-topdown \
-        --frames 30000 --seeds 1 --hidden-dim 256 --out experiments/results/sawyer
+        --frames 30000 --seeds 1 --hidden-dim 256 --out results/sawyer
 
 First measures the priors on both envs (`--prior-episodes` random resets, action repeat 1):
 policy priors' success rate (our JAX `expert`, and Meta-World's numpy scripted policy as the
@@ -241,7 +241,7 @@ def main(argv=None) -> dict:
     p.add_argument("--tasks", nargs="+", default=["drawer-close", "button-press-topdown"])
     p.add_argument("--frames", type=int, default=30_000)
     p.add_argument("--seeds", type=int, default=1)
-    p.add_argument("--out", default="experiments/results/sawyer")
+    p.add_argument("--out", default="results/sawyer")
     p.add_argument("--hidden-dim", type=int, default=256)
     p.add_argument("--num-envs", type=int, default=16)
     p.add_argument("--eval-every-frames", type=int, default=5000)

@@ -8,7 +8,7 @@
 #                                     our JAX expert over 50 resets on `warp` (needs `metaworld`)
 #   RESULTS_DIR/physics-limits.jsonl  Warp's overflow flags over clean / noisy / random episodes
 #   RESULTS_DIR/render.jsonl          pixel frames drawn from Warp's poses against the C engine's
-#                                     (experiments/results/mt10/render/frames-cpu.npz), and the
+#                                     (results/mt10/render/frames-cpu.npz), and the
 #                                     frames themselves (frames-warp.npz / .png)
 # Environment: TASKS (default: the five MT10 additions), EPISODES (50).
 set -u -o pipefail
@@ -26,7 +26,7 @@ step() {  # step SECONDS NAME COMMAND...
   echo "== $name end rc=$? $(date -u +%T)" | tee -a "$dir/log.txt"
 }
 step 150 render python -m experiments.render_check --impl warp --tasks $tasks --out "$dir" \
-  --reference experiments/results/mt10/render/frames-cpu.npz
+  --reference results/mt10/render/frames-cpu.npz
 step 200 physics-limits python -m experiments.physics_limits --impls warp --tasks $tasks \
   --episodes 16
 step 240 scripted-rates python -m experiments.scripted_rates --impl warp --tasks $tasks \

@@ -13,7 +13,7 @@
 # without checkpoints or compiled programs as RESULTS_DIR/GRID.tgz (summary, metrics, report,
 # figure) and logs to RESULTS_DIR/sweep-GRID.log (JSON lines: RESULTS_DIR/sweep-GRID.jsonl).
 # FROM: an earlier sweep folder of the same grid and settings (e.g. one under
-# experiments/results/), copied into SWEEP_DIR first when SWEEP_DIR does not exist yet, so
+# results/), copied into SWEEP_DIR first when SWEEP_DIR does not exist yet, so
 # its finished runs are skipped and the rest run.
 #   e.g. TIME_LIMIT=540 bash experiments/gpu/sweep.sh gpu-results prior-ablation --seeds 3
 set -u -o pipefail
