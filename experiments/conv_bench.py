@@ -5,7 +5,7 @@ encoder, each step one value-and-gradient of a random linear read-out of the fea
 `--batch` images (plus, with `--rest N`, N more images through the encoder without gradient,
 as the update's next and success-buffer observations), with each of `--forms`: `default`
 (`fac_jax.conv.conv_general_dilated`), `lax` (autodiff of `lax.conv_general_dilated`) and
-`fac_jax.conv.GPU_FORMS`' names (`make_conv(gpu=...)`: on the CPU they are the default),
+`agent.encoder_conv`'s names (`make_conv(gpu=...)`: on the CPU the GPU forms are the default),
 side by side in one process, alternating, on the default backend. The gradients agree with
 the first form's to float rounding (`max_rel_diff`).
 
@@ -93,13 +93,13 @@ def main(argv=None) -> int:
     p.add_argument("--rest", type=int, default=0, help="images per step without gradient")
     p.add_argument("--encoder-dtype", default="float32", choices=("float32", "bfloat16"))
     p.add_argument("--forms", nargs="+", default=["default", "lax"],
-                   help="default, lax, or fac_jax.conv.GPU_FORMS names; the first is the "
+                   help="default, lax, or agent.encoder_conv names (fac_jax.config.ENCODER_CONVS); the first is the "
                         "reference of speedup and max_rel_diff")
     args = p.parse_args(argv)
-    from fac_jax.conv import GPU_FORMS
-    bad = [f for f in args.forms if f not in ("default", "lax", *GPU_FORMS)]
+    from fac_jax.config import ENCODER_CONVS
+    bad = [f for f in args.forms if f not in ("default", "lax", *ENCODER_CONVS)]
     if bad:
-        p.error(f"unknown --forms {bad}: known default, lax, {', '.join(GPU_FORMS)}")
+        p.error(f"unknown --forms {bad}: known default, lax, {', '.join(ENCODER_CONVS)}")
     if min(args.batch) < 1 or args.steps < 1 or args.repeats < 1 or args.rest < 0:
         p.error("--batch, --steps and --repeats must be >= 1, --rest >= 0")
     for b in args.batch:

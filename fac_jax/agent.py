@@ -51,7 +51,8 @@ class AgentState:
 class Networks:
     """The modules of one config; `pixels` adds the conv encoder (identity for state).
     `vmapped_runs`: the agent will be vmapped over runs; the encoder then runs once per run
-    (`networks.per_run`) rather than as one grouped convolution."""
+    (`networks.per_run`) rather than as one grouped convolution, or, with
+    `encoder_conv="im2col"`, batched across runs as matrix products."""
 
     def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int = 4,
                  vmapped_runs: bool = False):
@@ -59,7 +60,10 @@ class Networks:
         self.encoder = (Encoder(cfg.encoder_dtype, conv=make_conv(cfg.encoder_conv)) if pixels
                         else None)
         apply = self.encoder.apply if pixels else None
-        self._encode = per_run(apply) if pixels and vmapped_runs else apply
+        # vmapped runs: one encoder pass per run, unless the im2col form batches them as one
+        # matrix product (a grouped convolution otherwise)
+        looped = pixels and vmapped_runs and cfg.encoder_conv != "im2col"
+        self._encode = per_run(apply) if looped else apply
         self.actor = Actor(action_dim, cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp,
                            cfg.init)
         self.critic = Critic(cfg.feature_dim, cfg.hidden_dim, cfg.layernorm_mlp, cfg.init)

@@ -74,7 +74,9 @@ class AgentConfig:
     # how the encoder's convolutions run on a GPU (ENCODER_CONVS; the same numbers up to float
     # rounding, `fac_jax.conv.GPU_FORMS`): "autodiff" (cuDNN's forward and gradient kernels),
     # "s2d" (the strided first layer as a stride-1 convolution on 2x2 pixel blocks), "patches"
-    # (its filter gradient as one matrix product); the CPU runs its own form whatever this says
+    # (its filter gradient as one matrix product); the CPU runs its own form whatever this says,
+    # except for "im2col" (every convolution as patches x filters, on every platform: vmapped
+    # runs' convolutions become one batched matrix product instead of a grouped convolution)
     encoder_conv: str = "autodiff"
     # the networks' initialisation (INITS): "drqv2" as DrQ-v2's `utils.weight_init`
     # (orthogonal, gain 1, on every Linear; gain sqrt(2) on convs; zero biases); "relu_gain":
@@ -84,7 +86,7 @@ class AgentConfig:
 
 
 INITS = ("drqv2", "relu_gain")
-ENCODER_CONVS = ("autodiff", "s2d", "patches")
+ENCODER_CONVS = ("autodiff", "s2d", "patches", "im2col")
 
 
 @dataclass(frozen=True)

@@ -8,7 +8,11 @@ generic kernel. `conv_general_dilated` here writes the gradient as canonical for
 convolutions with explicit transposes on the CPU, and leaves it to autodiff on other
 platforms (`lax.platform_dependent`), where cuDNN takes every form; its forward pass is
 `lax.conv_general_dilated`. `make_conv(gpu=...)` picks other GPU forms of the strided first
-layer (`GPU_FORMS`; the CPU path stays as it is). Measured: `experiments/conv_bench.py`.
+layer (`GPU_FORMS`; the CPU path stays as it is), or `make_conv("im2col")` every convolution
+as one matrix product of its input's patches with the filters, on every platform: under `vmap`
+over runs, each with its own filters, that is one batched matrix product across the runs
+(where a convolution becomes a grouped one, `feature_group_count` = runs, a slow path on
+CUDA and the CPU). Measured: `experiments/conv_bench.py`.
 """
 
 from __future__ import annotations
@@ -81,6 +85,17 @@ def _grads_patches(strides, x, w, g):
     return dx, dw.reshape(w.shape).astype(w.dtype)
 
 
+def _im2col(x, w, strides):
+    """A VALID NHWC x HWIO convolution as patches [N, Ho, Wo, kh*kw*C] (strided slices, in
+    the kernel's (i, j, c) order) times the filters [kh*kw*C, O]; autodiff's gradient is two
+    more matrix products and the slices' transpose."""
+    (kh, kw), (sh, sw) = w.shape[:2], strides
+    ho, wo = (x.shape[1] - kh) // sh + 1, (x.shape[2] - kw) // sw + 1
+    patches = jnp.concatenate([x[:, i:i + sh * (ho - 1) + 1:sh, j:j + sw * (wo - 1) + 1:sw]
+                               for i in range(kh) for j in range(kw)], axis=-1)
+    return jnp.einsum("nyxk,ko->nyxo", patches, w.reshape(-1, w.shape[-1]))
+
+
 # how a convolution runs off the CPU: (forward, gradient), chosen by `make_conv(gpu=...)`
 GPU_FORMS = {"autodiff": (_forward, _grads_autodiff),
              "s2d": (_space_to_depth,
@@ -127,13 +142,19 @@ def _is_nhwc_valid(padding, lhs_dilation, rhs_dilation, dimension_numbers, group
             and dn.rhs_spec == (3, 2, 0, 1) and dn.out_spec == (0, 3, 1, 2))
 
 
+# forms beyond GPU_FORMS, the same on every platform
+EVERYWHERE = {"im2col": _im2col}
+
+
 def make_conv(gpu: str = "autodiff"):
     """-> a `lax.conv_general_dilated` (for `nn.Conv(conv_general_dilated=...)`) whose VALID,
     undilated NHWC x HWIO convolutions of 4-d arrays take the CPU-friendly gradient on the CPU
-    and the `GPU_FORMS[gpu]` forward and gradient elsewhere; other convolutions are lax's."""
-    if gpu not in GPU_FORMS:
-        raise ValueError(f"gpu must be one of {sorted(GPU_FORMS)}, got {gpu!r}")
-    conv = _conv_of(gpu)
+    and the `GPU_FORMS[gpu]` forward and gradient elsewhere, or `EVERYWHERE[gpu]` (autodiff's
+    gradient) on every platform; other convolutions are lax's."""
+    if gpu not in GPU_FORMS and gpu not in EVERYWHERE:
+        raise ValueError(f"gpu must be one of {sorted(GPU_FORMS) + sorted(EVERYWHERE)}, "
+                         f"got {gpu!r}")
+    conv = EVERYWHERE[gpu] if gpu in EVERYWHERE else _conv_of(gpu)
 
     def conv_general_dilated(lhs, rhs, window_strides, padding, lhs_dilation=None,
                              rhs_dilation=None, dimension_numbers=None, feature_group_count=1,

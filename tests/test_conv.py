@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from jax import lax
 
-from fac_jax.conv import (GPU_FORMS, _grads_canonical, _grads_patches, _space_to_depth,
+from fac_jax.conv import (EVERYWHERE, GPU_FORMS, _im2col, _grads_canonical, _grads_patches, _space_to_depth,
                           conv_general_dilated, make_conv)
 from fac_jax.networks import Encoder
 
@@ -64,7 +64,7 @@ def test_gpu_forms_equal_lax(shape, cin):
 def test_make_conv_refuses_an_unknown_form():
     from fac_jax.config import ENCODER_CONVS
 
-    assert tuple(GPU_FORMS) == ENCODER_CONVS  # the config's names are the forms
+    assert ENCODER_CONVS == (*GPU_FORMS, *EVERYWHERE)  # the config's names are the forms
     with pytest.raises(ValueError, match="gpu must be one of"):
         make_conv("fft")
 
@@ -99,3 +99,47 @@ def test_cpu_loop_body_keeps_every_convolution_canonical():
     # what it avoids: autodiff's gradient stays non-canonical inside the loop (if XLA ever
     # canonicalises it there too, fac_jax.conv is no longer needed)
     assert _labels_in_loop(lax.conv_general_dilated) != {"b01f_01io->b01f"}
+
+
+@pytest.mark.parametrize("shape,cin,stride", [((9, 11), 5, 1), ((17, 14), 3, 2),
+                                              ((84, 84), 9, 2), ((10, 9), 4, 2)])
+def test_im2col_equals_lax_value_and_gradient(shape, cin, stride):
+    k = jax.random.split(jax.random.key(2), 3)
+    x = jax.random.normal(k[0], (2, *shape, cin))
+    w = jax.random.normal(k[1], (3, 3, cin, 4))
+    s = (stride, stride)
+    ref = lambda x, w: lax.conv_general_dilated(  # noqa: E731
+        x, w, s, "VALID", dimension_numbers=NHWC)
+    ours = lambda x, w: make_conv("im2col")(x, w, s, "VALID", dimension_numbers=NHWC)  # noqa: E731
+    y = ref(x, w)
+    np.testing.assert_allclose(np.asarray(ours(x, w)), np.asarray(y), rtol=1e-5, atol=1e-4)
+    g = jax.random.normal(k[2], y.shape)
+    for a, b in zip(jax.vjp(ours, x, w)[1](g), jax.vjp(ref, x, w)[1](g)):
+        assert a.shape == b.shape
+        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-3)
+
+
+def test_im2col_batches_vmapped_runs_as_matrix_products_not_grouped_convolutions():
+    """The encoder vmapped over runs, each with its own filters: with im2col its value and
+    filter gradient are each run's alone, and the compiled program has no convolution (autodiff's
+    form under vmap is one grouped convolution, feature_group_count = runs)."""
+    runs, images = 3, jax.random.randint(jax.random.key(3), (3, 2, 20, 20, 9), 0, 255,
+                                         dtype=jnp.int32).astype(jnp.uint8)
+    enc = {f: Encoder(conv=make_conv(f)) for f in ("autodiff", "im2col")}
+    params = jax.vmap(lambda k: enc["im2col"].init(k, images[0]))(
+        jax.random.split(jax.random.key(4), runs))
+
+    def loss(f):
+        return lambda p, x: jnp.sum(enc[f].apply(p, x) ** 2)
+
+    grad_runs = jax.jit(jax.vmap(jax.value_and_grad(loss("im2col"))))
+    got = grad_runs(params, images)
+    for r in range(runs):
+        one = jax.value_and_grad(loss("autodiff"))(jax.tree.map(lambda a: a[r], params),
+                                                   images[r])
+        for a, b in zip(jax.tree.leaves(one), jax.tree.leaves(jax.tree.map(lambda a: a[r], got))):
+            np.testing.assert_allclose(np.asarray(b), np.asarray(a), rtol=1e-4, atol=1e-3)
+    hlo = grad_runs.lower(params, images).compile().as_text()
+    assert "convolution(" not in hlo and " dot(" in hlo
+    grouped = jax.jit(jax.vmap(jax.value_and_grad(loss("autodiff")))).lower(params, images)
+    assert "feature_group_count" in grouped.as_text()  # what im2col avoids

@@ -94,10 +94,10 @@ for s in $steps; do case $s in
           done ;;
   conv)   for d in float32 bfloat16; do
             run 150 conv-$d python experiments/conv_bench.py --batch 256 --rest 512 --steps 8 \
-              --forms autodiff s2d patches --encoder-dtype $d
+              --forms autodiff s2d patches im2col --encoder-dtype $d
           done
           run 360 conv-update python experiments/drqv2_update_bench.py --runs 1 16 --repeats 2 \
-            --encoder-conv autodiff s2d patches ;;
+            --encoder-conv autodiff s2d patches im2col ;;
   state)  run 240 state $(fac bench train --task drawer-close --obs-type state --runs 1 16 64 \
             --iterations 100 --set ${BENCH_SET:-}) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
