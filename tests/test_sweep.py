@@ -76,7 +76,8 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     assert all(len({r.seed for r in p.runs}) == 3 for p in progs)
     assert all(len({r.cfg.prior.policy for r in p.runs}) == 6 for p in progs)
     ablation = group(expand(BUILTIN["prior-ablation"], tasks=["drawer-close"]), max_runs=64)
-    assert [len(p.runs) for p in ablation] == [15]
+    # one program of the VIP-shaped variants (their removals are numbers), one of oracle(0)
+    assert sorted(len(p.runs) for p in ablation) == [3, 12]
     assert len(group(expand(BUILTIN["success-noise"], tasks=["drawer-close"]), 64)) == 2
     for name in BUILTIN:  # every built-in grid's configs validate (the learned weights load)
         assert expand(BUILTIN[name], tasks=["drawer-close"], seeds=1)

@@ -77,12 +77,17 @@ def test_batched_ablations_compute_what_the_presets_do(tmp_path):
     """The built-in prior-ablation grid writes each ablation as numbers (one program); each
     must train exactly as its structural preset does."""
     from fac_jax.sweep import Grid, Variant
+    from fac_jax.sweep.grids import MAIN_PRIOR, MAIN_VALUE
 
     batched = BUILTIN["prior-ablation"].variants[1:]
     presets = ("no-policy-prior", "no-value-prior", "no-success-prior", "no-success-buffer")
-    grid = Grid("equiv", tuple(Variant(p, preset=p) for p in presets) + batched,
+    # each preset on the grid's own priors, less the one it removes
+    own = {"no-policy-prior": ({}, MAIN_VALUE), "no-value-prior": (MAIN_PRIOR, {})}
+    grid = Grid("equiv", tuple(Variant(p, preset=p, overrides=own.get(p, (MAIN_PRIOR,))[0],
+                                       by_obs=own.get(p, (None, MAIN_VALUE))[1])
+                               for p in presets) + batched,
                 tasks=("drawer-open",), seeds=1, frames=48, base=load_grid(GRID).base)
-    assert len(group(expand(grid), 64)) == len(presets) + 1
+    assert len(group(expand(grid), 64)) == len(presets) + 2
     run_grid(grid, str(tmp_path), progress=False)
     by = _by_run(_summary(str(tmp_path)))
     same = ("frames", "eval_success_rate", "eval_return", "critic_loss", "actor_loss", "q",

@@ -1,5 +1,5 @@
-"""The paper's prior-quality figures in one sweep: `policy-noise` (Fig. 5b), `success-noise`
-(Fig. 5c) and `success-only` (Fig. 6), with the one clean-prior FAC run that all three compare
+"""The paper's prior-quality figures in one sweep: `policy-noise` (Fig. 8b), `success-noise`
+(Fig. 8c) and `success-only` (Fig. 13), with the one clean-prior FAC run that all three compare
 against run once. Every FAC variant writes its priors in one batched form (the policy prior as
 `expert+discretize(d)+uniform(u)+invert(i)`, the success prior as `noisy(fp,fn)`), so per task
 8 variants share one compiled program; the learned success classifier and DrQ-v2 on the

@@ -1,6 +1,7 @@
-"""Fig. 5a with a VIP value prior, the kind the paper uses: the built-in `prior-ablation`, every
-variant except "w/o value prior" (oracle(0): M_V = 0) shaping with a VIP potential instead of
-our default staged `oracle` potential.
+"""Fig. 8a on door-open with the clean expert policy prior and a VIP value prior trained on
+door-open alone: every variant except "w/o value prior" (oracle(0): M_V = 0) shaping with that
+VIP potential (the built-in `prior-ablation` starts from the `weak` prior and the eight-task
+state VIP instead).
 
     fac sweep experiments/grids/prior_ablation_vip.py --tasks door-open
 
@@ -10,17 +11,18 @@ priors/weights/vip-state-door-open.msgpack); for other tasks train a VIP on them
 at it.
 """
 
-import dataclasses
-
 import priors
-from fac_jax.sweep import BUILTIN
+from fac_jax.sweep import Grid, Variant
 
-VIP = priors.weights_path("vip-state-door-open.msgpack")
+VIP = {"prior.value": "vip:" + priors.weights_path("vip-state-door-open.msgpack")}
 
-_base = BUILTIN["prior-ablation"]
-GRID = dataclasses.replace(
-    _base, name="prior-ablation-vip", tasks=("door-open",),
-    variants=tuple(v if "prior.value" in v.overrides else
-                   dataclasses.replace(v, overrides={**v.overrides, "prior.value": f"vip:{VIP}"})
-                   for v in _base.variants),
-    description=_base.description + ", with a VIP value prior (state, trained on door-open)")
+GRID = Grid(
+    "prior-ablation-vip", (
+        Variant("FAC", overrides=VIP),
+        Variant("w/o policy prior", overrides=VIP | {"agent.beta": 0.0}),
+        Variant("w/o value prior", overrides={"prior.value": "oracle(0)"}),
+        Variant("w/o success prior", overrides=VIP | {"agent.lam": 0.0, "agent.alpha": 0.0}),
+        Variant("w/o success buffer", overrides=VIP | {"agent.alpha": 0.0})),
+    tasks=("door-open",),
+    description="Fig. 8a: each foundation prior removed in turn, with a VIP value prior (state, "
+                "trained on door-open)")

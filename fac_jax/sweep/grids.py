@@ -10,6 +10,7 @@ are left out). A GRID file is a Python file defining `GRID = Grid(...)`.
 
 from __future__ import annotations
 
+import dataclasses
 import importlib.util
 import os
 from dataclasses import dataclass, field
@@ -96,28 +97,35 @@ BUILTIN: dict[str, Grid] = {
                                                       "agent.pretrain_rounds": 8}, kind="bc"),
         V("Brax PPO", kind="brax-ppo"),  # state obs only
         V("Brax SAC", kind="brax-sac"),
-    ), description="Fig. 3: FAC (the calibrated `weak` policy prior, VIP value prior, ground-"
+    ), description="Fig. 6: FAC (the calibrated `weak` policy prior, VIP value prior, ground-"
                    "truth success) against DrQ-v2, DrQ-v2 with a BC warm-up, the prior alone, "
                    "an actor behaviour-cloned on up to 100 successful prior demos and (state "
                    "obs) Brax's PPO and SAC on the dense reward"),
+    # the ablations start from the paper-like FAC of `main` (PAPER_PRIORS: `weak` + VIP +
+    # ground truth); the policy-noise grid corrupts the expert, as the paper corrupts its prior
     "prior-ablation": Grid("prior-ablation", (
-        V("FAC"), V("w/o policy prior", overrides={"agent.beta": 0.0}),
-        V("w/o value prior", overrides={"prior.value": "oracle(0)"}),
-        V("w/o success prior", overrides={"agent.lam": 0.0, "agent.alpha": 0.0}),
-        V("w/o success buffer", overrides={"agent.alpha": 0.0}),
-    ), description="Fig. 5a: each foundation prior removed in turn"),
-    "policy-noise": Grid("policy-noise", POLICY_NOISE,
-                         description="Fig. 5b: FAC with corrupted expert policy priors"),
-    "success-noise": Grid("success-noise", (
-        V("ground truth", overrides={"prior.success": "noisy(0,0)"}),
-        V("noisy 1.7%/9.9%", overrides={"prior.success": "noisy(0.017,0.099)"}),
-        V("learned", overrides={"prior.success": f"learned:{LEARNED_SUCCESS}"}),
-        V("w/o success prior", overrides={"prior.success": "noisy(0,1)"}),
-    ), description="Fig. 5c: success-reward prior quality: ground truth, flipped at the "
-                   "paper's error rates, our learned classifier, none"),
+        V("FAC", overrides=MAIN_PRIOR, by_obs=MAIN_VALUE),
+        V("w/o policy prior", overrides=MAIN_PRIOR | {"agent.beta": 0.0}, by_obs=MAIN_VALUE),
+        V("w/o value prior", overrides=MAIN_PRIOR | {"prior.value": "oracle(0)"}),
+        V("w/o success prior", overrides=MAIN_PRIOR | {"agent.lam": 0.0, "agent.alpha": 0.0},
+          by_obs=MAIN_VALUE),
+        V("w/o success buffer", overrides=MAIN_PRIOR | {"agent.alpha": 0.0}, by_obs=MAIN_VALUE),
+    ), description="Fig. 8a: each foundation prior of the paper-like FAC (`weak` policy, VIP "
+                   "value, ground-truth success) removed in turn"),
+    "policy-noise": Grid("policy-noise", tuple(
+        dataclasses.replace(v, by_obs=MAIN_VALUE) for v in POLICY_NOISE),
+        description="Fig. 8b: FAC (VIP value prior) with corrupted expert policy priors"),
+    "success-noise": Grid("success-noise", tuple(
+        V(name, overrides=MAIN_PRIOR | o, by_obs=MAIN_VALUE) for name, o in (
+        ("ground truth", {"prior.success": "noisy(0,0)"}),
+        ("noisy 1.7%/9.9%", {"prior.success": "noisy(0.017,0.099)"}),
+        ("learned", {"prior.success": f"learned:{LEARNED_SUCCESS}"}),
+        ("w/o success prior", {"prior.success": "noisy(0,1)"}))),
+        description="Fig. 8c: the paper-like FAC's success-reward prior: ground truth, flipped "
+                    "at the paper's error rates, our learned classifier, none"),
     "success-only": Grid("success-only", (
-        V("FAC"), V("DrQ-v2*", preset="drqv2-success"),
-    ), description="Fig. 6: FAC against DrQ-v2 on the 0/1 success reward"),
+        V("FAC", overrides=MAIN_PRIOR, by_obs=MAIN_VALUE), V("DrQ-v2*", preset="drqv2-success"),
+    ), description="Fig. 13: the paper-like FAC against DrQ-v2 on the 0/1 success reward"),
 }
 
 
