@@ -34,7 +34,7 @@ import numpy as np
 
 import mjx_envs
 import priors
-from fac_jax.demo import POLICIES
+from fac_jax.demo import scripted_policy
 from fac_jax import run_files, runner
 from fac_jax.config import AgentConfig, PriorConfig, TrainConfig
 from fac_jax.settings import FIELDS_HELP, add_set_argument, settle
@@ -48,8 +48,7 @@ _POLICY_CACHE: dict[str, object] = {}
 
 def _mw_policy(task: str):
     if task not in _POLICY_CACHE:
-        from metaworld import policies
-        _POLICY_CACHE[task] = getattr(policies, POLICIES[task])()
+        _POLICY_CACHE[task] = scripted_policy(task)
     return _POLICY_CACHE[task]
 
 
@@ -59,9 +58,7 @@ def _mw_actions(state: np.ndarray, task_id: np.ndarray) -> np.ndarray:
     tids = np.asarray(task_id).reshape(-1)
     out = np.zeros((flat.shape[0], mjx_envs.ACTION_SIZE), np.float32)
     for j, (obs, t) in enumerate(zip(flat, tids)):
-        name = mjx_envs.TASK_IDS[int(t)]
-        if name in POLICIES:
-            out[j] = np.clip(_mw_policy(name).get_action(obs), -1.0, 1.0)
+        out[j] = np.clip(_mw_policy(mjx_envs.TASK_IDS[int(t)]).get_action(obs), -1.0, 1.0)
     return out.reshape(np.shape(state)[:-1] + (mjx_envs.ACTION_SIZE,))
 
 

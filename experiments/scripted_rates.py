@@ -14,7 +14,7 @@ import json
 import time
 
 import mjx_envs
-from fac_jax.demo import POLICIES, sawyer_success_rate, scripted_success_rate
+from fac_jax.demo import sawyer_success_rate, scripted_success_rate
 from experiments.prior_rates import prior_success_rate
 
 # Meta-World's own test thresholds for its Sawyer tasks (no noise), from METAWORLD.md; the MT10
@@ -43,7 +43,7 @@ def row(task: str, episodes: int, seed: int, impl: str | None, sawyer: bool) -> 
 def main() -> None:
     p = argparse.ArgumentParser(description=__doc__)
     p.add_argument("--episodes", type=int, default=50)
-    p.add_argument("--tasks", nargs="*", default=[t for t in POLICIES if t in mjx_envs.TASKS],
+    p.add_argument("--tasks", nargs="*", default=list(mjx_envs.TASKS),
                    help="task names or sets (mt10, paper)")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--impl", choices=mjx_envs.IMPLS, default=None,

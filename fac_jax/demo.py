@@ -1,5 +1,5 @@
 """`fac demo`: vectorized envs driven by Meta-World's own scripted policy (numpy, on the
-host), reporting success rate and env steps/s."""
+host; the one a task's registry entry names), reporting success rate and env steps/s."""
 
 from __future__ import annotations
 
@@ -11,24 +11,12 @@ import numpy as np
 
 import mjx_envs
 
-POLICIES = {"drawer-open": "SawyerDrawerOpenV3Policy", "drawer-close": "SawyerDrawerCloseV3Policy",
-            "button-press-topdown": "SawyerButtonPressTopdownV3Policy",
-            "window-close": "SawyerWindowCloseV3Policy", "door-open": "SawyerDoorOpenV3Policy",
-            "door-unlock": "SawyerDoorUnlockV3Policy", "hammer": "SawyerHammerV3Policy",
-            "bin-picking": "SawyerBinPickingV3Policy",
-            "window-open": "SawyerWindowOpenV3Policy", "reach": "SawyerReachV3Policy",
-            "push": "SawyerPushV3Policy", "pick-place": "SawyerPickPlaceV3Policy",
-            "peg-insert-side": "SawyerPegInsertionSideV3Policy"}
-
-
 def scripted_policy(task: str):
-    """Meta-World's scripted expert for `task` (reads our 39-float observations)."""
+    """Meta-World's scripted expert for `task`, the one its registry entry names (reads our
+    39-float observations)."""
     from metaworld import policies
 
-    name = mjx_envs.canonical_task(task)
-    if name not in POLICIES:
-        raise ValueError(f"no scripted policy mapped for {name!r}")
-    return getattr(policies, POLICIES[name])()
+    return getattr(policies, mjx_envs.task_entry(task).policy)()
 
 
 def scripted_success_rate(task: str, episodes: int, seed: int = 0,

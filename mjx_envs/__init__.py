@@ -3,6 +3,7 @@
     env = mjx_envs.make("drawer-open")                 # one env; batch with jax.vmap
     venv = mjx_envs.make_vec("drawer-open", 1024, obs_type="pixels")   # the paper's observations
 
+`registry` (one line per task: id, env class, Meta-World's scripted policy, horizon),
 `base` (physics backends, `FrankaTaskEnv` with the abstract task hooks), `tasks/` (one task
 per file), `wrappers`, `vec` (`make_vec`'s `VecEnv`), `batched` (`BatchedEnv`: the batched-env
 contract that `VecEnv` and `sawyer.SawyerVecEnv` keep), `pixels` (Warp's batch renderer), `cpu`
@@ -15,7 +16,8 @@ import importlib
 
 from mjx_envs.names import (ACTION_SIZE, IMPLS, MT10, OBS_TYPES, OBS_SIZE, PAPER_TASKS, TASK_IDS,
                             MT10_EXTRA, TASK_SETS, TASKS, canonical_task, check_choice, default_impl,
-                            expand_tasks, task_id)
+                            expand_tasks, task_entry, task_id)
+from mjx_envs.registry import REGISTRY, TaskEntry, env_class
 
 # Loaded on first use, so that `import mjx_envs` (and a command line checking its input)
 # does not load MuJoCo, MJX and Warp.
@@ -39,10 +41,8 @@ def make(task: str, *, obs_type: str = "state", impl: str | None = None, **overr
     """One env of `task`. `overrides` go to the task class (solver_iterations, ls_iterations,
     max_worlds). With obs_type="pixels" the env renders exactly one world: vmapping it raises; use
     `make_vec` for batches."""
-    from mjx_envs.tasks import TASK_CLASSES
-
     name, impl = _check(task, obs_type, impl)
-    cls = TASK_CLASSES[name]
+    cls = env_class(task_entry(name))
     _check_overrides(cls, overrides)
     env = cls(impl=impl, **overrides)
     if obs_type == "pixels":
@@ -55,18 +55,17 @@ def make_vec(task: str, num_envs: int, *, obs_type: str = "state", action_repeat
              frame_stack: int = 3, horizon: int | None = None, impl: str | None = None,
              lazy_reset: bool = True, **overrides):
     """`num_envs` envs of `task` in the paper's training setting (action repeat 2, 3 stacked
-    84x84 frames for pixels, the task's horizon in env steps: 125, or 175 for bin-picking and
-    button-press-topdown), auto-reset. frame_stack only applies to pixels. Resets are computed
+    84x84 frames for pixels, the task's horizon in env steps: its registry entry's, 125, 150
+    or 175), auto-reset. frame_stack only applies to pixels. Resets are computed
     only on steps where an env finished, under a `jax.vmap` of the VecEnv (runs, seeds) where
     an env of any copy did; lazy_reset=False computes them every step. Vmapped over R copies
     on Warp, pass `max_worlds=R * num_envs` (Warp's buffers are sized for that many worlds)."""
-    from mjx_envs.tasks import TASK_CLASSES
     from mjx_envs.vec import VecEnv
 
     name, impl = _check(task, obs_type, impl)
     if not isinstance(num_envs, int) or num_envs < 1:
         raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
-    cls = TASK_CLASSES[name]
+    cls = env_class(task_entry(name))
     _check_overrides(cls, overrides)
     overrides.setdefault("max_worlds", num_envs)
     env = cls(impl=impl, **overrides)
@@ -89,6 +88,6 @@ def brax_env(task: str, action_repeat: int = 1, **make_kwargs):
 
 
 __all__ = ["TASKS", "PAPER_TASKS", "MT10", "MT10_EXTRA", "TASK_IDS", "TASK_SETS", "expand_tasks",
-           "OBS_TYPES", "IMPLS", "task_id", "OBS_SIZE", "ACTION_SIZE",
+           "OBS_TYPES", "IMPLS", "task_id", "task_entry", "REGISTRY", "TaskEntry", "OBS_SIZE", "ACTION_SIZE",
            "make", "make_vec", "brax_env", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
            "BatchedEnv", "episode_steps", "canonical_task", "check_choice", "default_impl"]

@@ -82,7 +82,6 @@ class TaskSpec:
     hand_high: tuple[float, float, float]
     obj_low: tuple[float, ...]
     obj_high: tuple[float, ...]
-    horizon: int = 125
     # Contacts per world: sizes Warp's contact buffer and, through `njmax`, its constraint rows.
     # At least twice the peak that `python -m experiments.physics_limits` measured over expert,
     # noisy-expert and random episodes (docs/performance.md), headroom for an exploring agent.
@@ -254,7 +253,10 @@ class FrankaTaskEnv(abc.ABC):
 
     @property
     def horizon(self) -> int:
-        return self.spec.horizon
+        """Env steps per episode: the task's registry entry's."""
+        from mjx_envs.names import task_entry
+
+        return task_entry(self.spec.name).horizon
 
     def reset(self, key: jax.Array) -> State:
         """Fresh episode: arm settled at the task's hand start, objects at a random draw."""

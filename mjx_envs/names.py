@@ -3,10 +3,10 @@ impl) choice. Imports nothing heavy, so command lines validate input before load
 
 from __future__ import annotations
 
-# Every task `mjx_envs.make` builds (mjx_envs.tasks.TASK_CLASSES has the same keys, in order).
-TASKS: tuple[str, ...] = ("drawer-open", "drawer-close", "button-press-topdown", "window-close",
-                          "door-open", "door-unlock", "bin-picking", "hammer", "window-open",
-                          "reach", "pick-place", "peg-insert-side", "push")
+from mjx_envs.registry import REGISTRY, TaskEntry
+
+# Every task `mjx_envs.make` builds, in the registry's order (mjx_envs.registry).
+TASKS: tuple[str, ...] = tuple(t.name for t in REGISTRY)
 # The paper's eight simulated tasks; a task's index here is its id in 8-way task embeddings.
 PAPER_TASKS: tuple[str, ...] = ("bin-picking", "button-press-topdown", "door-open",
                                 "door-unlock", "drawer-close", "drawer-open", "hammer",
@@ -15,12 +15,13 @@ PAPER_TASKS: tuple[str, ...] = ("bin-picking", "button-press-topdown", "door-ope
 MT10: tuple[str, ...] = ("reach", "push", "pick-place", "door-open", "drawer-open",
                          "drawer-close", "button-press-topdown", "peg-insert-side",
                          "window-open", "window-close")
-# Task ids: the paper's eight keep theirs (so 8-way embeddings trained on them stay valid); the
-# MT10 tasks beyond them follow.
-TASK_IDS: tuple[str, ...] = PAPER_TASKS + tuple(t for t in MT10 if t not in PAPER_TASKS)
-# Names `--tasks` accepts for a set of tasks.
+# Tasks by id (the registry's): the paper's eight keep theirs (so 8-way embeddings trained on
+# them stay valid); MT10's others follow, then any task added since.
+TASK_IDS: tuple[str, ...] = tuple(t.name for t in sorted(REGISTRY, key=lambda t: t.id))
+_ENTRIES: dict[str, TaskEntry] = {t.name: t for t in REGISTRY}
 # MT10's tasks beyond the paper's eight
 MT10_EXTRA: tuple[str, ...] = tuple(t for t in MT10 if t not in PAPER_TASKS)
+# Names `--tasks` accepts for a set of tasks.
 TASK_SETS: dict[str, tuple[str, ...]] = {"mt10": MT10, "paper": PAPER_TASKS}
 OBS_TYPES = ("state", "pixels")
 # "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends
@@ -43,12 +44,14 @@ def canonical_task(task: str) -> str:
     return name
 
 
+def task_entry(task: str) -> TaskEntry:
+    """`task`'s registry entry (accepts the -v3 suffix; unknown names raise ValueError)."""
+    return _ENTRIES[canonical_task(task)]
+
+
 def task_id(task: str) -> int:
-    """Index of `task` in TASK_IDS (accepts the -v3 suffix); the paper's tasks come first."""
-    name = strip_version(task)
-    if name not in TASK_IDS:
-        raise ValueError(f"unknown task {task!r}; tasks with ids: {', '.join(TASK_IDS)}")
-    return TASK_IDS.index(name)
+    """`task`'s id (accepts the -v3 suffix): its index in TASK_IDS, the paper's tasks first."""
+    return task_entry(task).id
 
 
 def expand_tasks(names) -> tuple[str, ...]:

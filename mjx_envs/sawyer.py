@@ -69,10 +69,10 @@ def canonical_metaworld_task(task: str) -> str:
 def default_horizon(task: str) -> int:
     """Env steps per episode: our port's horizon where the task is ported, else Meta-World's
     own path length (500)."""
-    from mjx_envs.tasks import TASK_CLASSES
+    from mjx_envs.names import TASKS, task_entry
     name = canonical_metaworld_task(task)
-    if name in TASK_CLASSES:
-        return int(TASK_CLASSES[name].spec.horizon)
+    if name in TASKS:
+        return task_entry(name).horizon
     from metaworld.sawyer_xyz_env import SawyerXYZEnv
     return int(SawyerXYZEnv.max_path_length)
 

@@ -34,7 +34,7 @@ _LAZY = {
     "priors.base": ("PolicyPrior", "PriorInput", "SuccessPrior", "ValuePrior", "act",
                     "init_carry", "prior_input", "reset_carry", "success", "value"),
     "priors.corruptions": ("apply_corruptions",),
-    "priors.experts": ("EXPERTS", "expert_action"),
+    "priors.experts": ("EXPERTS", "expert_action", "expert_for"),
     "priors.callback": ("from_callable",),
     "priors.plan": ("plan_policy",),
     "priors.rollouts": ("Rollout", "prior_rollout", "rollout"),

@@ -10,11 +10,11 @@ import re
 
 import jax.numpy as jnp
 
-from mjx_envs.names import ACTION_SIZE, canonical_task
+from mjx_envs.names import ACTION_SIZE, canonical_task, task_entry
 
 from priors.base import PRIOR_KINDS, PolicyPrior, SuccessPrior, ValuePrior
 from priors.corruptions import apply_corruptions
-from priors.experts import EXPERTS, expert_action
+from priors.experts import expert_action, expert_for
 from priors.plan import plan_policy
 from priors.success_detectors import ground_truth, no_success, noisy
 from priors.value_models import no_value, oracle
@@ -100,8 +100,9 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
     if args:
         raise ValueError(f"policy prior {name!r} takes no arguments")
     if task is not None and name == "expert":
-        if canonical_task(task) not in EXPERTS:
-            raise ValueError(f"no expert for {task!r} yet; experts: {sorted(EXPERTS)}")
+        if expert_for(task) is None:
+            raise ValueError(f"no expert for {task!r} yet (priors.experts has no port of "
+                             f"{task_entry(task).policy})")
     prior = {"expert": expert_policy, "plan": plan_policy, "none": no_policy}[name]()
     return apply_corruptions(prior, corruptions)
 
@@ -155,7 +156,7 @@ def available(task: str) -> dict[str, bool]:
     name = canonical_task(task)
     from priors.weak import load_table
 
-    return {"expert": name in EXPERTS, "plan": name in DEFAULT_PLANS,
+    return {"expert": expert_for(name) is not None, "plan": name in DEFAULT_PLANS,
             "weak": name in load_table(weights_path(SHIPPED["weak"]))["tasks"],
             "distilled": name in trained_tasks(weights_path(SHIPPED["distilled"])),
             "vip_state": name in trained_tasks(weights_path(SHIPPED["vip-state"])),

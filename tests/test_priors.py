@@ -5,7 +5,6 @@ import pytest
 
 import mjx_envs
 import priors
-from priors.experts import EXPERTS
 
 N = 20_000
 
@@ -16,11 +15,9 @@ def _inp(task="drawer-open", n=N, seed=0):
     return priors.prior_input(state, task, env_success=rng.uniform(size=n) < 0.5)
 
 
-@pytest.mark.parametrize("task", sorted(EXPERTS))
+@pytest.mark.parametrize("task", mjx_envs.TASKS)
 def test_expert_matches_metaworld_policy(task):
-    from fac_jax.demo import POLICIES, scripted_policy
-    if task not in POLICIES:
-        pytest.skip(f"no Meta-World policy mapped for {task}")
+    from fac_jax.demo import scripted_policy
     inp = _inp(task, n=200, seed=1)
     ours, _ = jax.jit(priors.act)(priors.make_policy("expert", task), inp, (), jax.random.key(0))
     ref = scripted_policy(task)

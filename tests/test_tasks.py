@@ -22,6 +22,34 @@ def new_task(request):
     return request.param
 
 
+def test_registry_gives_every_task_what_the_rest_needs():
+    """One line per task: unique ids without gaps (the paper's eight first), its env class,
+    Meta-World's policy and its JAX port, a horizon; the lists derive from it."""
+    from metaworld import policies
+
+    from mjx_envs.base import FrankaTaskEnv
+    from mjx_envs.registry import env_class
+    from priors.experts import EXPERTS, expert_for
+    from priors.weak import PAPER_PRIOR_RATES
+
+    entries = mjx_envs.REGISTRY
+    assert mjx_envs.TASKS == tuple(t.name for t in entries)
+    assert len(set(mjx_envs.TASKS)) == len(entries)
+    assert sorted(t.id for t in entries) == list(range(len(entries)))
+    assert mjx_envs.TASK_IDS[:8] == mjx_envs.PAPER_TASKS
+    assert set(mjx_envs.MT10) <= set(mjx_envs.TASKS) and set(PAPER_PRIOR_RATES) == set(
+        mjx_envs.PAPER_TASKS)
+    assert set(EXPERTS) == {t.policy for t in entries}  # each task's port, and no stray one
+    for t in entries:
+        assert mjx_envs.task_id(t.name + "-v3") == t.id == mjx_envs.TASK_IDS.index(t.name)
+        cls = env_class(t)
+        assert issubclass(cls, FrankaTaskEnv) and cls.spec.name == t.name
+        assert hasattr(policies, t.policy) and expert_for(t.name) is EXPERTS[t.policy]
+        assert t.horizon > 0 and mjx_envs.task_entry(t.name) is t
+    with pytest.raises(ValueError, match="unknown task"):
+        mjx_envs.task_entry("stick-pull")
+
+
 def _obj_obs_at_reset(task: str, init: np.ndarray) -> np.ndarray:
     """Where Meta-World's obs[4:7] is at reset, from the sampled object position."""
     if task == "button-press-topdown":  # button body origin (box origin) + 19.3 cm

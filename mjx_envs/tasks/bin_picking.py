@@ -24,7 +24,7 @@ HAND_FLOOR = 0.069
 class BinPicking(FrankaTaskEnv):
     spec = TaskSpec(name="bin-picking", xml="bin_picking.xml", hand_init=(0.0, 0.6, 0.2),
                     hand_low=(-0.5, 0.40, HAND_FLOOR), hand_high=(0.5, 1.0, 0.5),
-                    obj_low=(-0.21, 0.65, 0.02), obj_high=(-0.03, 0.75, 0.02), horizon=175,
+                    obj_low=(-0.21, 0.65, 0.02), obj_high=(-0.03, 0.75, 0.02),
                     max_contacts=64)
 
     def __init__(self, **kwargs):

@@ -19,7 +19,7 @@ class ButtonPressTopdown(FrankaTaskEnv):
     spec = TaskSpec(name="button-press-topdown", xml="button_press_topdown.xml",
                     hand_init=(0.0, 0.4, 0.2), hand_low=(-0.5, 0.40, 0.05),
                     hand_high=(0.5, 1.0, 0.5), obj_low=(-0.1, 0.8, 0.115),
-                    obj_high=(0.1, 0.9, 0.115), horizon=175, max_contacts=40)
+                    obj_high=(0.1, 0.9, 0.115), max_contacts=40)
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)

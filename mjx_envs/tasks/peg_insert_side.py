@@ -52,7 +52,7 @@ class PegInsertSide(SawyerGripTask):
                     hand_init=(0.0, 0.6, 0.2), hand_low=(-0.5, 0.40, HAND_LOW_Z),
                     hand_high=(0.5, 1.0, 0.5),
                     obj_low=(0.0, 0.5, 0.02, -0.35, 0.4, -0.001),
-                    obj_high=(0.2, 0.7, 0.02, -0.25, 0.7, 0.001), horizon=150,
+                    obj_high=(0.2, 0.7, 0.02, -0.25, 0.7, 0.001),
                     max_contacts=56)
     # max_contacts: twice the C engine's peak, 28 (expert; 20 and 8 with half / all actions
     # random; python -m experiments.physics_limits --tasks peg-insert-side --impls cpu)
