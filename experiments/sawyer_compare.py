@@ -39,6 +39,7 @@ from fac_jax import run_files, runner
 from fac_jax.config import AgentConfig, PriorConfig, TrainConfig
 from fac_jax.settings import FIELDS_HELP, add_set_argument, settle
 from mjx_envs.sawyer import make_sawyer_vec
+from priors.rates import rate_record
 
 ENVS = ("mjx", "sawyer")  # our MJX Franka port, Meta-World's Sawyer on the host
 CSV_FIELDS = ("env", "task", "seed", "frames", "eval_success_rate", "eval_return",
@@ -96,8 +97,8 @@ def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: in
 # ----------------------------------------------------------------------------- priors
 def prior_rates(env: str, task: str, policy: str, episodes: int, seed: int = 0) -> dict:
     """The policy prior alone from `episodes` random resets for the task's horizon (action
-    repeat 1): success at any step, and the oracle value prior at reset / at the last step /
-    at the first success. Policies: `priors.make_policy`'s, `metaworld` and `random`."""
+    repeat 1): success at any step (`priors.rates.rate_record`: with its Wilson 95% interval),
+    and the oracle value prior at reset / at the last step / at the first success. Policies: `priors.make_policy`'s, `metaworld` and `random`."""
     register_priors()
     venv = make_env(env, task, episodes, action_repeat=1, seed=seed)
     prior = priors.make_policy(policy, task)
@@ -120,8 +121,10 @@ def prior_rates(env: str, task: str, policy: str, episodes: int, seed: int = 0) 
     won, v0, v_end, v_win = jax.device_get(jax.jit(run)(jax.random.key(seed)))
     if hasattr(venv, "close"):
         venv.close()
+    rate = rate_record(won)
     return {"env": env, "task": task, "policy": policy, "episodes": episodes,
-            "success_rate": float(won.mean()), "oracle_v_reset": float(v0.mean()),
+            "success_rate": rate["rate"], "success_ci95": rate["ci95"],
+            "oracle_v_reset": float(v0.mean()),
             "oracle_v_end": float(v_end.mean()),
             "oracle_v_first_success": float(np.nanmean(v_win)) if won.any() else None,
             "wall_s": round(time.perf_counter() - t0, 1)}

@@ -1,7 +1,8 @@
 """Success rates over N random resets on our Franka tasks: Meta-World's own numpy scripted
 policy fed our observations (clean, and with N(0, 0.1) action noise), and our JAX `expert`
 prior, next to Meta-World's thresholds and, with --sawyer, the same policy measured on
-Meta-World's Sawyer (`mjx_envs.sawyer`, same horizon, same resets count).
+Meta-World's Sawyer (`mjx_envs.sawyer`, same horizon, same resets count); each rate with its
+Wilson 95% interval (`priors.rates`).
 
     python -m experiments.scripted_rates --episodes 50
     python -m experiments.scripted_rates --episodes 50 --impl cpu --tasks mt10 --sawyer
@@ -15,7 +16,7 @@ import time
 
 import mjx_envs
 from fac_jax.demo import sawyer_success_rate, scripted_success_rate
-from experiments.prior_rates import prior_success_rate
+from priors.rates import success_rate
 
 # Meta-World's own test thresholds for its Sawyer tasks (no noise), from METAWORLD.md; the MT10
 # additions have none there: --sawyer measures them.
@@ -25,18 +26,24 @@ METAWORLD_SAWYER = {"drawer-open": 0.99, "drawer-close": 0.99, "button-press-top
 NOISE = 0.1  # Meta-World's noisy scripted-policy tests add N(0, 0.1) to the actions
 
 
+def _rate(name: str, record: dict) -> dict:
+    """One rate's columns: the rate and its Wilson 95% interval."""
+    return {name: record["rate"], f"{name}_ci95": record["ci95"]}
+
+
 def row(task: str, episodes: int, seed: int, impl: str | None, sawyer: bool) -> dict:
+    """One task's rates, each over `episodes` resets at action repeat 1 (Meta-World's)."""
     t0 = time.perf_counter()
-    out = {"task": task, "episodes": episodes,
-           "metaworld_policy": scripted_success_rate(task, episodes, seed=seed, impl=impl),
-           "metaworld_policy_noise": scripted_success_rate(task, episodes, seed=seed, impl=impl,
-                                                           noise=NOISE)}
-    expert = prior_success_rate(task, "expert", episodes, seed=seed, impl=impl)
-    out |= {"impl": expert["impl"], "jax_expert": expert["success_rate"],
-            "metaworld_sawyer_threshold": METAWORLD_SAWYER.get(task)}
+    out = {"task": task, "episodes": episodes}
+    out |= _rate("metaworld_policy", scripted_success_rate(task, episodes, seed=seed, impl=impl))
+    out |= _rate("metaworld_policy_noise", scripted_success_rate(task, episodes, seed=seed,
+                                                                 impl=impl, noise=NOISE))
+    expert = success_rate(task, "expert", episodes, seed=seed, impl=impl, action_repeat=1)
+    out |= {"impl": expert["impl"]} | _rate("jax_expert", expert)
+    out["metaworld_sawyer_threshold"] = METAWORLD_SAWYER.get(task)
     if sawyer:
-        out |= {"sawyer": sawyer_success_rate(task, episodes, seed=seed),
-                "sawyer_noise": sawyer_success_rate(task, episodes, seed=seed, noise=NOISE)}
+        out |= _rate("sawyer", sawyer_success_rate(task, episodes, seed=seed))
+        out |= _rate("sawyer_noise", sawyer_success_rate(task, episodes, seed=seed, noise=NOISE))
     return out | {"wall_s": round(time.perf_counter() - t0, 1)}
 
 

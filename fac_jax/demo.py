@@ -10,6 +10,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import mjx_envs
+from priors.rates import rate_record
 
 def scripted_policy(task: str):
     """Meta-World's scripted expert for `task`, the one its registry entry names (reads our
@@ -20,11 +21,12 @@ def scripted_policy(task: str):
 
 
 def scripted_success_rate(task: str, episodes: int, seed: int = 0,
-                          impl: str | None = None, noise: float = 0.0) -> float:
-    """Fraction of `episodes` random resets (batched, the task's horizon) in which Meta-World's
-    numpy scripted policy, fed our observations row by row on the host, reaches success at
-    some step. `noise`: std of N(0, noise) added to every action (then clipped), as in
-    Meta-World's noisy scripted-policy tests."""
+                          impl: str | None = None, noise: float = 0.0) -> dict:
+    """How often, over `episodes` random resets (batched, the task's horizon, action repeat 1),
+    Meta-World's numpy scripted policy, fed our observations row by row on the host, reaches
+    success at some step: `priors.rates.rate_record` ({"rate", "ci95", "episodes"}). `noise`:
+    std of N(0, noise) added to every action (then clipped), as in Meta-World's noisy
+    scripted-policy tests."""
     env = mjx_envs.make(task, impl=impl, max_worlds=episodes)
     reset, step = jax.jit(jax.vmap(env.reset)), jax.jit(jax.vmap(env.step))
     policy = scripted_policy(task)
@@ -39,32 +41,30 @@ def scripted_success_rate(task: str, episodes: int, seed: int = 0,
         ok |= np.asarray(s.metrics["success"]) > 0
         if ok.all():
             break
-    return float(ok.mean())
+    return rate_record(ok)
 
 
 def sawyer_success_rate(task: str, episodes: int, seed: int = 0, noise: float = 0.0,
-                        horizon: int | None = None) -> float:
+                        horizon: int | None = None) -> dict:
     """The same measurement on Meta-World's own Sawyer env (`mjx_envs.sawyer`, C MuJoCo):
     `episodes` resets of one seeded env, success at any step within `horizon` env steps
-    (default: our port's)."""
+    (default: our port's), as `rate_record`."""
     from mjx_envs.sawyer import make_metaworld_env
 
     env = make_metaworld_env(task, seed=seed, horizon=horizon)
     policy = scripted_policy(task)
     rng = np.random.default_rng(seed)
-    ok = 0
-    for _ in range(episodes):
+    ok = np.zeros(episodes, bool)
+    for i in range(episodes):
         obs, _ = env.reset()
         for _ in range(env.max_path_length):
             a = policy.get_action(obs)
             a = np.clip(a + noise * rng.standard_normal(a.shape), -1.0, 1.0)
             obs, _, _, truncated, info = env.step(a.astype(np.float32))
-            if info["success"] > 0:
-                ok += 1
+            ok[i] = info["success"] > 0
+            if ok[i] or truncated:
                 break
-            if truncated:
-                break
-    return ok / episodes
+    return rate_record(ok)
 
 
 def scripted_demo(task: str = "drawer-close", num_envs: int = 4, episodes: int = 1) -> dict:

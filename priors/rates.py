@@ -1,4 +1,5 @@
-"""Success rates of a policy prior acting alone, with their sampling error.
+"""Success rates of a policy prior acting alone, with their sampling error: the one place a
+rate (success at some step, averaged over resets) and its interval are computed.
 
     rate = success_rate("hammer", "weak", episodes=200, action_repeat=2)
     rate["rate"], rate["ci95"]                     # the mean and its Wilson 95% interval
@@ -30,11 +31,27 @@ def wilson_interval(successes: float, n: int, z: float = 1.96) -> tuple[float, f
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
-def batched_rates(task: str, specs, episodes: int, seed: int, *, impl: str | None = None,
-                  action_repeat: int = ACTION_REPEAT):
-    """(success rate of each policy spec in `specs` over the same `episodes` resets, the
-    physics backend): one program, the specs' parameters batched (they must share one
-    structure, e.g. one corruption family at several levels)."""
+def rate_of(won) -> np.ndarray | float:
+    """The success rate of per-episode flags `won` [..., episodes] (1 where the episode
+    succeeded at some step): their mean over the last axis."""
+    out = np.mean(np.asarray(won, np.float64) > 0, axis=-1)
+    return float(out) if out.ndim == 0 else out
+
+
+def rate_record(won) -> dict:
+    """{"rate", "ci95", "episodes"} of per-episode flags `won` [episodes]: the rate and its
+    Wilson 95% interval."""
+    won = np.asarray(won).reshape(-1)
+    rate = rate_of(won)
+    return {"rate": rate, "ci95": list(wilson_interval(round(rate * won.size), won.size)),
+            "episodes": int(won.size)}
+
+
+def batched_won(task: str, specs, episodes: int, seed: int, *, impl: str | None = None,
+                action_repeat: int = ACTION_REPEAT):
+    """(per-episode success flags [len(specs), episodes] of each policy spec in `specs` over
+    the same `episodes` resets, the physics backend): one program, the specs' parameters
+    batched (they must share one structure, e.g. one corruption family at several levels)."""
     from priors.specs import make_policy
 
     specs = list(specs)
@@ -43,8 +60,15 @@ def batched_rates(task: str, specs, episodes: int, seed: int, *, impl: str | Non
     params = jax.tree.map(lambda *x: jnp.stack(x),
                           *[make_policy(s, task).params for s in specs])
     keys = jnp.stack([jax.random.key(seed)] * len(specs))  # the same resets for every spec
-    won = np.asarray(jax.device_get(jax.jit(run)(keys, params))[0])
-    return [float(w.mean()) for w in won], run.impl
+    return np.asarray(jax.device_get(jax.jit(run)(keys, params))[0]), run.impl
+
+
+def batched_rates(task: str, specs, episodes: int, seed: int, *, impl: str | None = None,
+                  action_repeat: int = ACTION_REPEAT):
+    """(success rate of each policy spec in `specs`, the physics backend): `batched_won`'s
+    flags as rates."""
+    won, impl = batched_won(task, specs, episodes, seed, impl=impl, action_repeat=action_repeat)
+    return [float(r) for r in rate_of(won)], impl
 
 
 def success_rate(task: str, policy: str, episodes: int, *, seed: int = 0,
@@ -53,11 +77,11 @@ def success_rate(task: str, policy: str, episodes: int, *, seed: int = 0,
     repeat, the task's horizon): {"rate", "ci95", "episodes", "action_repeat", "impl",
     "wall_s"}."""
     t0 = time.perf_counter()
-    (rate,), impl = batched_rates(task, [policy], episodes, seed, impl=impl,
-                                  action_repeat=action_repeat)
-    return {"rate": rate, "ci95": list(wilson_interval(round(rate * episodes), episodes)),
-            "episodes": episodes, "action_repeat": action_repeat, "impl": impl,
-            "wall_s": time.perf_counter() - t0}
+    won, impl = batched_won(task, [policy], episodes, seed, impl=impl,
+                            action_repeat=action_repeat)
+    return rate_record(won[0]) | {"action_repeat": action_repeat, "impl": impl,
+                                  "wall_s": time.perf_counter() - t0}
 
 
-__all__ = ["ACTION_REPEAT", "wilson_interval", "batched_rates", "success_rate"]
+__all__ = ["ACTION_REPEAT", "wilson_interval", "rate_of", "rate_record", "batched_won",
+           "batched_rates", "success_rate"]

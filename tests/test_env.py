@@ -54,7 +54,7 @@ def test_no_success_without_acting(task):
 def test_metaworld_scripted_policy_succeeds(task):
     # Meta-World's own Sawyer policy fed our observations (the >= 90% claim is measured over
     # 50 resets by `python -m experiments.scripted_rates`; 8 here keep CI fast).
-    assert scripted_success_rate(task, episodes=8) >= 7 / 8
+    assert scripted_success_rate(task, episodes=8)["rate"] >= 7 / 8
 
 
 def test_divergence_guard_keeps_nan_out():

@@ -118,7 +118,7 @@ def test_scripted_policy_succeeds_with_action_noise(new_task):
     # N(0, 0.1) on every action, as Meta-World's noisy policy tests (50 resets:
     # experiments/scripted_rates.py, >= 0.9 required); 10 here (pick-place's 50-reset noisy
     # rate is 0.92-0.98, so 6 resets with 5 / 6 needed failed on 2 / 6 now and then)
-    assert scripted_success_rate(new_task, episodes=10, seed=2, noise=0.1) >= 0.9
+    assert scripted_success_rate(new_task, episodes=10, seed=2, noise=0.1)["rate"] >= 0.9
 
 
 def test_mt10_names_and_task_sets():

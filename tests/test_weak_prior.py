@@ -62,6 +62,18 @@ def test_rates_carry_a_wilson_interval_and_the_trainings_action_repeat():
         wilson_interval(0, 0)
 
 
+def test_one_rate_of_per_episode_success_flags():
+    import numpy as np
+
+    from priors.rates import rate_of, rate_record, wilson_interval
+
+    won = np.array([[1.0, 0.0, 0.0, 1.0], [0.0, 0.0, 0.0, 0.0]], np.float32)
+    np.testing.assert_allclose(rate_of(won), [0.5, 0.0])  # per run: the last axis
+    assert rate_of(won[0]) == 0.5 and isinstance(rate_of(won[0]), float)
+    assert rate_record(np.array([True, False, True, True, False])) == {
+        "rate": 0.6, "ci95": list(wilson_interval(3, 5)), "episodes": 5}
+
+
 def test_calibration_writes_a_resumable_record(tmp_path, capsys):
     from priors.calibrate import main
 

@@ -231,7 +231,9 @@ def _finish(prog, out, runs, rows, ok, wall, mesh):
 
 
 def _prior_program(prog, out, mesh, padded, local):
-    """The prior policy alone: cfg.eval_episodes episodes per run, its success rate."""
+    """The prior policy alone: cfg.eval_episodes episodes per run from the run's eval resets,
+    its success rate (`priors.rates.rate_of`, as `priors.rates.success_rate` computes it)."""
+    from priors.rates import rate_of
     from priors.rollouts import prior_rollout
 
     cfg = padded[0].cfg
@@ -243,7 +245,7 @@ def _prior_program(prog, out, mesh, padded, local):
     params = put(_stack([run_prior_params(r)["policy"] for r in padded]))
     won, ret, _ = jax.device_get(_sharded(mesh, roll, 2)(keys, params))
     wall = time.perf_counter() - t0
-    ev = {"eval_success_rate": won.mean(axis=-1), "eval_return": ret.mean(axis=-1)}
+    ev = {"eval_success_rate": rate_of(won), "eval_return": ret.mean(axis=-1)}
     runs = list(prog.runs)
     rows = {}
     for i, r in enumerate(runs):
