@@ -88,6 +88,7 @@ def brax_env(task: str, action_repeat: int = 1, **make_kwargs):
 
 
 __all__ = ["TASKS", "PAPER_TASKS", "MT10", "MT10_EXTRA", "TASK_IDS", "TASK_SETS", "expand_tasks",
-           "OBS_TYPES", "IMPLS", "task_id", "task_entry", "REGISTRY", "TaskEntry", "OBS_SIZE", "ACTION_SIZE",
+           "OBS_TYPES", "IMPLS", "task_id", "task_entry", "REGISTRY", "TaskEntry", "env_class",
+           "OBS_SIZE", "ACTION_SIZE",
            "make", "make_vec", "brax_env", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
            "BatchedEnv", "episode_steps", "canonical_task", "check_choice", "default_impl"]
