@@ -34,11 +34,12 @@ import numpy as np
 
 import mjx_envs
 import priors
-from fac_jax.demo import POLICIES
+from fac_jax.demo import scripted_policy
 from fac_jax import run_files, runner
 from fac_jax.config import AgentConfig, PriorConfig, TrainConfig
 from fac_jax.settings import FIELDS_HELP, add_set_argument, settle
 from mjx_envs.sawyer import make_sawyer_vec
+from priors.rates import rate_record
 
 ENVS = ("mjx", "sawyer")  # our MJX Franka port, Meta-World's Sawyer on the host
 CSV_FIELDS = ("env", "task", "seed", "frames", "eval_success_rate", "eval_return",
@@ -48,8 +49,7 @@ _POLICY_CACHE: dict[str, object] = {}
 
 def _mw_policy(task: str):
     if task not in _POLICY_CACHE:
-        from metaworld import policies
-        _POLICY_CACHE[task] = getattr(policies, POLICIES[task])()
+        _POLICY_CACHE[task] = scripted_policy(task)
     return _POLICY_CACHE[task]
 
 
@@ -59,9 +59,7 @@ def _mw_actions(state: np.ndarray, task_id: np.ndarray) -> np.ndarray:
     tids = np.asarray(task_id).reshape(-1)
     out = np.zeros((flat.shape[0], mjx_envs.ACTION_SIZE), np.float32)
     for j, (obs, t) in enumerate(zip(flat, tids)):
-        name = mjx_envs.TASK_IDS[int(t)]
-        if name in POLICIES:
-            out[j] = np.clip(_mw_policy(name).get_action(obs), -1.0, 1.0)
+        out[j] = np.clip(_mw_policy(mjx_envs.TASK_IDS[int(t)]).get_action(obs), -1.0, 1.0)
     return out.reshape(np.shape(state)[:-1] + (mjx_envs.ACTION_SIZE,))
 
 
@@ -99,8 +97,8 @@ def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: in
 # ----------------------------------------------------------------------------- priors
 def prior_rates(env: str, task: str, policy: str, episodes: int, seed: int = 0) -> dict:
     """The policy prior alone from `episodes` random resets for the task's horizon (action
-    repeat 1): success at any step, and the oracle value prior at reset / at the last step /
-    at the first success. Policies: `priors.make_policy`'s, `metaworld` and `random`."""
+    repeat 1): success at any step (`priors.rates.rate_record`: with its Wilson 95% interval),
+    and the oracle value prior at reset / at the last step / at the first success. Policies: `priors.make_policy`'s, `metaworld` and `random`."""
     register_priors()
     venv = make_env(env, task, episodes, action_repeat=1, seed=seed)
     prior = priors.make_policy(policy, task)
@@ -123,8 +121,10 @@ def prior_rates(env: str, task: str, policy: str, episodes: int, seed: int = 0) 
     won, v0, v_end, v_win = jax.device_get(jax.jit(run)(jax.random.key(seed)))
     if hasattr(venv, "close"):
         venv.close()
+    rate = rate_record(won)
     return {"env": env, "task": task, "policy": policy, "episodes": episodes,
-            "success_rate": float(won.mean()), "oracle_v_reset": float(v0.mean()),
+            "success_rate": rate["rate"], "success_ci95": rate["ci95"],
+            "oracle_v_reset": float(v0.mean()),
             "oracle_v_end": float(v_end.mean()),
             "oracle_v_first_success": float(np.nanmean(v_win)) if won.any() else None,
             "wall_s": round(time.perf_counter() - t0, 1)}
