@@ -4,7 +4,6 @@ import os
 import shlex
 import subprocess
 
-
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPT = os.path.join(ROOT, "experiments", "gpu", "paper.sh")
 
