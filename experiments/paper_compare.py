@@ -57,26 +57,26 @@ def t_below(stats, ev, rates):
     return flags, "; ".join(parts)
 
 
-def t_lowest(stats, ev, rates):
-    """The first variant's mean success over the run the lowest of all."""
+def _first_against_rest(stats, ev, holds):
+    """Per task, whether `holds(first variant's mean success, the others')` and the line."""
     v0 = ev.variants[0]
     flags, parts = [], []
     for t in ev.tasks:
         a = {v: _c(stats, v, t)["auc"] for v in ev.variants}
-        flags.append(a[v0] < min(x for v, x in a.items() if v != v0))
-        parts.append(f"{t} {a[v0]:.2f} (others {span(x for v, x in a.items() if v != v0)})")
+        rest = [x for v, x in a.items() if v != v0]
+        flags.append(holds(a[v0], rest))
+        parts.append(f"{t} {a[v0]:.2f} (others {span(rest)})")
     return flags, "; ".join(parts)
+
+
+def t_lowest(stats, ev, rates):
+    """The first variant's mean success over the run the lowest of all."""
+    return _first_against_rest(stats, ev, lambda x, rest: x < min(rest))
 
 
 def t_highest(stats, ev, rates):
     """The first variant's mean success over the run at least every other's."""
-    v0 = ev.variants[0]
-    flags, parts = [], []
-    for t in ev.tasks:
-        a = {v: _c(stats, v, t)["auc"] for v in ev.variants}
-        flags.append(a[v0] >= max(a.values()))
-        parts.append(f"{t} {a[v0]:.2f} (others {span(x for v, x in a.items() if v != v0)})")
-    return flags, "; ".join(parts)
+    return _first_against_rest(stats, ev, lambda x, rest: x >= max(rest))
 
 
 def t_similar(stats, ev, rates):
