@@ -143,3 +143,22 @@ def test_im2col_batches_vmapped_runs_as_matrix_products_not_grouped_convolutions
     assert "convolution(" not in hlo and " dot(" in hlo
     grouped = jax.jit(jax.vmap(jax.value_and_grad(loss("autodiff")))).lower(params, images)
     assert "feature_group_count" in grouped.as_text()  # what im2col avoids
+
+
+def test_agent_networks_batch_vmapped_runs_with_im2col_and_loop_them_otherwise():
+    """Networks(vmapped_runs=True) encodes each run as it would alone: once per run
+    (`per_run`) for the GPU forms, batched across runs for im2col."""
+    from fac_jax.agent import Networks
+    from fac_jax.config import AgentConfig
+
+    images = jax.random.randint(jax.random.key(5), (2, 3, 20, 20, 9), 0, 255,
+                                dtype=jnp.int32).astype(jnp.uint8)
+    nets = {f: Networks(AgentConfig(encoder_conv=f), pixels=True, vmapped_runs=True)
+            for f in ("autodiff", "im2col")}
+    params = jax.vmap(lambda k: nets["im2col"].encoder.init(k, images[0]))(
+        jax.random.split(jax.random.key(6), 2))
+    looped = jax.vmap(nets["autodiff"].encode)(params, images)
+    batched = jax.vmap(nets["im2col"].encode)(params, images)
+    np.testing.assert_allclose(np.asarray(batched), np.asarray(looped), rtol=1e-4, atol=1e-4)
+    assert nets["im2col"]._encode == nets["im2col"].encoder.apply  # no per-run loop
+    assert nets["autodiff"]._encode != nets["autodiff"].encoder.apply  # per_run's loop
