@@ -190,5 +190,6 @@ def test_first_command_script_times_the_readme_command():
 
     readme = open(os.path.join(os.path.dirname(__file__), "..", "README.md")).read()
     block = readme.split("## Two commands", 1)[1].split("```")[1]
-    first = re.sub(r"#[^\n]*|\\\n", " ", block).split("fac ")[1]  # the first command's words
-    assert first.split() == README_COMMAND
+    lines = re.sub(r"#[^\n]*|\\\n", " ", block).split("\n")  # one line per command
+    first = next(x for x in lines if x.strip().startswith("fac "))
+    assert first.split()[1:] == README_COMMAND
