@@ -12,7 +12,10 @@ google-deepmind/mujoco_warp#350 (modules a capture uses unloaded during a captur
 google-deepmind/mujoco_warp#425 and #552 (CUDA_ERROR_STREAM_CAPTURE_INVALIDATED mid-training).
 The candidate fix turns both off: `--xla_gpu_enable_command_buffer=` (XLA captures no command
 buffers) and Warp's graph mode NONE (Warp launches its kernels on XLA's stream, capturing
-nothing). Unproven on a GPU: `experiments/gpu/many_programs.sh` is the test.
+nothing). Unproven on a GPU, and not timed (Warp then launches its kernels from the host at
+every physics call), so it is off unless `FAC_GPU_CAPTURE_FIX=1`; one process per program
+(`experiments/gpu/sweep.sh`) avoids the failure meanwhile. `experiments/gpu/many_programs.sh`
+is the test.
 """
 
 from __future__ import annotations
@@ -21,7 +24,7 @@ import ctypes
 import os
 from collections.abc import Mapping, MutableMapping
 
-OFF = "FAC_GPU_CAPTURE_FIX"         # "0": leave XLA's and Warp's graph capture as they are
+ON = "FAC_GPU_CAPTURE_FIX"          # "1": turn XLA's and Warp's graph capture off
 GRAPH_MODE = "FAC_WARP_GRAPH_MODE"  # read by mjx_envs.base.warp_graph_mode
 COMMAND_BUFFER = "--xla_gpu_enable_command_buffer"
 
@@ -29,8 +32,8 @@ COMMAND_BUFFER = "--xla_gpu_enable_command_buffer"
 def capture_env(environ: Mapping[str, str]) -> dict[str, str]:
     """The environment variables to set (name -> value) for the candidate fix: XLA's command
     buffers off (appended to the user's XLA_FLAGS) and Warp's graph mode NONE. A setting the
-    user made of either is kept; `FAC_GPU_CAPTURE_FIX=0` changes nothing."""
-    if environ.get(OFF, "1") == "0":
+    user made of either is kept; without `FAC_GPU_CAPTURE_FIX=1` it changes nothing."""
+    if environ.get(ON, "0") != "1":
         return {}
     changes = {}
     flags = environ.get("XLA_FLAGS", "")

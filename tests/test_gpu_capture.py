@@ -11,17 +11,19 @@ from mjx_envs.base import MjxPhysics, warp_graph_mode
 FIX = {"XLA_FLAGS": "--xla_gpu_enable_command_buffer=", "FAC_WARP_GRAPH_MODE": "NONE"}
 
 
-def test_the_gpu_path_turns_off_xla_command_buffers_and_warp_graphs():
-    assert gpu_capture.capture_env({}) == FIX
+def test_the_gpu_path_turns_off_xla_command_buffers_and_warp_graphs_when_asked():
+    on = {"FAC_GPU_CAPTURE_FIX": "1"}
+    assert gpu_capture.capture_env(on) == FIX
     # appended to the user's flags, never replacing them
-    assert gpu_capture.capture_env({"XLA_FLAGS": "--xla_gpu_autotune_level=4"})["XLA_FLAGS"] == (
-        "--xla_gpu_autotune_level=4 --xla_gpu_enable_command_buffer=")
+    assert gpu_capture.capture_env(on | {"XLA_FLAGS": "--xla_gpu_autotune_level=4"})[
+        "XLA_FLAGS"] == "--xla_gpu_autotune_level=4 --xla_gpu_enable_command_buffer="
     own = {"XLA_FLAGS": "--xla_gpu_enable_command_buffer=FUSION", "FAC_WARP_GRAPH_MODE": "WARP"}
-    assert gpu_capture.capture_env(own) == {}  # the user's own choices stay
+    assert gpu_capture.capture_env(on | own) == {}  # the user's own choices stay
+    assert gpu_capture.capture_env({}) == {}  # off unless asked: unproven and untimed
     assert gpu_capture.capture_env({"FAC_GPU_CAPTURE_FIX": "0"}) == {}
-    env = {"XLA_FLAGS": "--x"}
+    env = on | {"XLA_FLAGS": "--x"}
     assert gpu_capture.apply(env, cuda=True) == {**FIX, "XLA_FLAGS": "--x " + FIX["XLA_FLAGS"]}
-    assert env == {**FIX, "XLA_FLAGS": "--x " + FIX["XLA_FLAGS"]}
+    assert env == on | {**FIX, "XLA_FLAGS": "--x " + FIX["XLA_FLAGS"]}
 
 
 def test_nothing_changes_off_a_gpu():

@@ -6,7 +6,8 @@
 # Runs `fac sweep experiments/grids/many_programs.py` (five small pixel programs, 2000 frames
 # each) in ONE process per mode, each mode in its own process under its own timeout, so that a
 # crash in one cannot stop the other:
-#   fix     fac_jax.gpu_capture's settings (XLA command buffers off, Warp graph mode NONE)
+#   fix     FAC_GPU_CAPTURE_FIX=1: fac_jax.gpu_capture's settings (XLA command buffers off,
+#           Warp graph mode NONE)
 #   nofix   FAC_GPU_CAPTURE_FIX=0: XLA's and MJX's defaults (a pixel sweep once died at its
 #           fourth program's compile with them: "CUDA graph capture failed. Warp error:
 #           unknown capture stream", CUDA_ERROR_STREAM_CAPTURE_UNSUPPORTED)
