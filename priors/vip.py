@@ -5,8 +5,12 @@ Pre-Training") on our own rollouts, since pre-trained VIP weights cannot be down
 
     L(phi) = (1 - gamma) E[-V(o_0; g)] + log E[exp(-(r(o, g) + gamma V(o'; g) - V(o; g)))],
 
-where (o_0, o, o', g) come from one successful episode: its first observation, a random
-consecutive pair, and its last observation as the goal; r = 0 at the goal, else -1.
+where (o_0, o, o', g) come from one successful episode as in VIP's data loader: a random
+sub-episode [a, b] (a uniform, b uniform after it), o_0 its first observation, g its last, (o, o')
+a consecutive pair inside it; r = 0 at the goal, else -1 (so -1 on every sampled pair). Goals
+inside the episode, not only its end, make phi order every state along it: with the episode's
+end as the only goal, a phi trained on the paper's eight tasks ranked drawer-open's held-out
+episodes backwards (Spearman -0.14, docs/results.md).
 The goal at use time is the mean embedding of the training episodes' final observations of
 the task. Works on the 39-float state (`reads="state"`) or on 84x84 frames (`reads="pixels"`).
 
@@ -17,8 +21,13 @@ the task. Works on the 39-float state (`reads="state"`) or on 84x84 frames (`rea
 from __future__ import annotations
 
 import argparse
+import datetime
 import json
 import os
+import shlex
+import subprocess
+import sys
+import time
 
 import jax
 import jax.numpy as jnp
@@ -72,7 +81,7 @@ def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 200
             batch: int = 256, lr: float = 1e-4, seed: int = 0, chunk: int = 200):
     """-> (phi params, goal embeddings [len(TASK_IDS), EMBED], final loss). The episodes go to
     the device once, as one array of frames; each step samples its batch there (episode, then
-    a consecutive pair in it), `chunk` steps per compiled call."""
+    a sub-episode and a consecutive pair in it), `chunk` steps per compiled call."""
     eps = [e for es in episodes_by_task.values() for e in es]
     if not eps:
         raise ValueError("vip: no successful episodes to learn from; use a stronger --source")
@@ -85,14 +94,16 @@ def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 200
     params = net.init(jax.random.key(seed), frames[:1])
     opt = optax.adam(lr)
 
-    def sample(key):
-        ki, kt = jax.random.split(key)
+    def sample(key):  # VIP's sampling: a sub-episode [a, b] of one episode, a step in it
+        ki, ku = jax.random.split(key)
         i = jax.random.randint(ki, (batch,), 0, len(eps))
-        n = lens[i]
-        t = jnp.minimum((jax.random.uniform(kt, (batch,)) * (n - 1)).astype(jnp.int32), n - 2)
-        first, last = starts[i], starts[i] + n - 1
-        return (frames[first], frames[first + t], frames[first + t + 1], frames[last],
-                t + 1 == n - 1)
+        n, u = lens[i], jax.random.uniform(ku, (3, batch))
+        a = jnp.minimum((u[0] * (n - 2)).astype(jnp.int32), jnp.maximum(n - 3, 0))
+        b = jnp.minimum(a + 1 + (u[1] * (n - 1 - a)).astype(jnp.int32), n - 1)
+        t = jnp.minimum(a + (u[2] * (b - a)).astype(jnp.int32), b - 1)
+        at = starts[i]
+        return (frames[at + a], frames[at + t], frames[at + t + 1], frames[at + b],
+                t == b)  # o < g always: r = -1, as in VIP's code
 
     def step(carry, key):
         p, s = carry
@@ -160,6 +171,20 @@ def _input(o, tid, reads: str) -> PriorInput:
     return prior_input(o, tid)
 
 
+def _provenance(argv) -> dict:
+    """The command line, the UTC date and the source commit, for the training record."""
+    args = sys.argv[1:] if argv is None else list(argv)
+    try:
+        commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
+                                text=True, cwd=os.path.dirname(os.path.abspath(__file__)),
+                                check=True).stdout.strip()
+    except (OSError, subprocess.CalledProcessError):
+        commit = None
+    return {"command": " ".join(["python -m priors.vip"] + [shlex.quote(x) for x in args]),
+            "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%MZ"),
+            "commit": commit}
+
+
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description="Train the VIP value prior on prior rollouts; "
                                 "writes the weights to --out and its record (training data, "
@@ -183,13 +208,15 @@ def main(argv=None) -> None:
         p.error(str(e))
     if min(a.episodes, a.eval_episodes, a.steps) < 1:
         p.error("--episodes, --eval-episodes and --steps must be >= 1")
-    pixels = a.obs_type == "pixels"
+    pixels, started = a.obs_type == "pixels", time.time()
     data, held_out = {}, {}
     for tid, t in zip(tids, a.tasks):
         data[tid], held_out[tid] = collect_episodes(t, a.source, a.episodes, pixels, a.seed,
                                                     held_out=a.eval_episodes)
+    collected = time.time()
     params, goals, loss = fit_phi({k: [o for o, _ in v] for k, v in data.items()}, pixels,
                                   steps=a.steps, seed=a.seed)
+    fitted = time.time()
     obs_of = {k: [o for o, _ in v] for k, v in held_out.items()}
     states_of = {k: [st for _, st in v] for k, v in held_out.items()}
     os.makedirs(os.path.dirname(os.path.abspath(a.out)), exist_ok=True)
@@ -198,6 +225,8 @@ def main(argv=None) -> None:
                                                  "goals": np.asarray(goals), "pixels": pixels}))
     record = {"out": a.out, "obs_type": a.obs_type, "tasks": a.tasks, "source": a.source,
               "steps": a.steps, "seed": a.seed, "final_loss": loss,
+              **_provenance(argv), "collect_seconds": round(collected - started, 1),
+              "fit_seconds": round(fitted - collected, 1),
               "episodes": {mjx_envs.TASK_IDS[k]: len(v) for k, v in data.items()},
               "held_out_ranking": progress_ranking(vip_value(params, goals, pixels), obs_of),
               # the hand-made potential on the same episodes, for reference
