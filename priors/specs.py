@@ -62,18 +62,24 @@ def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list
 # names of shipped weights: spec name -> file in priors/weights/
 SHIPPED = {"distilled": "distilled.msgpack", "vip": "vip.msgpack", "vip-state": "vip-state.msgpack",
            "learned": "success.msgpack", "weak": "weak.json"}
+# spec name -> (the command that trains its weights, the spec that loads them from a path)
+_TRAIN = {"distilled": ("python -m priors.distilled", "distilled"),
+          "vip": ("python -m priors.vip --obs-type pixels", "vip"),
+          "vip-state": ("python -m priors.vip --obs-type state", "vip"),
+          "learned": ("python -m priors.learned_success", "learned")}
 
 
 def _shipped(name: str) -> str:
-    """The shipped weights file of `name`, or a ValueError saying how to make it."""
+    """The shipped weights file of `name`, or a one-line ValueError saying how to make it."""
     import os
 
     from priors import weights_path
 
     path = weights_path(SHIPPED[name])
     if not os.path.isfile(path):
-        raise ValueError(f"no shipped {name!r} weights ({path} is missing); train them "
-                         f"(docs/design.md, 'Priors') and pass {name}:PATH")
+        cmd, loader = _TRAIN[name]
+        raise ValueError(f"no shipped {name!r} weights ({path} is missing); train them with "
+                         f"`{cmd} --out PATH` and pass {loader}:PATH")
     return path
 
 

@@ -346,5 +346,23 @@ def test_shipped_weights_go_by_name():
     with pytest.raises(ValueError, match="no goal for reach"):
         make_value("vip-state", "reach")
     if not os.path.isfile(weights_path("vip.msgpack")):
-        with pytest.raises(ValueError, match="no shipped 'vip' weights"):
+        with pytest.raises(ValueError, match="no shipped 'vip' weights.*priors.vip --obs-type "
+                           "pixels --out PATH. and pass vip:PATH"):
             make_value("vip", "drawer-close")
+
+
+def test_fac_train_without_the_pixel_vip_weights_fails_in_one_line(tmp_path, monkeypatch, capsys):
+    """`fac train --prior.value vip` without priors/weights/vip.msgpack: exit 2 and one line
+    naming the training command, when the config is resolved (no env, no compile)."""
+    import os
+
+    from fac_jax import cli
+    from priors import weights_path
+
+    if os.path.isfile(weights_path("vip.msgpack")):
+        pytest.skip("the pixel vip ships")
+    monkeypatch.chdir(tmp_path)
+    assert cli.main(["train", "--prior.value", "vip", "--frames", "1000"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "python -m priors.vip --obs-type pixels" in err, err
+    assert not any(tmp_path.iterdir())  # nothing written
