@@ -10,7 +10,7 @@
 # one JSON line each in RESULTS_DIR/vip.jsonl. Ship a fit with
 #   cp RESULTS_DIR/vip-pixels.* priors/weights/
 # Environment: OBS (default: pixels state), TIMEOUT (540 s per fit), EPISODES (32), STEPS
-# (16000: with 2000 the eight-task state VIP ranks worse on six of the eight, docs/results.md).
+# (16000, the shipped state VIP's: docs/results.md).
 set -u -o pipefail
 dir=${1:?usage: vip.sh RESULTS_DIR}
 here=$(cd "$(dirname "$0")/../.." && pwd)
