@@ -28,11 +28,11 @@ def grids(hidden: int, fac_frames: int, ppo_frames: int, sac_frames: int) -> lis
     return [
         Grid("fac-drqv2", (Variant("FAC (expert)", overrides=size),
                            Variant("FAC (weak prior)", overrides=size | CORRUPTED_PRIOR),
-                           Variant("DrQ-v2", preset="drqv2", overrides=size)),
+                           Variant("DrQ-v2", method="drqv2", overrides=size)),
              seeds=1, frames=fac_frames, base={"eval_every_frames": fac_frames // 20}),
-        Grid("brax-ppo", (Variant("Brax PPO", kind="brax-ppo"),), seeds=1, frames=ppo_frames,
+        Grid("brax-ppo", (Variant("Brax PPO", method="brax-ppo"),), seeds=1, frames=ppo_frames,
              base={"eval_every_frames": ppo_frames // 20}),
-        Grid("brax-sac", (Variant("Brax SAC", kind="brax-sac"),), seeds=1, frames=sac_frames,
+        Grid("brax-sac", (Variant("Brax SAC", method="brax-sac"),), seeds=1, frames=sac_frames,
              base={"eval_every_frames": sac_frames // 20}),
     ]
 

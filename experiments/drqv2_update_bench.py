@@ -1,4 +1,4 @@
-"""Gradient updates/s of the official DrQ-v2 update beside fac-jax's `--preset drqv2` update.
+"""Gradient updates/s of the official DrQ-v2 update beside fac-jax's `--method drqv2` update.
 
 The official one is `DrQV2Agent.update` of facebookresearch/drqv2's `drqv2.py` (PyTorch), run
 from a local copy of that repository (`--drqv2-dir`, holding `drqv2.py` and `utils.py`; it is
@@ -101,17 +101,17 @@ def official(drqv2_dir: str, updates: int, batches: int, repeats: int,
 
 def ours(runs: int, updates: int, batches: int, repeats: int, encoder_dtype: str,
          encoder_conv: str = "autodiff") -> dict:
-    """`fac_jax.agent.update` of the `drqv2` preset on pixels, `updates` per timing, one jitted
+    """`fac_jax.agent.update` of the `drqv2` method on pixels, `updates` per timing, one jitted
     scan; vmapped over `runs` runs when runs > 1."""
     import dataclasses
 
     import jax
     import jax.numpy as jnp
 
-    from fac_jax import config as C
+    from fac_jax.methods import train_config
     from fac_jax.agent import HParams, Networks, update
 
-    cfg = C.preset("drqv2", C.TrainConfig(obs_type="pixels"))
+    cfg = dataclasses.replace(train_config("drqv2"), obs_type="pixels")
     a = dataclasses.replace(cfg.agent, encoder_dtype=encoder_dtype, encoder_conv=encoder_conv)
     nets = Networks(a, pixels=True, vmapped_runs=runs > 1)
     hp = HParams.from_config(a)

@@ -5,6 +5,8 @@
 - `config`: frozen dataclasses (defaults: the paper's where it gives one, else DrQ-v2's or
   ours: docs/design.md, "Where each default comes from"); `resolve` checks a config once and
   builds its backend choice and priors.
+- `methods`: the registry of what runs (FAC, DrQ-v2, BC, the prior alone, Brax's PPO/SAC),
+  looked up by name in `fac train --method`, grids and `fac sweep`.
 - `train`: `make_train` -> `Trainer(init, run, evaluate)`, pure and vmappable, in named
   stages (act, reward, store, learn); `agent`, `networks`, `losses`, `buffers`, `warmup`.
 - `loop` (the one host loop), `run_files` (config.json, metrics.csv, checkpoints),

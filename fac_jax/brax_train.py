@@ -1,4 +1,4 @@
-"""Brax's own PPO and SAC on our tasks (`fac train --algo brax-ppo | brax-sac`), state obs.
+"""Brax's own PPO and SAC on our tasks (`fac train --method brax-ppo | brax-sac`), state obs.
 
     cfg = BraxConfig(algo="ppo", task="drawer-close", frames=2_000_000)
     rows = train(cfg, "runs/drawer-close-brax-ppo")
@@ -105,6 +105,34 @@ def from_train_config(cfg, algo: str, overrides: dict | None = None) -> BraxConf
     return b
 
 
+def ppo_config(cfg, overrides: dict | None = None) -> BraxConfig:
+    """`from_train_config` for the brax-ppo method."""
+    return from_train_config(cfg, "ppo", overrides)
+
+
+def sac_config(cfg, overrides: dict | None = None) -> BraxConfig:
+    """`from_train_config` for the brax-sac method."""
+    return from_train_config(cfg, "sac", overrides)
+
+
+def sweep_program(prog, out: str, mesh, *, progress: bool = True,
+                  json_lines: bool | None = None, **_) -> bool:
+    """A sweep program of Brax runs, one after another, each into its run folder (no
+    checkpoint: a killed run starts again)."""
+    import numpy as np
+
+    from fac_jax.sweep.execute import finish, run_dir
+
+    for r in prog.runs:
+        t0 = time.perf_counter()
+        rows = train(r.own, run_dir(out, r), progress=progress, json_lines=json_lines,
+                     label=r.name)
+        ok = np.array([bool(rows) and all(np.isfinite(x["eval_return"]) for x in rows)])
+        finish(dataclasses.replace(prog, runs=(r,)), out, [r], {r.name: rows}, ok,
+               time.perf_counter() - t0, mesh)
+    return True
+
+
 @contextlib.contextmanager
 def jax_compat():
     """Brax 0.14 calls `jax.device_put_replicated`, which JAX 0.10 removed; this puts back
@@ -161,7 +189,7 @@ def _trainer(cfg: BraxConfig, env, progress_fn):
 
 
 def config_json(cfg: BraxConfig) -> str:
-    """The config.json text of a Brax run (`fac train --algo` and `fac sweep` write the same)."""
+    """The config.json text of a Brax run (`fac train` and `fac sweep` write the same)."""
     return json.dumps(dataclasses.asdict(cfg) | {"trainer": f"brax-{cfg.algo}"}, indent=2,
                       sort_keys=True)
 

@@ -51,12 +51,19 @@ def _bench_env(args) -> int:
 
 def _bench_train(args) -> int:
     from fac_jax import config as C
+    from fac_jax import methods as M
     from fac_jax.settings import overrides
 
     try:
+        if M.get(args.method).sweep != M.get("fac").sweep:
+            raise ValueError(f"--method {args.method}: fac bench train times the methods that "
+                             "train a TrainConfig (" + ", ".join(
+                                 n for n, m in M.METHODS.items() if m.sweep == M.get("fac").sweep)
+                             + ")")
+        base = M.train_config(args.method, args.preset)
         given = {"task": args.task, "obs_type": args.obs_type, "num_envs": args.num_envs,
                  "impl": args.impl}
-        over = overrides(args.rest, args.set, C.preset(args.preset), "fac bench train")
+        over = overrides(args.rest, args.set, base, "fac bench train")
         for path, value in given.items():
             if value is not None and path in over and over[path] != value:
                 raise ValueError(f"--{path.replace('_', '-')} {value} and {path}={over[path]!r} "
@@ -65,7 +72,7 @@ def _bench_train(args) -> int:
         if bad:
             raise ValueError(f"--runs, --profile-runs and --iterations must be >= 1, got {bad[0]}")
         defaults = {"task": DEFAULT_TASK, "num_envs": 16}  # the benchmarks' usual setting
-        cfg = C.replace_paths(C.preset(args.preset), {
+        cfg = C.replace_paths(base, {
             **defaults, **{k: v for k, v in given.items() if v is not None}, **over})
         C.validate(cfg)
         _quiet_warp(args)
@@ -206,10 +213,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also trace one rollout into DIR; print GPU time per kernel category")
     be.set_defaults(fn=_bench_env)
     bt = bsub.add_parser("train", help="end-to-end training frames/s, vmapped runs")
-    bt.add_argument("--preset", default="fac")
+    bt.add_argument("--method", default="fac", help="fac, drqv2, drqv2-success, drqv2-warmup")
+    bt.add_argument("--preset", default="fac", help="FAC's config preset")
     bt.add_argument("--task", default=None, help=f"default {DEFAULT_TASK}")
     bt.add_argument("--obs-type", choices=("state", "pixels"), default=None,
-                    help="default: the preset's (state)")
+                    help="default: the method's (state)")
     bt.add_argument("--num-envs", type=int, default=None, help="default 16")
     bt.add_argument("--impl", choices=IMPLS, default=None,
                     help="physics backend (default: mjx_envs.default_impl())")
@@ -232,10 +240,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _train(argv: list[str], verbose: bool) -> int:
     from fac_jax import config as C
+    from fac_jax import methods as M
     from fac_jax import settings as S
 
     pre = argparse.ArgumentParser(add_help=False)
-    pre.add_argument("--algo", default="fac", choices=("fac", "brax-ppo", "brax-sac"))
+    pre.add_argument("--method", default="fac")
     pre.add_argument("--preset", default="fac", choices=tuple(C.PRESETS))
     pre.add_argument("--out", default=None)
     pre.add_argument("--resume", default=None, metavar="DIR")
@@ -251,8 +260,28 @@ def _train(argv: list[str], verbose: bool) -> int:
     S.add_set_argument(pre)
     known, rest = pre.parse_known_args(argv)
     known.verbose = verbose
-    if known.algo != "fac":
-        return _train_brax(known, rest)
+    try:
+        method = M.get(known.method)
+        if method.cli is None:
+            runnable = ", ".join(n for n, m in M.METHODS.items() if m.cli)
+            raise ValueError(f"method {method.name!r} runs in sweeps only (a grid's "
+                             f"Variant(method={method.name!r})); fac train runs {runnable}")
+        if known.preset != "fac" and method.name != "fac":
+            raise ValueError(f"--preset names FAC's config presets ({', '.join(C.PRESETS)}); "
+                             f"with --method {method.name} set fields with flags or --set")
+    except ValueError as e:
+        print(f"fac train: error: {e}", file=sys.stderr)
+        return 2
+    return M.entry(method.cli)(method, known, rest)
+
+
+def train_run(method, known, rest: list[str]) -> int:
+    """`fac train [--method NAME] [--preset NAME] [config flags]`: one run of a method that
+    trains a TrainConfig (FAC, DrQ-v2), into its folder; resumable."""
+    from fac_jax import config as C
+    from fac_jax import methods as M
+    from fac_jax import settings as S
+
     if known.resume and not os.path.isfile(os.path.join(known.resume, "config.json")):
         print(f"fac train: error: --resume {known.resume}: no run there (config.json missing)",
               file=sys.stderr)
@@ -266,11 +295,14 @@ def _train(argv: list[str], verbose: bool) -> int:
                 cfg = C.config_from_dict(json.load(f))
             out = known.resume
         else:
-            base = C.preset(known.preset)
-            cfg = S.settle(base, rest, known.set, "fac train", description="Train FAC (or a "
-                           f"baseline preset: {', '.join(C.PRESETS)}; pass --preset NAME "
-                           "before other flags). " + FIELDS_HELP + ".")
-            out = known.out or os.path.join("runs", f"{cfg.task}-{known.preset}-s{cfg.seed}")
+            base = M.train_config(method.name, known.preset)
+            runnable = ", ".join(n for n, m in M.METHODS.items() if m.cli)
+            cfg = S.settle(base, rest, known.set, "fac train", description=(
+                f"Train a method (--method NAME: {runnable}; fac's config "
+                f"presets: --preset {'|'.join(C.PRESETS)}; give both before other flags). "
+                + FIELDS_HELP + "."))
+            name = known.preset if method.name == "fac" else method.name
+            out = known.out or os.path.join("runs", f"{cfg.task}-{name}-s{cfg.seed}")
         C.validate(cfg)
         if not known.no_video and (known.video_size < 16 or known.video_episodes < 1):
             raise ValueError(f"--video-size must be >= 16 and --video-episodes >= 1, got "
@@ -297,8 +329,8 @@ def _print_summary(s: dict, as_json: bool) -> None:
     print(json.dumps(s) if as_json else format_summary(s), flush=True)
 
 
-def _train_brax(known, rest: list[str]) -> int:
-    """`fac train --algo brax-ppo|brax-sac [BraxConfig flags]`: Brax's own trainer."""
+def train_brax(method, known, rest: list[str]) -> int:
+    """`fac train --method brax-ppo|brax-sac [BraxConfig flags]`: Brax's own trainer."""
     import tyro
 
     from fac_jax import brax_train as B
@@ -307,14 +339,15 @@ def _train_brax(known, rest: list[str]) -> int:
         print("fac train: error: --resume: Brax's trainers keep no checkpoint here; start "
               "the run again", file=sys.stderr)
         return 2
-    algo = known.algo.removeprefix("brax-")
+    algo = method.name.removeprefix("brax-")
     cfg = tyro.cli(B.BraxConfig, default=B.BraxConfig(algo=algo), args=rest,
-                   prog=f"fac train --algo {known.algo}",
+                   prog=f"fac train --method {method.name}",
                    description="Brax's PPO or SAC on a task (state observations)")
     if cfg.algo != algo:
-        print(f"fac train: error: --algo {known.algo} with --algo {cfg.algo}", file=sys.stderr)
+        print(f"fac train: error: --method {method.name} with --algo {cfg.algo}",
+              file=sys.stderr)
         return 2
-    out = known.out or os.path.join("runs", f"{cfg.task}-{known.algo}-s{cfg.seed}")
+    out = known.out or os.path.join("runs", f"{cfg.task}-{method.name}-s{cfg.seed}")
     try:
         B.validate_brax(cfg)
         _quiet_warp(known)

@@ -50,7 +50,7 @@ class AgentConfig:
     target_std: float | None = None
     # LayerNorm in every actor and critic MLP layer: the paper's real-robot setting, ours by
     # default (runs fall back after success less often: README, "FAC after success"); the
-    # DrQ-v2 presets keep DrQ-v2's MLPs without it
+    # DrQ-v2 methods (fac_jax.methods) keep DrQ-v2's MLPs without it
     layernorm_mlp: bool = True
     lam: float = 100.0  # lambda on the success reward
     alpha: float = 1.0  # weight of L_succ (success-buffer imitation)
@@ -109,19 +109,9 @@ class TrainConfig:
     prior: PriorConfig = field(default_factory=PriorConfig)
 
 
+# FAC's config presets (`fac train --preset NAME`); other methods' defaults: fac_jax.methods
 PRESETS: dict[str, dict] = {
     "fac": {},
-    # DrQ-v2 as published: its MLPs without LayerNorm
-    "drqv2": {"agent.layernorm_mlp": False, "agent.reward": "env",
-              "agent.use_success_buffer": False, "prior.policy": "none", "prior.value": "none",
-              "prior.success": "none"},
-    "drqv2-success": {"agent.layernorm_mlp": False, "agent.reward": "success",
-                      "agent.lam": 1.0, "agent.use_success_buffer": False,
-                      "prior.policy": "none", "prior.value": "none"},
-    # the actor pre-trained on 10 successful prior demos; then plain DrQ-v2 on the dense reward
-    "drqv2-warmup": {"agent.layernorm_mlp": False, "agent.reward": "env",
-                     "agent.use_success_buffer": False, "agent.pretrain_demos": 10,
-                     "agent.beta": 0.0, "prior.value": "none", "prior.success": "none"},
     "no-policy-prior": {"prior.policy": "none"},
     "no-value-prior": {"prior.value": "none"},
     "no-success-prior": {"prior.success": "none"},

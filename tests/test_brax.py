@@ -68,7 +68,7 @@ def test_brax_config_errors_name_the_field():
         validate_brax(BraxConfig(algo="ddpg"))
     with pytest.raises(ValueError, match="multiple of ppo.num_envs"):
         validate_brax(BraxConfig(ppo=BraxConfig().ppo.__class__(num_envs=100)))
-    assert cli.main(["train", "--algo", "brax-ppo", "--task", "hammer-time"]) == 2
+    assert cli.main(["train", "--method", "brax-ppo", "--task", "hammer-time"]) == 2
 
 
 TINY_PPO = {"ppo.num_envs": 8, "ppo.batch_size": 8, "ppo.num_minibatches": 2,
@@ -78,8 +78,8 @@ TINY_SAC = {"sac.num_envs": 4, "sac.batch_size": 16, "sac.grad_updates_per_step"
 
 
 def test_brax_ppo_and_sac_in_a_sweep_write_fac_metrics(tmp_path):
-    grid = Grid("brax", (Variant("Brax PPO", overrides=TINY_PPO, kind="brax-ppo"),
-                         Variant("Brax SAC", overrides=TINY_SAC, kind="brax-sac")),
+    grid = Grid("brax", (Variant("Brax PPO", overrides=TINY_PPO, method="brax-ppo"),
+                         Variant("Brax SAC", overrides=TINY_SAC, method="brax-sac")),
                 tasks=("drawer-close",), seeds=1, frames=512,
                 base={"impl": "cpu", "eval_every_frames": 256, "eval_episodes": 2})
     out = run_grid(grid, str(tmp_path), progress=False)

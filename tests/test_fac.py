@@ -40,10 +40,14 @@ def test_bad_configs_fail_before_compile():
         C.replace_path(TINY, "agent.lambda", 1.0)
 
 
-def test_presets_set_the_paper_baselines():
-    d = preset("drqv2")
+def test_presets_and_methods_set_the_paper_baselines():
+    from fac_jax.methods import train_config
+
+    d = train_config("drqv2")
     assert d.agent.reward == "env" and d.prior.policy == "none" and not d.agent.use_success_buffer
-    assert preset("drqv2-success").agent.reward == "success"
+    assert not d.agent.layernorm_mlp
+    assert train_config("drqv2-success").agent.reward == "success"
+    assert train_config("fac", "no-value-prior") == preset("no-value-prior")
     assert preset("no-value-prior").prior.value == "none"
     assert C.config_from_dict(dataclasses.asdict(preset("real-robot"))) == preset("real-robot")
 
@@ -203,7 +207,9 @@ def test_prior_acts_the_first_warmup_episodes_of_all_envs():
 def test_warmup_pretrains_the_actor_on_successful_prior_demos():
     from fac_jax.agent import HParams, Networks
     from fac_jax.warmup import pretrain_actor
-    cfg = preset("drqv2-warmup")
+    from fac_jax.methods import train_config
+
+    cfg = train_config("drqv2-warmup")
     assert cfg.agent.pretrain_demos == 10 and cfg.agent.beta == 0.0
     nets = Networks(TINY.agent, pixels=False)
     agent = nets.init(jax.random.key(0), jax.numpy.zeros(39), HParams.from_config(TINY.agent))

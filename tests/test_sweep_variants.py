@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 from test_sweep import GRID, _by_run, _summary  # the tests folder is on sys.path (no package)
 
+from fac_jax.config import PRESETS
 from fac_jax.sweep import BUILTIN, expand, group, load_grid, run_grid
 from fac_jax.sweep.programs import _slug
 
@@ -16,9 +17,10 @@ def test_prior_alone_and_bc_variants_are_evaluated_not_trained(tmp_path):
     from fac_jax.sweep import Grid, Variant
 
     tiny = load_grid(GRID).base
-    grid = Grid("kinds", (Variant("prior", kind="prior"),
-                          Variant("bc", overrides={"agent.pretrain_demos": 2,
-                                                   "agent.pretrain_steps": 5}, kind="bc")),
+    grid = Grid("methods", (Variant("prior", method="prior"),
+                            Variant("bc", method="bc", overrides={
+                                "agent.pretrain_demos": 2, "agent.pretrain_rounds": 2,
+                                "agent.pretrain_steps": 5})),
                 tasks=("drawer-close",), seeds=2, frames=48, base=tiny)
     run_grid(grid, str(tmp_path), progress=False)
     by = _by_run(_summary(str(tmp_path)))
@@ -80,7 +82,7 @@ def test_batched_ablations_compute_what_the_presets_do(tmp_path):
 
     batched = BUILTIN["prior-ablation"].variants[1:]
     presets = ("no-policy-prior", "no-value-prior", "no-success-prior", "no-success-buffer")
-    grid = Grid("equiv", tuple(Variant(p, preset=p) for p in presets) + batched,
+    grid = Grid("equiv", tuple(Variant(p, overrides=PRESETS[p]) for p in presets) + batched,
                 tasks=("drawer-open",), seeds=1, frames=48, base=load_grid(GRID).base)
     assert len(group(expand(grid), 64)) == len(presets) + 1
     run_grid(grid, str(tmp_path), progress=False)

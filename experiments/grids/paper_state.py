@@ -29,7 +29,7 @@ GRID = Grid(
      Variant("success: none", overrides=CLEAN_POLICY | {"prior.success": "noisy(0,1)"}),
      Variant("success: learned",
              overrides=CLEAN_POLICY | {"prior.success": f"learned:{LEARNED_SUCCESS}"}),
-     Variant("DrQ-v2 on the success reward", preset="drqv2-success")),
+     Variant("DrQ-v2 on the success reward", method="drqv2-success")),
     description="Figs. 5b, 5c and 6 in one sweep: FAC with corrupted policy priors, with "
                 "success priors of the paper's error rates, our learned classifier or none, "
                 "and DrQ-v2 on the 0/1 success reward")

@@ -24,6 +24,7 @@ from jax.sharding import PartitionSpec as P
 
 from fac_jax.sweep.programs import Program, Run
 from fac_jax import loop, run_files
+from fac_jax import methods as M
 from fac_jax.agent import HParams
 from fac_jax.progress import Progress, sub_chunk
 from fac_jax.config import resolve
@@ -37,12 +38,10 @@ def run_dir(out: str, run: Run) -> str:
 
 
 def run_config_json(run: Run) -> str:
-    """What a run's config.json holds: its TrainConfig, or its BraxConfig for Brax's
-    trainers."""
-    if run.brax is not None:
-        from fac_jax.brax_train import config_json
-        return config_json(run.brax)
-    return run_files.config_json(run.cfg)
+    """What a run's config.json holds: its TrainConfig, or an own-folder method's own config
+    (`Method.config_json`)."""
+    m = M.get(run.method)
+    return M.entry(m.config_json)(run.own) if m.config_json else run_files.config_json(run.cfg)
 
 
 def is_done(out: str, run: Run) -> bool:
@@ -115,33 +114,47 @@ def _finite(tree) -> np.ndarray:
     return np.asarray(jax.device_get(jnp.stack(oks).all(axis=0)))
 
 
-def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
-                stop_after_chunks: int | None = None, deadline: float | None = None,
-                checkpoint_every_s: float = 0.0, json_lines: bool | None = None,
-                label: str = "") -> bool:
-    """Trains (or evaluates) every run of `prog` into out/runs/NAME through the shared host
-    loop (`fac_jax.loop`). Returns True when the program finished; False when stopped early:
-    after `stop_after_chunks` chunks (as a kill would), or, with `deadline` (a
-    `time.perf_counter()` value), before a chunk and its checkpoint would end past it (the
-    checkpoint is written first, so the program resumes). A checkpoint is written after a
-    chunk when `checkpoint_every_s` have passed since the last one (0: after every chunk).
-    Each evaluation is printed (with `progress`) as a JSON line (`json_lines`, default: when
-    stdout is not a terminal) or a short line after `label` (default: the program's id)."""
-    runs = list(prog.runs)
-    n_dev = mesh.devices.size
-    padded = runs + [runs[-1]] * (-len(runs) % n_dev)
-    local = len(padded) // n_dev
-    for r in runs:
+def run_program(prog: Program, out: str, mesh: Mesh, **options) -> bool:
+    """Runs every run of `prog` into out/runs/NAME (each folder's config.json first) as its
+    method runs (`Method.sweep`: `train_program`, `bc_program`, `prior_program`, Brax's
+    trainers). Returns True when the program finished, False when stopped early."""
+    for r in prog.runs:
         os.makedirs(run_dir(out, r), exist_ok=True)
         with open(os.path.join(run_dir(out, r), "config.json"), "w") as f:
             f.write(run_config_json(r))
-    if prog.kind == "prior":
-        return _prior_program(prog, out, mesh, padded, local)
-    if prog.kind.startswith("brax-"):
-        return _brax_program(prog, out, mesh, progress, json_lines)
+    return M.entry(M.get(prog.method).sweep)(prog, out, mesh, **options)
 
+
+def _padded(prog: Program, mesh: Mesh) -> tuple[list[Run], int]:
+    """The program's runs padded with copies of its last to a multiple of the devices, and
+    the runs each device takes."""
+    runs = list(prog.runs)
+    padded = runs + [runs[-1]] * (-len(runs) % mesh.devices.size)
+    return padded, len(padded) // mesh.devices.size
+
+
+def bc_program(prog: Program, out: str, mesh: Mesh, **options) -> bool:
+    """Behaviour cloning (in `init`: `agent.pretrain_demos`) and one evaluation, no RL."""
+    return train_program(prog, out, mesh, evaluate_only=True, **options)
+
+
+def train_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
+                  stop_after_chunks: int | None = None, deadline: float | None = None,
+                  checkpoint_every_s: float = 0.0, json_lines: bool | None = None,
+                  label: str = "", evaluate_only: bool = False) -> bool:
+    """Trains every run of `prog` vmapped through the shared host loop (`fac_jax.loop`);
+    with `evaluate_only`, evaluates them once after init. Returns True when the program
+    finished; False when stopped early: after `stop_after_chunks` chunks (as a kill would),
+    or, with `deadline` (a `time.perf_counter()` value), before a chunk and its checkpoint
+    would end past it (the checkpoint is written first, so the program resumes). A checkpoint
+    is written after a chunk when `checkpoint_every_s` have passed since the last one (0:
+    after every chunk). Each evaluation is printed (with `progress`) as a JSON line
+    (`json_lines`, default: when stdout is not a terminal) or a short line after `label`
+    (default: the program's id)."""
+    runs = list(prog.runs)
+    padded, local = _padded(prog, mesh)
     put = lambda t: jax.device_put(t, NamedSharding(mesh, P(AXIS)))  # noqa: E731
-    init_j, chunks = _programs(prog, runs[0], mesh, local, padded, put)
+    init_j, chunks = _programs(runs[0], mesh, local, padded, put, evaluate_only)
     keys = put(jnp.stack([jax.random.key(r.seed) for r in padded]))
     hps = put(_stack([HParams.from_config(r.cfg.agent) for r in padded]))
     pri = put(_stack([run_prior_params(r) for r in padded]))
@@ -174,20 +187,20 @@ def run_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
     show.close()
     if not finished:
         return False
-    _finish(prog, out, runs, dict(zip([r.name for r in runs], rows)), ok,
-            time.perf_counter() - (t_start - wall0), mesh)
+    finish(prog, out, runs, dict(zip([r.name for r in runs], rows)), ok,
+           time.perf_counter() - (t_start - wall0), mesh)
     if os.path.exists(ckpt):
         os.remove(ckpt)
     return True
 
 
-def _programs(prog, run0, mesh, local, padded, put):
-    """-> (init, `loop.Chunks`), each sharded over the mesh (BC: evaluated only)."""
+def _programs(run0, mesh, local, padded, put, evaluate_only):
+    """-> (init, `loop.Chunks`), each sharded over the mesh (`evaluate_only`: no chunks)."""
     trainer = make_train(run0.resolved, runs=local)
     per_iter = trainer.frames_per_iteration
     chunk, total = run_files.eval_schedule(run0.cfg, per_iter)
-    if prog.kind == "bc":
-        chunk, total = 0, 0  # behaviour cloning happens in init
+    if evaluate_only:
+        chunk, total = 0, 0
     sub = sub_chunk(chunk) if chunk else 1
     run_j = _sharded(mesh, lambda ts: trainer.run(ts, sub), 1) if chunk else None
     eval_j = _sharded(mesh, trainer.evaluate, 2)
@@ -214,8 +227,10 @@ def plot_runs(out: str, runs) -> None:
             print(f"fac sweep: warning: no plots for {r.name}: {e!r}", file=sys.stderr)
 
 
-def _finish(prog, out, runs, rows, ok, wall, mesh):
-    """Each run's status.json (done or failed); `plot_runs` draws their plots."""
+def finish(prog: Program, out: str, runs: list[Run], rows: dict, ok, wall: float,
+           mesh: Mesh) -> None:
+    """Each run's status.json (done or failed, after `ok[i]`; `wall` seconds for all);
+    `plot_runs` draws their plots."""
     for i, r in enumerate(runs):
         status = {"status": "done" if ok[i] else "failed", "program": prog.id,
                   "runs_in_program": len(runs), "program_wall_time_s": wall,
@@ -230,10 +245,11 @@ def _finish(prog, out, runs, rows, ok, wall, mesh):
         os.replace(tmp, os.path.join(run_dir(out, r), "status.json"))
 
 
-def _prior_program(prog, out, mesh, padded, local):
+def prior_program(prog: Program, out: str, mesh: Mesh, **_) -> bool:
     """The prior policy alone: cfg.eval_episodes episodes per run, its success rate."""
     from priors.rollouts import prior_rollout
 
+    padded, local = _padded(prog, mesh)
     cfg = padded[0].cfg
     t0 = time.perf_counter()
     roll = prior_rollout(cfg.task, cfg.prior.policy, cfg.eval_episodes, impl=cfg.impl,
@@ -249,19 +265,6 @@ def _prior_program(prog, out, mesh, padded, local):
     for i, r in enumerate(runs):
         rows[r.name] = [loop.row_of(None, ev, i, 0, wall)]
         run_files.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows[r.name])
-    _finish(prog, out, runs, rows, np.ones(len(padded), bool), wall, mesh)
+    finish(prog, out, runs, rows, np.ones(len(padded), bool), wall, mesh)
     return True
 
-
-def _brax_program(prog, out, mesh, progress, json_lines):
-    """Brax's trainer, one run after another (no checkpoint: a killed run starts again)."""
-    from fac_jax import brax_train
-
-    for r in prog.runs:
-        t0 = time.perf_counter()
-        rows = brax_train.train(r.brax, run_dir(out, r), progress=progress,
-                                json_lines=json_lines, label=r.name)
-        ok = np.array([bool(rows) and all(np.isfinite(x["eval_return"]) for x in rows)])
-        _finish(Program(prog.id, prog.kind, (r,)), out, [r], {r.name: rows}, ok,
-                time.perf_counter() - t0, mesh)
-    return True

@@ -1,11 +1,10 @@
 """Sweep grids: which variants of `fac train` a sweep runs, named after the paper's figures.
 
-A grid is variants x tasks x seeds. A variant is a preset plus dotted config overrides
-(`{"prior.policy": "expert+invert(0.2)"}`), or, with `kind="prior"`, the prior policy alone
-(evaluated, never trained) or, with `kind="bc"`, an actor behaviour-cloned on prior demos and
-evaluated without RL, or, with `kind="brax-ppo"` / `"brax-sac"`, Brax's own trainer on the
-run's task, frames, seed and evaluation settings (state obs only: with obs_type=pixels such variants
-are left out). A GRID file is a Python file defining `GRID = Grid(...)`.
+A grid is variants x tasks x seeds. A variant is a method (`fac_jax.methods`: "fac", "drqv2",
+"bc", "prior", "brax-ppo", ...) plus dotted config overrides (`{"prior.policy":
+"expert+invert(0.2)"}`) on the method's own defaults; a method that takes only some
+observation types (Brax's: state) is left out of sweeps of the others. A GRID file is a Python
+file defining `GRID = Grid(...)`.
 """
 
 from __future__ import annotations
@@ -17,15 +16,11 @@ from dataclasses import dataclass, field
 import mjx_envs
 import priors
 
-RUN_KINDS = ("train", "prior", "bc", "brax-ppo", "brax-sac")
-
-
 @dataclass(frozen=True)
 class Variant:
     name: str
-    preset: str = "fac"
+    method: str = "fac"  # a name in fac_jax.methods.METHODS
     overrides: dict = field(default_factory=dict)
-    kind: str = "train"
     # more overrides per observation type ({"pixels": {...}}), e.g. a value prior that reads
     # what the agent sees; --set still replaces them
     by_obs: dict = field(default_factory=dict)
@@ -55,7 +50,7 @@ V = Variant
 #   w/o success buffer = agent.alpha 0          (as agent.use_success_buffer False)
 #   ground truth    = noisy(0,0); w/o success prior = noisy(0,1) (M_R never 1)
 # with the defaults q_filter False and warmup_prior_episodes 0 (they read the policy prior).
-# tests/test_sweep.py checks the equivalences; the presets stay for `fac train`.
+# tests/test_sweep_variants.py checks the equivalences; the presets stay for `fac train`.
 
 
 def policy_prior(discretize: float = 0.0, uniform: float = 0.0, invert: float = 0.0) -> str:
@@ -88,14 +83,13 @@ CORRUPTED_PRIOR = {"prior.policy": "expert+discretize+uniform(0.5)"}
 BUILTIN: dict[str, Grid] = {
     "main": Grid("main", (
         V("FAC", overrides=MAIN_PRIOR, by_obs=MAIN_VALUE),
-        V("DrQ-v2", preset="drqv2"),
-        V("DrQ-v2 warm-up", preset="drqv2-warmup", overrides=MAIN_PRIOR),
-        V("prior policy", overrides=MAIN_PRIOR, kind="prior"),
+        V("DrQ-v2", method="drqv2"),
+        V("DrQ-v2 warm-up", method="drqv2-warmup", overrides=MAIN_PRIOR),
+        V("prior policy", method="prior", overrides=MAIN_PRIOR),
         # BC keeps the successful episodes (at most 100) of 8 x num_envs prior episodes
-        V("BC (prior demos)", overrides=MAIN_PRIOR | {"agent.pretrain_demos": 100,
-                                                      "agent.pretrain_rounds": 8}, kind="bc"),
-        V("Brax PPO", kind="brax-ppo"),  # state obs only
-        V("Brax SAC", kind="brax-sac"),
+        V("BC (prior demos)", method="bc", overrides=MAIN_PRIOR),
+        V("Brax PPO", method="brax-ppo"),  # state obs only
+        V("Brax SAC", method="brax-sac"),
     ), description="Fig. 3: FAC (the calibrated `weak` policy prior, VIP value prior, ground-"
                    "truth success) against DrQ-v2, DrQ-v2 with a BC warm-up, the prior alone, "
                    "an actor behaviour-cloned on up to 100 successful prior demos and (state "
@@ -116,7 +110,7 @@ BUILTIN: dict[str, Grid] = {
     ), description="Fig. 5c: success-reward prior quality: ground truth, flipped at the "
                    "paper's error rates, our learned classifier, none"),
     "success-only": Grid("success-only", (
-        V("FAC"), V("DrQ-v2*", preset="drqv2-success"),
+        V("FAC"), V("DrQ-v2*", method="drqv2-success"),
     ), description="Fig. 6: FAC against DrQ-v2 on the 0/1 success reward"),
 }
 

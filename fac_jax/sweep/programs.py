@@ -3,7 +3,8 @@
 Runs that differ only in seed, in the float hyper-parameters of `HParams` and in the numbers of
 their prior specs (`expert+invert(0.2)` vs `expert+invert(0.5)`, `oracle(0)`, noise rates: prior
 params) share one compiled program (`jit(shard_map(vmap(train)))`); anything else (task, obs,
-sizes, prior kind, preset) makes a separate program.
+sizes, prior kind, method) makes a separate program. A method that runs in its own folder
+(`fac_jax.methods`: Brax's trainers) is one run per program.
 """
 
 from __future__ import annotations
@@ -17,9 +18,9 @@ from typing import Any
 
 import jax
 
-from fac_jax.sweep.grids import RUN_KINDS, Grid, check_fixed
-from fac_jax import brax_train as B
+from fac_jax.sweep.grids import Grid, Variant, check_fixed
 from fac_jax import config as C
+from fac_jax import methods as M
 from fac_jax.agent import HParams
 
 HPARAM_FIELDS = tuple(f.name for f in dataclasses.fields(HParams))
@@ -30,10 +31,10 @@ class Run:
     name: str          # unique in the sweep; also its folder name
     task: str
     variant: str
-    kind: str
+    method: str  # a name in fac_jax.methods.METHODS
     seed: int
     cfg: C.TrainConfig
-    brax: Any = None  # fac_jax.brax_train.BraxConfig of a brax-ppo / brax-sac run
+    own: Any = None  # an own-folder method's own config (Brax's: fac_jax.brax_train.BraxConfig)
     # cfg resolved once (fac_jax.config.resolve: backend, built priors), for every later step
     resolved: Any = dataclasses.field(default=None, compare=False, repr=False)
 
@@ -41,7 +42,7 @@ class Run:
 @dataclass(frozen=True)
 class Program:
     id: str
-    kind: str
+    method: str
     runs: tuple[Run, ...]
 
 
@@ -63,41 +64,53 @@ def expand(grid: Grid, tasks=None, seeds: int | None = None, frames: int | None 
     names = [v.name for v in grid.variants]
     if len(set(names)) != len(names):
         raise ValueError(f"grid {grid.name!r} has duplicate variant names: {names}")
+    for v in grid.variants:
+        try:
+            M.get(v.method)
+        except ValueError as e:
+            raise ValueError(f"variant {v.name!r}: {e}") from None
     runs, failed = [], {}  # variant -> ([tasks], the first task's error)
     for task in tasks:
         task = mjx_envs.canonical_task(task)
         for v in grid.variants:
-            if v.kind not in RUN_KINDS:
-                raise ValueError(f"variant {v.name!r}: kind must be one of {RUN_KINDS}")
+            method = M.METHODS[v.method]
             clash = {k for k in extra if k in v.overrides and extra[k] != v.overrides[k]}
             if clash:  # e.g. --set prior.value=vip:P would undo "w/o value prior"'s oracle(0)
                 k = sorted(clash)[0]
                 raise ValueError(f"--set {k}={extra[k]!r} would replace variant {v.name!r}'s own "
                                  f"{k}={v.overrides[k]!r} (what that variant tests); write a grid "
                                  "file that sets it per variant instead")
-            brax = v.kind.startswith("brax-")
-            # a Brax variant's "ppo.*" / "sac.*" overrides are its trainer's settings
-            own = {k: x for k, x in v.overrides.items() if brax and k.split(".")[0] in B.ALGOS}
             try:
-                over = {**grid.base, **v.overrides, **extra, "task": task, "frames": frames}
-                obs = over.get("obs_type", C.preset(v.preset).obs_type)
-                over = {**grid.base, **v.overrides, **v.by_obs.get(obs, {}), **extra,
-                        "task": task, "frames": frames}
-                cfg = C.replace_paths(C.preset(v.preset),
-                                      {k: x for k, x in over.items() if k not in own})
-                res = C.resolve(cfg)
-                if brax and cfg.obs_type != "state":
-                    continue  # Brax's trainers take state vectors
-                for s in range(seeds):
-                    c = dataclasses.replace(cfg, seed=cfg.seed + s)
-                    bc = B.from_train_config(c, v.kind.removeprefix("brax-"), own) if brax else None
-                    runs.append(Run(f"{task}--{_slug(v.name)}--s{c.seed}", task, v.name,
-                                    v.kind, c.seed, c, bc, dataclasses.replace(res, cfg=c)))
+                runs += _variant_runs(grid, v, method, task, frames, seeds, extra)
             except (ValueError, KeyError) as e:  # every task checked, then one error
                 failed.setdefault(v.name, ([], e))[0].append(task)
     if failed:
         raise ValueError("; ".join(f"variant {name!r} on {', '.join(ts)}: {e}"
                                    for name, (ts, e) in failed.items()))
+    return runs
+
+
+def _variant_runs(grid: Grid, v: Variant, method: M.Method, task: str, frames: int,
+                  seeds: int, extra: dict) -> list[Run]:
+    """Variant `v`'s runs on `task`, one per seed (none where the method does not take the
+    observation type)."""
+    # an own-folder method's own overrides ("ppo.num_envs") set its own config
+    own = {k: x for k, x in v.overrides.items() if k.split(".")[0] in method.own_fields}
+    base = C.replace_paths(C.TrainConfig(), method.config)
+    over = {**grid.base, **v.overrides, **extra, "task": task, "frames": frames}
+    obs = over.get("obs_type", base.obs_type)
+    over = {**grid.base, **v.overrides, **v.by_obs.get(obs, {}), **extra,
+            "task": task, "frames": frames}
+    cfg = C.replace_paths(base, {k: x for k, x in over.items() if k not in own})
+    res = C.resolve(cfg)
+    if cfg.obs_type not in method.obs_types:
+        return []
+    runs = []
+    for s in range(seeds):
+        c = dataclasses.replace(cfg, seed=cfg.seed + s)
+        mine = M.entry(method.own_config)(c, own) if method.own_config else None
+        runs.append(Run(f"{task}--{_slug(v.name)}--s{c.seed}", task, v.name, method.name,
+                        c.seed, c, mine, dataclasses.replace(res, cfg=c)))
     return runs
 
 
@@ -127,7 +140,7 @@ def structure(run: Run) -> str:
     for f in HPARAM_FIELDS:
         if not (f == "lr" and static_lr):
             d["agent"].pop(f)
-    return json.dumps({"kind": run.kind, "cfg": d}, sort_keys=True)
+    return json.dumps({"method": run.method, "cfg": d}, sort_keys=True)
 
 
 def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
@@ -142,13 +155,13 @@ def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
         by.setdefault(structure(r), []).append(r)
     programs = []
     for rs in by.values():
-        if rs[0].kind.startswith("brax-"):
-            cap = 1  # Brax's trainer is one run's program
+        if M.get(rs[0].method).runs == M.OWN_FOLDER:
+            cap = 1  # its own trainer runs one run
         else:
             cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].resolved))
         for i in range(0, len(rs), cap):
             part = tuple(rs[i:i + cap])
-            programs.append(renamed(Program("", part[0].kind, part)))
+            programs.append(renamed(Program("", part[0].method, part)))
     return programs
 
 
@@ -156,7 +169,7 @@ def renamed(prog: Program) -> Program:
     """`prog` with the id its runs give it (task, a hash of their names): the folder of its
     checkpoint."""
     h = hashlib.sha1("\n".join(r.name for r in prog.runs).encode()).hexdigest()[:10]
-    return Program(f"{prog.runs[0].task}-{h}", prog.kind, prog.runs)
+    return Program(f"{prog.runs[0].task}-{h}", prog.method, prog.runs)
 
 
 def share(prog: Program, index: int, count: int) -> Program | None:
@@ -167,4 +180,4 @@ def share(prog: Program, index: int, count: int) -> Program | None:
     n, extra = divmod(len(prog.runs), count)
     start = index * n + min(index, extra)
     part = prog.runs[start:start + n + (index < extra)]
-    return Program(f"{prog.id}-p{index}of{count}", prog.kind, part) if part else None
+    return Program(f"{prog.id}-p{index}of{count}", prog.method, part) if part else None

@@ -15,7 +15,7 @@ from fac_jax.sweep.execute import run_dir
 from fac_jax.sweep.programs import Run
 from fac_jax import run_files
 
-SUMMARY_FIELDS = ("task", "variant", "kind", "seed", "run", "status", "program") + \
+SUMMARY_FIELDS = ("task", "variant", "method", "seed", "run", "status", "program") + \
     run_files.CSV_FIELDS
 
 
@@ -29,7 +29,7 @@ def collect(out: str, runs: list[Run]) -> list[dict]:
         with open(status_path) as f:
             status = json.load(f)
         for m in run_files.read_rows(os.path.join(d, "metrics.csv")):
-            rows.append({"task": r.task, "variant": r.variant, "kind": r.kind, "seed": r.seed,
+            rows.append({"task": r.task, "variant": r.variant, "method": r.method, "seed": r.seed,
                          "run": r.name, "status": status["status"],
                          "program": status["program"], **m,
                          "_wall_per_run": status["wall_time_s_per_run"],

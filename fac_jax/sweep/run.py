@@ -123,7 +123,7 @@ def pending(prog: Program, out: str) -> Program | None:
     left = tuple(r for r in prog.runs if not is_done(out, r))
     if len(left) == len(prog.runs):
         return prog
-    return renamed(Program(prog.id, prog.kind, left)) if left else None
+    return renamed(Program(prog.id, prog.method, left)) if left else None
 
 
 def check_select(select: tuple[int, int] | None, n: int) -> tuple[int, int]:
@@ -147,7 +147,7 @@ def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None =
     runs = expand(g, tasks, seeds, frames, overrides)
     check_run_dirs(out, runs)
     every = plan(runs, make_mesh(devices), max_runs_per_program)
-    rows = [{"index": i, "id": p.id, "kind": p.kind, "runs": len(p.runs),
+    rows = [{"index": i, "id": p.id, "method": p.method, "runs": len(p.runs),
              "missing": sum(not is_done(out, r) for r in p.runs)} for i, p in enumerate(every)]
     return {"sweep": g.name, "programs": len(rows),
             "missing": sum(1 for r in rows if r["missing"]), "list": rows}

@@ -1,0 +1,79 @@
+"""The registry of methods (`fac_jax.methods`): every method has what `fac train` and `fac sweep`
+need, and an unknown name is a one-line error naming the known ones before anything compiles."""
+
+import dataclasses
+import subprocess
+import sys
+
+import pytest
+
+from fac_jax import config as C
+from fac_jax import methods as M
+from fac_jax.sweep import Grid, Variant, expand, group
+
+
+@pytest.mark.parametrize("name", list(M.METHODS))
+def test_every_method_has_what_the_sweep_needs(name):
+    m = M.METHODS[name]
+    assert m.name == name and m.runs in (M.BATCHED, M.OWN_FOLDER) and m.description
+    assert callable(M.entry(m.sweep))
+    assert m.cli is None or callable(M.entry(m.cli))
+    cfg = M.train_config(name)
+    C.validate(cfg)
+    if m.runs == M.OWN_FOLDER:
+        own = M.entry(m.own_config)(cfg, {})
+        text = M.entry(m.config_json)(own)
+        assert isinstance(text, str) and text.startswith("{")
+    # a one-task, two-seed grid of it expands (or leaves it out, off its obs types) and groups
+    grid = Grid("one", (Variant(name, method=name),), tasks=("drawer-close",), seeds=2, frames=48,
+                base={"impl": "cpu"})
+    runs = expand(grid)
+    assert [r.method for r in runs] == [name, name]
+    progs = group(runs, 64)
+    assert [len(p.runs) for p in progs] == ([1, 1] if m.runs == M.OWN_FOLDER else [2])
+    assert all(p.method == name for p in progs)
+    if "pixels" not in m.obs_types:
+        assert expand(grid, extra={"obs_type": "pixels"}) == []
+
+
+def test_methods_start_from_their_own_defaults():
+    assert M.train_config("fac") == C.TrainConfig()
+    assert M.train_config("fac", "no-value-prior") == C.preset("no-value-prior")
+    d = M.train_config("drqv2")
+    assert (d.agent.reward, d.prior.policy, d.agent.layernorm_mlp) == ("env", "none", False)
+    assert M.train_config("bc").agent.pretrain_demos > 0  # BC without demos clones nothing
+    assert "drqv2" not in C.PRESETS  # one name, one place: a method, not also a preset
+
+
+def test_an_unknown_method_is_one_error_naming_the_known_ones():
+    with pytest.raises(ValueError, match=r"variant 'x': unknown method 'sac'; known: fac, "):
+        expand(Grid("bad", (Variant("x", method="sac"),), tasks=("drawer-close",)))
+    with pytest.raises(ValueError, match="brax-ppo"):
+        M.get("sac")
+    # `fac train --method NAME` says so before JAX loads: one line, exit 2
+    code = ("import sys; from fac_jax import cli; rc = cli.main(['train', '--method', 'sac']); "
+            "assert 'jax' not in sys.modules, 'jax loaded'; sys.exit(rc)")
+    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert p.returncode == 2, p.stderr
+    assert p.stderr.strip().splitlines() == [
+        f"fac train: error: unknown method 'sac'; known: {', '.join(M.METHODS)}"]
+
+
+def test_fac_train_refuses_sweep_only_methods_and_presets_of_other_methods(capsys):
+    from fac_jax import cli
+
+    assert cli.main(["train", "--method", "prior"]) == 2
+    assert "runs in sweeps only" in capsys.readouterr().err
+    assert cli.main(["train", "--method", "drqv2", "--preset", "no-value-prior"]) == 2
+    assert "--preset names FAC's config presets" in capsys.readouterr().err
+
+
+def test_register_method_checks_what_it_is_given():
+    with pytest.raises(ValueError, match="registered already"):
+        M.register_method(M.METHODS["fac"])
+    own = M.Method("mine", runs=M.OWN_FOLDER, sweep="fac_jax.brax_train:sweep_program")
+    with pytest.raises(ValueError, match="own_config and config_json"):
+        M.register_method(own)
+    with pytest.raises(ValueError, match="runs must be"):
+        M.register_method(dataclasses.replace(own, runs="chunked"))
+    assert "mine" not in M.METHODS
