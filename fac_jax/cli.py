@@ -55,11 +55,10 @@ def _bench_train(args) -> int:
     from fac_jax.settings import overrides
 
     try:
-        if M.get(args.method).sweep != M.get("fac").sweep:
+        trains = [n for n, m in M.METHODS.items() if m.sweep == M.METHODS["fac"].sweep]
+        if M.get(args.method).name not in trains:
             raise ValueError(f"--method {args.method}: fac bench train times the methods that "
-                             "train a TrainConfig (" + ", ".join(
-                                 n for n, m in M.METHODS.items() if m.sweep == M.get("fac").sweep)
-                             + ")")
+                             f"train a TrainConfig ({', '.join(trains)})")
         base = M.train_config(args.method, args.preset)
         given = {"task": args.task, "obs_type": args.obs_type, "num_envs": args.num_envs,
                  "impl": args.impl}
@@ -266,9 +265,7 @@ def _train(argv: list[str], verbose: bool) -> int:
             runnable = ", ".join(n for n, m in M.METHODS.items() if m.cli)
             raise ValueError(f"method {method.name!r} runs in sweeps only (a grid's "
                              f"Variant(method={method.name!r})); fac train runs {runnable}")
-        if known.preset != "fac" and method.name != "fac":
-            raise ValueError(f"--preset names FAC's config presets ({', '.join(C.PRESETS)}); "
-                             f"with --method {method.name} set fields with flags or --set")
+        M.check_preset(method.name, known.preset)
     except ValueError as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2

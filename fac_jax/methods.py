@@ -77,9 +77,18 @@ def entry(ref: str):
     return getattr(importlib.import_module(module), fn)
 
 
+def check_preset(name: str, preset: str) -> None:
+    """A config preset (`fac_jax.config.PRESETS`) is FAC's: with another method, an error."""
+    get(name)
+    if preset != "fac" and name != "fac":
+        raise ValueError(f"--preset names FAC's config presets ({', '.join(C.PRESETS)}); "
+                         f"with --method {name} set fields with flags or --set")
+
+
 def train_config(name: str, preset: str = "fac") -> C.TrainConfig:
-    """The TrainConfig a method starts from: its own overrides, then FAC's config `preset`
-    (`fac_jax.config.PRESETS`)."""
+    """The TrainConfig a method starts from: its own overrides, and with `fac` one of its
+    config presets (`fac_jax.config.PRESETS`)."""
+    check_preset(name, preset)
     return C.preset(preset, C.replace_paths(C.TrainConfig(), get(name).config))
 
 

@@ -77,3 +77,36 @@ def test_register_method_checks_what_it_is_given():
     with pytest.raises(ValueError, match="runs must be"):
         M.register_method(dataclasses.replace(own, runs="chunked"))
     assert "mine" not in M.METHODS
+
+
+def test_summary_readers_take_committed_kind_columns_and_todays_method(tmp_path):
+    """summary.csv names a run's method in `method`; the committed ones (results/) say `kind`:
+    the readers give the same tables from both."""
+    import csv
+    import os
+
+    from experiments import collapses
+    from experiments import paper_table as pt
+    from fac_jax.sweep.report import SUMMARY_FIELDS
+
+    assert "method" in SUMMARY_FIELDS and "kind" not in SUMMARY_FIELDS
+    old = os.path.join(os.path.dirname(__file__), "..", "results", "cpu", "policy-noise")
+    with open(os.path.join(old, "summary.csv")) as f:
+        rows = list(csv.DictReader(f))
+    assert rows and "kind" in rows[0]
+    new = [{("method" if k == "kind" else k): v for k, v in r.items()} for r in rows]
+    with open(tmp_path / "summary.csv", "w", newline="") as f:
+        w = csv.DictWriter(f, list(new[0]))
+        w.writeheader()
+        w.writerows(new)
+    assert collapses.table(str(tmp_path)) == collapses.table(old)
+    assert pt.to_runs(new, "summary") == pt.to_runs(rows, "summary")
+
+
+def test_fac_bench_train_takes_a_method(capsys):
+    from fac_jax import cli
+
+    assert cli.main(["bench", "train", "--method", "drqv2", "--preset", "real-robot"]) == 2
+    assert "--preset names FAC's config presets" in capsys.readouterr().err
+    assert cli.main(["bench", "train", "--method", "brax-sac"]) == 2
+    assert "times the methods that train a TrainConfig" in capsys.readouterr().err
