@@ -1,7 +1,10 @@
 """The registry of methods (`fac_jax.methods`): every method has what `fac train` and `fac sweep`
 need, and an unknown name is a one-line error naming the known ones before anything compiles."""
 
+import csv
 import dataclasses
+import json
+import os
 import subprocess
 import sys
 
@@ -82,9 +85,6 @@ def test_register_method_checks_what_it_is_given():
 def test_summary_readers_take_committed_kind_columns_and_todays_method(tmp_path):
     """summary.csv names a run's method in `method`; the committed ones (results/) say `kind`:
     the readers give the same tables from both."""
-    import csv
-    import os
-
     from experiments import collapses
     from experiments import paper_table as pt
     from fac_jax.sweep.report import SUMMARY_FIELDS
@@ -110,3 +110,49 @@ def test_fac_bench_train_takes_a_method(capsys):
     assert "--preset names FAC's config presets" in capsys.readouterr().err
     assert cli.main(["bench", "train", "--method", "brax-sac"]) == 2
     assert "times the methods that train a TrainConfig" in capsys.readouterr().err
+
+
+# a baseline of its own: one module (these three functions) and one registration
+def toy_config(cfg, overrides):
+    return {"task": cfg.task, "seed": cfg.seed, "frames": cfg.frames,
+            "rate": overrides.get("toy.rate", 0.0)}
+
+
+def toy_json(own):
+    return json.dumps(own, sort_keys=True)
+
+
+def toy_program(prog, out, mesh, **_):
+    from fac_jax import run_files
+    from fac_jax.sweep.execute import finish, run_dir
+
+    for r in prog.runs:
+        rows = [{"frames": r.own["frames"], "eval_success_rate": r.own["rate"],
+                 "eval_return": 0.0, "wall_time_s": 1.0}]
+        run_files.write_rows(os.path.join(run_dir(out, r), "metrics.csv"), rows)
+        finish(dataclasses.replace(prog, runs=(r,)), out, [r], {r.name: rows}, [True], 1.0,
+               mesh)
+    return True
+
+
+def test_a_new_baseline_is_one_module_and_one_registration(tmp_path, monkeypatch):
+    from fac_jax.sweep import run_grid
+
+    monkeypatch.setattr(M, "METHODS", dict(M.METHODS))  # the registration ends with the test
+    M.register_method(M.Method("toy", runs=M.OWN_FOLDER, sweep="test_methods:toy_program",
+                               own_config="test_methods:toy_config",
+                               config_json="test_methods:toy_json", own_fields=("toy",),
+                               obs_types=("state",), description="a constant"))
+    grid = Grid("toy", (Variant("toy", method="toy", overrides={"toy.rate": 0.5}),
+                        Variant("fac")),
+                tasks=("drawer-close",), seeds=2, frames=48)
+    assert [(p.method, len(p.runs)) for p in group(expand(grid), 64)] == [
+        ("toy", 1), ("toy", 1), ("fac", 2)]
+    grid = dataclasses.replace(grid, variants=grid.variants[:1])
+    assert run_grid(grid, str(tmp_path), progress=False)["complete"]
+    with open(tmp_path / "runs" / "drawer-close--toy--s2" / "config.json") as f:
+        assert json.load(f) == {"task": "drawer-close", "seed": 2, "frames": 48, "rate": 0.5}
+    with open(tmp_path / "summary.csv") as f:
+        rows = list(csv.DictReader(f))
+    assert [(r["method"], r["seed"], r["eval_success_rate"]) for r in rows] == [
+        ("toy", "1", "0.5"), ("toy", "2", "0.5")]
