@@ -235,3 +235,38 @@ def train(cfg: BraxConfig, out: str, *, progress: bool = True, json_lines: bool 
     with jax_compat():
         _trainer(cfg, env, progress_fn)()
     return rows
+
+
+def train_cli(method, known, rest: list[str]) -> int:
+    """`fac train --method brax-ppo|brax-sac [BraxConfig flags]`: one run of Brax's trainer
+    into its folder; -> the exit code."""
+    import sys
+
+    import tyro
+
+    from fac_jax.cli import print_summary, quiet_warp
+    from fac_jax.progress import json_output
+    from fac_jax.runner import summary
+
+    if known.resume:
+        print("fac train: error: --resume: Brax's trainers keep no checkpoint here; start "
+              "the run again", file=sys.stderr)
+        return 2
+    algo = method.name.removeprefix("brax-")
+    cfg = tyro.cli(BraxConfig, default=BraxConfig(algo=algo), args=rest,
+                   prog=f"fac train --method {method.name}",
+                   description="Brax's PPO or SAC on a task (state observations)")
+    if cfg.algo != algo:
+        print(f"fac train: error: --method {method.name} with --algo {cfg.algo}",
+              file=sys.stderr)
+        return 2
+    out = known.out or os.path.join("runs", f"{cfg.task}-{method.name}-s{cfg.seed}")
+    try:
+        validate_brax(cfg)
+        quiet_warp(known)
+        rows = train(cfg, out, json_lines=json_output(known.json))
+    except (ValueError, FileNotFoundError) as e:
+        print(f"fac train: error: {e}", file=sys.stderr)
+        return 2
+    print_summary(summary(rows, out), json_output(known.json))
+    return 0

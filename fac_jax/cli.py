@@ -38,7 +38,7 @@ def _bench_env(args) -> int:
     from mjx_envs.names import check_choice
 
     check_choice(args.task, args.obs_type, args.impl)
-    _quiet_warp(args)
+    quiet_warp(args)
     from fac_jax.bench import bench_env
 
     for n in args.num_envs:  # one JSON line per batch size
@@ -74,7 +74,7 @@ def _bench_train(args) -> int:
         cfg = C.replace_paths(base, {
             **defaults, **{k: v for k, v in given.items() if v is not None}, **over})
         C.validate(cfg)
-        _quiet_warp(args)
+        quiet_warp(args)
         cfg = C.resolve(cfg)
     except (ValueError, FileNotFoundError) as e:
         print(f"fac bench train: error: {e}", file=sys.stderr)
@@ -94,7 +94,7 @@ def _demo(args) -> int:
     from mjx_envs.names import canonical_task
 
     canonical_task(args.task)
-    _quiet_warp(args)
+    quiet_warp(args)
     from fac_jax.demo import scripted_demo
 
     print(json.dumps(scripted_demo(args.task, args.num_envs, episodes=args.episodes)))
@@ -130,7 +130,7 @@ def _sweep(args) -> int:
         over = overrides(args.rest, args.set, TrainConfig(), "fac sweep")
         check_fixed(grid, args.frames, over)
         select = program_range(args.program)
-        _quiet_warp(args)
+        quiet_warp(args)
         from fac_jax.sweep import processes, run_grid
         from fac_jax.sweep.run import list_programs
 
@@ -305,7 +305,7 @@ def train_run(method, known, rest: list[str]) -> int:
             raise ValueError(f"--video-size must be >= 16 and --video-episodes >= 1, got "
                              f"{known.video_size}, {known.video_episodes}")
         if _uses_warp(cfg, video=not known.no_video):
-            _quiet_warp(known)
+            quiet_warp(known)
         from fac_jax import runner
 
         rows = runner.train_to_dir(cfg, out, resume=bool(known.resume),
@@ -316,46 +316,14 @@ def train_run(method, known, rest: list[str]) -> int:
     except (ValueError, FileExistsError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2
-    _print_summary(runner.summary(rows, out), json_output(known.json))
+    print_summary(runner.summary(rows, out), json_output(known.json))
     return 0
 
 
-def _print_summary(s: dict, as_json: bool) -> None:
+def print_summary(s: dict, as_json: bool) -> None:
     """One line at the end of a run: JSON, or `format_summary`'s sentence."""
     as_json = as_json or "final_success" not in s  # no evaluation: nothing to say in words
     print(json.dumps(s) if as_json else format_summary(s), flush=True)
-
-
-def train_brax(method, known, rest: list[str]) -> int:
-    """`fac train --method brax-ppo|brax-sac [BraxConfig flags]`: Brax's own trainer."""
-    import tyro
-
-    from fac_jax import brax_train as B
-
-    if known.resume:
-        print("fac train: error: --resume: Brax's trainers keep no checkpoint here; start "
-              "the run again", file=sys.stderr)
-        return 2
-    algo = method.name.removeprefix("brax-")
-    cfg = tyro.cli(B.BraxConfig, default=B.BraxConfig(algo=algo), args=rest,
-                   prog=f"fac train --method {method.name}",
-                   description="Brax's PPO or SAC on a task (state observations)")
-    if cfg.algo != algo:
-        print(f"fac train: error: --method {method.name} with --algo {cfg.algo}",
-              file=sys.stderr)
-        return 2
-    out = known.out or os.path.join("runs", f"{cfg.task}-{method.name}-s{cfg.seed}")
-    try:
-        B.validate_brax(cfg)
-        _quiet_warp(known)
-        from fac_jax.runner import summary as runner_summary
-
-        rows = B.train(cfg, out, json_lines=json_output(known.json))  # validates first
-    except (ValueError, FileNotFoundError) as e:
-        print(f"fac train: error: {e}", file=sys.stderr)
-        return 2
-    _print_summary(runner_summary(rows, out), json_output(known.json))
-    return 0
 
 
 def _uses_warp(cfg, video: bool) -> bool:
@@ -366,7 +334,7 @@ def _uses_warp(cfg, video: bool) -> bool:
     return video or cfg.obs_type == "pixels" or (cfg.impl or default_impl(cfg.obs_type)) == "warp"
 
 
-def _quiet_warp(args) -> None:
+def quiet_warp(args) -> None:
     """Warp prints a line per kernel module it loads (hundreds per run); `--verbose` keeps
     them. Called once a command's input is checked, as it loads Warp."""
     if getattr(args, "verbose", False):

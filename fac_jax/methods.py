@@ -122,7 +122,7 @@ register_method(Method("prior", runs=BATCHED, sweep=f"{_EXECUTE}:prior_program",
 for _algo in ("ppo", "sac"):
     register_method(Method(
         f"brax-{_algo}", runs=OWN_FOLDER, sweep="fac_jax.brax_train:sweep_program",
-        obs_types=("state",), cli="fac_jax.cli:train_brax",
+        obs_types=("state",), cli="fac_jax.brax_train:train_cli",
         own_config=f"fac_jax.brax_train:{_algo}_config",
         config_json="fac_jax.brax_train:config_json", own_fields=("ppo", "sac"),
         description=f"Brax's own {_algo.upper()} on the dense reward (state obs)"))
