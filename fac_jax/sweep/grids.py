@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 import mjx_envs
 import priors
 
+
 @dataclass(frozen=True)
 class Variant:
     name: str
