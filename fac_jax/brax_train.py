@@ -1,4 +1,4 @@
-"""Brax's own PPO and SAC on our tasks (`fac train --algo brax-ppo | brax-sac`), state obs.
+"""Brax's own PPO and SAC on our tasks (`fac train --method brax-ppo | brax-sac`), state obs.
 
     cfg = BraxConfig(algo="ppo", task="drawer-close", frames=2_000_000)
     rows = train(cfg, "runs/drawer-close-brax-ppo")
@@ -105,6 +105,34 @@ def from_train_config(cfg, algo: str, overrides: dict | None = None) -> BraxConf
     return b
 
 
+def ppo_config(cfg, overrides: dict | None = None) -> BraxConfig:
+    """`from_train_config` for the brax-ppo method."""
+    return from_train_config(cfg, "ppo", overrides)
+
+
+def sac_config(cfg, overrides: dict | None = None) -> BraxConfig:
+    """`from_train_config` for the brax-sac method."""
+    return from_train_config(cfg, "sac", overrides)
+
+
+def sweep_program(prog, out: str, mesh, *, progress: bool = True,
+                  json_lines: bool | None = None, **_) -> bool:
+    """A sweep program of Brax runs, one after another, each into its run folder (no
+    checkpoint: a killed run starts again)."""
+    import numpy as np
+
+    from fac_jax.sweep.execute import finish, run_dir
+
+    for r in prog.runs:
+        t0 = time.perf_counter()
+        rows = train(r.own, run_dir(out, r), progress=progress, json_lines=json_lines,
+                     label=r.name)
+        ok = np.array([bool(rows) and all(np.isfinite(x["eval_return"]) for x in rows)])
+        finish(dataclasses.replace(prog, runs=(r,)), out, [r], {r.name: rows}, ok,
+               time.perf_counter() - t0, mesh)
+    return True
+
+
 @contextlib.contextmanager
 def jax_compat():
     """Brax 0.14 calls `jax.device_put_replicated`, which JAX 0.10 removed; this puts back
@@ -161,7 +189,7 @@ def _trainer(cfg: BraxConfig, env, progress_fn):
 
 
 def config_json(cfg: BraxConfig) -> str:
-    """The config.json text of a Brax run (`fac train --algo` and `fac sweep` write the same)."""
+    """The config.json text of a Brax run (`fac train` and `fac sweep` write the same)."""
     return json.dumps(dataclasses.asdict(cfg) | {"trainer": f"brax-{cfg.algo}"}, indent=2,
                       sort_keys=True)
 
@@ -207,3 +235,38 @@ def train(cfg: BraxConfig, out: str, *, progress: bool = True, json_lines: bool 
     with jax_compat():
         _trainer(cfg, env, progress_fn)()
     return rows
+
+
+def train_cli(method, known, rest: list[str]) -> int:
+    """`fac train --method brax-ppo|brax-sac [BraxConfig flags]`: one run of Brax's trainer
+    into its folder; -> the exit code."""
+    import sys
+
+    import tyro
+
+    from fac_jax.cli import print_summary, quiet_warp
+    from fac_jax.progress import json_output
+    from fac_jax.runner import summary
+
+    if known.resume:
+        print("fac train: error: --resume: Brax's trainers keep no checkpoint here; start "
+              "the run again", file=sys.stderr)
+        return 2
+    algo = method.name.removeprefix("brax-")
+    cfg = tyro.cli(BraxConfig, default=BraxConfig(algo=algo), args=rest,
+                   prog=f"fac train --method {method.name}",
+                   description="Brax's PPO or SAC on a task (state observations)")
+    if cfg.algo != algo:
+        print(f"fac train: error: --method {method.name} with --algo {cfg.algo}",
+              file=sys.stderr)
+        return 2
+    out = known.out or os.path.join("runs", f"{cfg.task}-{method.name}-s{cfg.seed}")
+    try:
+        validate_brax(cfg)
+        quiet_warp(known)
+        rows = train(cfg, out, json_lines=json_output(known.json))
+    except (ValueError, FileNotFoundError) as e:
+        print(f"fac train: error: {e}", file=sys.stderr)
+        return 2
+    print_summary(summary(rows, out), json_output(known.json))
+    return 0

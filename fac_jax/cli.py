@@ -38,7 +38,7 @@ def _bench_env(args) -> int:
     from mjx_envs.names import check_choice
 
     check_choice(args.task, args.obs_type, args.impl)
-    _quiet_warp(args)
+    quiet_warp(args)
     from fac_jax.bench import bench_env
 
     for n in args.num_envs:  # one JSON line per batch size
@@ -51,12 +51,18 @@ def _bench_env(args) -> int:
 
 def _bench_train(args) -> int:
     from fac_jax import config as C
+    from fac_jax import methods as M
     from fac_jax.settings import overrides
 
     try:
+        trains = [n for n, m in M.METHODS.items() if m.sweep == M.METHODS["fac"].sweep]
+        if M.get(args.method).name not in trains:
+            raise ValueError(f"--method {args.method}: fac bench train times the methods that "
+                             f"train a TrainConfig ({', '.join(trains)})")
+        base = M.train_config(args.method, args.preset)
         given = {"task": args.task, "obs_type": args.obs_type, "num_envs": args.num_envs,
                  "impl": args.impl}
-        over = overrides(args.rest, args.set, C.preset(args.preset), "fac bench train")
+        over = overrides(args.rest, args.set, base, "fac bench train")
         for path, value in given.items():
             if value is not None and path in over and over[path] != value:
                 raise ValueError(f"--{path.replace('_', '-')} {value} and {path}={over[path]!r} "
@@ -65,10 +71,10 @@ def _bench_train(args) -> int:
         if bad:
             raise ValueError(f"--runs, --profile-runs and --iterations must be >= 1, got {bad[0]}")
         defaults = {"task": DEFAULT_TASK, "num_envs": 16}  # the benchmarks' usual setting
-        cfg = C.replace_paths(C.preset(args.preset), {
+        cfg = C.replace_paths(base, {
             **defaults, **{k: v for k, v in given.items() if v is not None}, **over})
         C.validate(cfg)
-        _quiet_warp(args)
+        quiet_warp(args)
         cfg = C.resolve(cfg)
     except (ValueError, FileNotFoundError) as e:
         print(f"fac bench train: error: {e}", file=sys.stderr)
@@ -88,7 +94,7 @@ def _demo(args) -> int:
     from mjx_envs.names import canonical_task
 
     canonical_task(args.task)
-    _quiet_warp(args)
+    quiet_warp(args)
     from fac_jax.demo import scripted_demo
 
     print(json.dumps(scripted_demo(args.task, args.num_envs, episodes=args.episodes)))
@@ -124,7 +130,7 @@ def _sweep(args) -> int:
         over = overrides(args.rest, args.set, TrainConfig(), "fac sweep")
         check_fixed(grid, args.frames, over)
         select = program_range(args.program)
-        _quiet_warp(args)
+        quiet_warp(args)
         from fac_jax.sweep import processes, run_grid
         from fac_jax.sweep.run import list_programs
 
@@ -206,10 +212,11 @@ def build_parser() -> argparse.ArgumentParser:
                     help="also trace one rollout into DIR; print GPU time per kernel category")
     be.set_defaults(fn=_bench_env)
     bt = bsub.add_parser("train", help="end-to-end training frames/s, vmapped runs")
-    bt.add_argument("--preset", default="fac")
+    bt.add_argument("--method", default="fac", help="fac, drqv2, drqv2-success, drqv2-warmup")
+    bt.add_argument("--preset", default="fac", help="FAC's config preset")
     bt.add_argument("--task", default=None, help=f"default {DEFAULT_TASK}")
     bt.add_argument("--obs-type", choices=("state", "pixels"), default=None,
-                    help="default: the preset's (state)")
+                    help="default: the method's (state)")
     bt.add_argument("--num-envs", type=int, default=None, help="default 16")
     bt.add_argument("--impl", choices=IMPLS, default=None,
                     help="physics backend (default: mjx_envs.default_impl())")
@@ -232,10 +239,11 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _train(argv: list[str], verbose: bool) -> int:
     from fac_jax import config as C
+    from fac_jax import methods as M
     from fac_jax import settings as S
 
     pre = argparse.ArgumentParser(add_help=False)
-    pre.add_argument("--algo", default="fac", choices=("fac", "brax-ppo", "brax-sac"))
+    pre.add_argument("--method", default="fac")
     pre.add_argument("--preset", default="fac", choices=tuple(C.PRESETS))
     pre.add_argument("--out", default=None)
     pre.add_argument("--resume", default=None, metavar="DIR")
@@ -251,8 +259,26 @@ def _train(argv: list[str], verbose: bool) -> int:
     S.add_set_argument(pre)
     known, rest = pre.parse_known_args(argv)
     known.verbose = verbose
-    if known.algo != "fac":
-        return _train_brax(known, rest)
+    try:
+        method = M.get(known.method)
+        if method.cli is None:
+            runnable = ", ".join(n for n, m in M.METHODS.items() if m.cli)
+            raise ValueError(f"method {method.name!r} runs in sweeps only (a grid's "
+                             f"Variant(method={method.name!r})); fac train runs {runnable}")
+        M.check_preset(method.name, known.preset)
+    except ValueError as e:
+        print(f"fac train: error: {e}", file=sys.stderr)
+        return 2
+    return M.entry(method.cli)(method, known, rest)
+
+
+def train_run(method, known, rest: list[str]) -> int:
+    """`fac train [--method NAME] [--preset NAME] [config flags]`: one run of a method that
+    trains a TrainConfig (FAC, DrQ-v2), into its folder; resumable."""
+    from fac_jax import config as C
+    from fac_jax import methods as M
+    from fac_jax import settings as S
+
     if known.resume and not os.path.isfile(os.path.join(known.resume, "config.json")):
         print(f"fac train: error: --resume {known.resume}: no run there (config.json missing)",
               file=sys.stderr)
@@ -266,17 +292,20 @@ def _train(argv: list[str], verbose: bool) -> int:
                 cfg = C.config_from_dict(json.load(f))
             out = known.resume
         else:
-            base = C.preset(known.preset)
-            cfg = S.settle(base, rest, known.set, "fac train", description="Train FAC (or a "
-                           f"baseline preset: {', '.join(C.PRESETS)}; pass --preset NAME "
-                           "before other flags). " + FIELDS_HELP + ".")
-            out = known.out or os.path.join("runs", f"{cfg.task}-{known.preset}-s{cfg.seed}")
+            base = M.train_config(method.name, known.preset)
+            runnable = ", ".join(n for n, m in M.METHODS.items() if m.cli)
+            cfg = S.settle(base, rest, known.set, "fac train", description=(
+                f"Train a method (--method NAME: {runnable}; fac's config "
+                f"presets: --preset {'|'.join(C.PRESETS)}; give both before other flags). "
+                + FIELDS_HELP + "."))
+            name = known.preset if method.name == "fac" else method.name
+            out = known.out or os.path.join("runs", f"{cfg.task}-{name}-s{cfg.seed}")
         C.validate(cfg)
         if not known.no_video and (known.video_size < 16 or known.video_episodes < 1):
             raise ValueError(f"--video-size must be >= 16 and --video-episodes >= 1, got "
                              f"{known.video_size}, {known.video_episodes}")
         if _uses_warp(cfg, video=not known.no_video):
-            _quiet_warp(known)
+            quiet_warp(known)
         from fac_jax import runner
 
         rows = runner.train_to_dir(cfg, out, resume=bool(known.resume),
@@ -287,45 +316,14 @@ def _train(argv: list[str], verbose: bool) -> int:
     except (ValueError, FileExistsError, FileNotFoundError) as e:
         print(f"fac train: error: {e}", file=sys.stderr)
         return 2
-    _print_summary(runner.summary(rows, out), json_output(known.json))
+    print_summary(runner.summary(rows, out), json_output(known.json))
     return 0
 
 
-def _print_summary(s: dict, as_json: bool) -> None:
+def print_summary(s: dict, as_json: bool) -> None:
     """One line at the end of a run: JSON, or `format_summary`'s sentence."""
     as_json = as_json or "final_success" not in s  # no evaluation: nothing to say in words
     print(json.dumps(s) if as_json else format_summary(s), flush=True)
-
-
-def _train_brax(known, rest: list[str]) -> int:
-    """`fac train --algo brax-ppo|brax-sac [BraxConfig flags]`: Brax's own trainer."""
-    import tyro
-
-    from fac_jax import brax_train as B
-
-    if known.resume:
-        print("fac train: error: --resume: Brax's trainers keep no checkpoint here; start "
-              "the run again", file=sys.stderr)
-        return 2
-    algo = known.algo.removeprefix("brax-")
-    cfg = tyro.cli(B.BraxConfig, default=B.BraxConfig(algo=algo), args=rest,
-                   prog=f"fac train --algo {known.algo}",
-                   description="Brax's PPO or SAC on a task (state observations)")
-    if cfg.algo != algo:
-        print(f"fac train: error: --algo {known.algo} with --algo {cfg.algo}", file=sys.stderr)
-        return 2
-    out = known.out or os.path.join("runs", f"{cfg.task}-{known.algo}-s{cfg.seed}")
-    try:
-        B.validate_brax(cfg)
-        _quiet_warp(known)
-        from fac_jax.runner import summary as runner_summary
-
-        rows = B.train(cfg, out, json_lines=json_output(known.json))  # validates first
-    except (ValueError, FileNotFoundError) as e:
-        print(f"fac train: error: {e}", file=sys.stderr)
-        return 2
-    _print_summary(runner_summary(rows, out), json_output(known.json))
-    return 0
 
 
 def _uses_warp(cfg, video: bool) -> bool:
@@ -336,7 +334,7 @@ def _uses_warp(cfg, video: bool) -> bool:
     return video or cfg.obs_type == "pixels" or (cfg.impl or default_impl(cfg.obs_type)) == "warp"
 
 
-def _quiet_warp(args) -> None:
+def quiet_warp(args) -> None:
     """Warp prints a line per kernel module it loads (hundreds per run); `--verbose` keeps
     them. Called once a command's input is checked, as it loads Warp."""
     if getattr(args, "verbose", False):
