@@ -140,15 +140,17 @@ def test_sweep_tasks_mt10_expands_to_the_ten():
     if not set(mjx_envs.MT10) <= set(mjx_envs.TASKS):
         pytest.skip("not all MT10 tasks ported")
     from fac_jax import cli
-    from fac_jax.sweep import BUILTIN, expand
-    runs = expand(BUILTIN["prior-ablation"], tasks=["mt10"], seeds=1)
+    from fac_jax.sweep import BUILTIN, Grid, Variant, expand
+    grid = Grid("g", (Variant("FAC"), Variant("DrQ-v2", method="drqv2")))
+    runs = expand(grid, tasks=["mt10"], seeds=1)
     tasks = list(dict.fromkeys(r.task for r in runs))
     assert tuple(tasks) == mjx_envs.MT10
-    assert len(runs) == 10 * len(BUILTIN["prior-ablation"].variants)
-    # `main`'s FAC values states with the state VIP, trained on the paper's eight: refused by
-    # name on the other MT10 tasks, before any compile
-    with pytest.raises(ValueError, match="variant 'FAC' on reach, .*vip-state.*no goal for"):
-        expand(BUILTIN["main"], tasks=["mt10"], seeds=1)
+    assert len(runs) == 10 * len(grid.variants)
+    # the paper-like built-in grids value states with the state VIP, trained on the paper's
+    # eight: refused by name on the other MT10 tasks, before any compile
+    for name in ("main", "prior-ablation", "policy-noise"):
+        with pytest.raises(ValueError, match="on reach, .*vip-state.*no goal for"):
+            expand(BUILTIN[name], tasks=["mt10"], seeds=1)
     args = cli.build_parser().parse_args(["sweep", "main", "--tasks", "mt10"])
     assert args.tasks == ["mt10"]
 
