@@ -83,8 +83,8 @@ def register_priors() -> None:
     Meta-World's P-gain warnings."""
     # Meta-World's policies warn about their P-gains on every new call site
     warnings.filterwarnings("ignore", message="Constant\\(s\\) may be too high")
-    priors.register("policy", "metaworld", metaworld_policy)
-    priors.register("policy", "random", random_policy)
+    priors.register_policy("metaworld", metaworld_policy)
+    priors.register_policy("random", random_policy)
 
 
 def make_env(env: str, task: str, num_envs: int, *, action_repeat: int, seed: int):

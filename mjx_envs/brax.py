@@ -5,7 +5,7 @@
     make_policy, params, _ = ppo.train(environment=env, num_timesteps=...,
                                        episode_length=env.episode_length)
 
-`register()` adds every task to Brax's registry under its name (`brax.envs.get_environment(
+`register_envs()` adds every task to Brax's registry under its name (`brax.envs.get_environment(
 "drawer-open")`). The state is a `brax.envs.State` whose `pipeline_state` is the physics data
 of the chosen backend (`impl`, as `mjx_envs.make`); `metrics` holds Meta-World's info terms with
 fixed keys (`METRIC_KEYS`, success among them), which Brax's `EpisodeWrapper` sums over an
@@ -109,7 +109,7 @@ def brax_env(task: str, action_repeat: int = 1, **make_kwargs) -> BraxTaskEnv:
     return BraxTaskEnv(task, action_repeat, **make_kwargs)
 
 
-def register() -> None:
+def register_envs() -> None:
     """Registers every task with `brax.envs.register_environment` under its name (again is
     harmless)."""
     from brax import envs

@@ -40,9 +40,9 @@ _LAZY = {
     "priors.rollouts": ("Rollout", "prior_rollout", "rollout"),
     "priors.success_detectors": ("ground_truth", "no_success", "noisy"),
     "priors.value_models": ("no_value", "oracle"),
-    "priors.specs": ("POLICY_PRIORS", "VALUE_PRIORS", "SUCCESS_PRIORS", "register",
-                     "expert_policy", "no_policy", "make_policy", "make_value",
-                     "make_success", "available"),
+    "priors.specs": ("POLICY_PRIORS", "VALUE_PRIORS", "SUCCESS_PRIORS", "register_policy",
+                     "register_value", "register_success", "expert_policy", "no_policy",
+                     "make_policy", "make_value", "make_success", "available"),
 }
 _WHERE = {name: mod for mod, names in _LAZY.items() for name in names}
 

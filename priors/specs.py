@@ -1,8 +1,9 @@
 """Priors by name: `make_policy/make_value/make_success(spec)` parse a spec string
 ("expert+invert(0.2)", "oracle(0.5)", "noisy(0.017,0.099)", "learned:PATH") into a prior;
-`register` adds names. The shipped weights (`priors/weights/`) go by name: the `distilled`
-policy, the `learned` success classifier, the `vip-state` value (and `vip`, on pixels, once
-`vip.msgpack` is there), the `weak` policy's calibration."""
+`register_policy/register_value/register_success` add names. The shipped weights
+(`priors/weights/`) go by name: the `distilled` policy, the `learned` success classifier, the
+`vip-state` value (and `vip`, on pixels, once `vip.msgpack` is there), the `weak` policy's
+calibration."""
 
 from __future__ import annotations
 
@@ -27,12 +28,22 @@ _CALL = re.compile(r"^(\w+)(?:\(([^)]*)\))?$")
 _REGISTERED: dict[str, dict] = {kind: {} for kind in PRIOR_KINDS}
 
 
-def register(kind: str, name: str, factory) -> None:
-    """Makes `make_policy/make_value/make_success(name)` (and so `fac train --prior.KIND name`)
-    build `factory()`; e.g. register("value", "reach", reach_value)."""
-    if kind not in _REGISTERED:
-        raise ValueError(f"kind must be one of {tuple(_REGISTERED)}, got {kind!r}")
-    _REGISTERED[kind][name] = factory
+def register_policy(name: str, factory) -> None:
+    """Makes `make_policy(name)` (and so `fac train --prior.policy name`) build `factory()`;
+    corruptions compose on it (`"name+invert(0.2)"`)."""
+    _REGISTERED["policy"][name] = factory
+
+
+def register_value(name: str, factory) -> None:
+    """Makes `make_value(name)` (and so `fac train --prior.value name`) build `factory()`;
+    e.g. register_value("reach", reach_value)."""
+    _REGISTERED["value"][name] = factory
+
+
+def register_success(name: str, factory) -> None:
+    """Makes `make_success(name)` (and so `fac train --prior.success name`) build
+    `factory()`."""
+    _REGISTERED["success"][name] = factory
 
 
 def expert_policy() -> PolicyPrior:

@@ -16,7 +16,7 @@ from fac_jax.sweep import Grid, Variant, run_grid
 from fac_jax import cli
 from fac_jax.brax_train import BraxConfig, validate_brax
 from mjx_envs.base import METRIC_KEYS
-from mjx_envs.brax import brax_env, register
+from mjx_envs.brax import brax_env, register_envs
 
 
 def test_brax_env_api_and_registry():
@@ -28,8 +28,8 @@ def test_brax_env_api_and_registry():
     s = jax.jit(env.step)(s, jnp.zeros(4))
     assert s.obs.shape == (39,) and s.pipeline_state is not None
     assert set(s.metrics) == set(METRIC_KEYS) | {"first_success"}
-    register()
-    register()  # again is harmless
+    register_envs()
+    register_envs()  # again is harmless
     assert isinstance(envs.get_environment("door-open", impl="cpu"), type(env))
     with pytest.raises(ValueError, match="state observations only"):
         brax_env("drawer-close", obs_type="pixels")

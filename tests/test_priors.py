@@ -314,13 +314,13 @@ def test_a_new_prior_in_a_few_lines():
                                  value_fn=lambda scale, inp: -scale * jnp.linalg.norm(
                                      inp.state[..., 0:3] - inp.state[..., 4:7], axis=-1))
 
-    priors.register("value", "reach", reach_value)
+    priors.register_value("reach", reach_value)
     v = priors.make_value("reach")
     s = np.zeros((2, 39), np.float32)
     s[1, 0:3] = 0.1
     np.testing.assert_allclose(np.asarray(jax.jit(priors.value)(v, priors.prior_input(
         s, "drawer-open"))), [0.0, -5 * np.sqrt(0.03)], rtol=1e-6)
-    priors.register("policy", "still", lambda: priors.PolicyPrior(
+    priors.register_policy("still", lambda: priors.PolicyPrior(
         params=(), act_fn=lambda p, inp, c, k: (jnp.zeros(inp.batch_shape + (4,)), c)))
     assert priors.make_policy("still+invert(0.5)").name.endswith("invert(0.5)")
 
