@@ -83,8 +83,8 @@ def _stack(buf: Replay, env, row, frame_stack: int):
     """Frame stack ending at `row`, clipped at the episode's first row -> [B, 84, 84, 3k]."""
     cap = buf.obs.shape[1]
     t = buf.t_in_ep[env, row]
-    frames = [buf.obs[env, (row - jnp.minimum(k, t)) % cap] for k in range(frame_stack - 1, -1, -1)]
-    return jnp.concatenate(frames, axis=-1)
+    stack = [buf.obs[env, (row - jnp.minimum(k, t)) % cap] for k in range(frame_stack - 1, -1, -1)]
+    return jnp.concatenate(stack, axis=-1)
 
 
 def replay_sample(buf: Replay, key: jax.Array, batch: int, nstep: int, gamma,

@@ -91,9 +91,11 @@ class Setup:
     def pixels(self) -> bool:
         return self.cfg.obs_type == "pixels"
 
-    def prior_in(self, state39, success=None, frames=None) -> priors.PriorInput:
+    def prior_in(self, state39, success=None, obs=None) -> priors.PriorInput:
+        """The priors' input: the 39-float state, the env's success and, on a pixels run, the
+        observation `obs` (a frame stack) as pixels."""
         return priors.prior_input(state39, self.task_id, env_success=success,
-                                  pixels=frames if self.pixels else None)
+                                  pixels=obs if self.pixels else None)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -259,7 +261,8 @@ def reward(su: Setup, ts: TrainState, inp, ns, key):
     (`r_success` lambda*M_R, `r_shaping` gamma*M_V(s') - M_V(s), `env_reward` the dense
     reward, for reference whichever reward is stored)."""
     hp = ts.hparams
-    next39 = su.venv.final_state_obs(ns)
+    # the step's last observation, before any auto-reset: its state and the run's observation
+    next39, next_obs = su.venv.final_state_obs(ns), ns.info["final_obs"]
     with jax.named_scope("priors"):
         m_r = priors.success(ts.success_prior, su.prior_in(next39, ns.metrics["success"]), key)
     zero = jnp.zeros_like(ns.reward)
@@ -267,8 +270,7 @@ def reward(su: Setup, ts: TrainState, inp, ns, key):
     if su.cfg.agent.reward == "fac":
         with jax.named_scope("priors"):
             v_s = priors.value(ts.value_prior, inp)
-            v_next = priors.value(ts.value_prior,
-                                  su.prior_in(next39, frames=ns.info["final_obs"]))
+            v_next = priors.value(ts.value_prior, su.prior_in(next39, obs=next_obs))
         terms |= {"r_success": hp.lam * m_r, "r_shaping": hp.gamma * v_next - v_s}
         return losses.shaped_reward(m_r, v_s, v_next, hp.lam, hp.gamma), m_r, terms
     if su.cfg.agent.reward == "success":
@@ -340,7 +342,7 @@ def iteration(su: Setup, ts: TrainState):
     s = ts.env_state
     frames = ts.agent_steps * su.sizes.frames_per_iteration
     std = exploration_std(cfg.agent, ts.agent_steps * cfg.num_envs)
-    inp = su.prior_in(su.venv.state_obs(s), frames=s.obs)
+    inp = su.prior_in(su.venv.state_obs(s), obs=s.obs)
     # named scopes: a profile's split of an iteration (fac_jax.trace)
     with jax.named_scope("act"):
         action, prior_a, carry = act(su, ts, inp, std, (k_prior, k_act, k_rand))

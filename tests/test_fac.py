@@ -166,7 +166,7 @@ def test_behaviour_noise_is_the_unclipped_scheduled_gaussian_as_in_drqv2():
     cfg = dataclasses.replace(TINY, num_envs=256, seed_frames=0, replay_size=256 * 200)
     trainer = make_train(cfg)
     su, ts = trainer.setup, jax.jit(trainer.init)(jax.random.key(0))
-    inp = su.prior_in(su.venv.state_obs(ts.env_state), frames=ts.env_state.obs)
+    inp = su.prior_in(su.venv.state_obs(ts.env_state), obs=ts.env_state.obs)
     keys = tuple(jax.random.split(jax.random.key(1), 3))
     action, _, _ = T.act(su, ts, inp, 0.5, keys)
     mu = su.nets.mean_action(ts.agent, ts.env_state.obs)
@@ -189,7 +189,7 @@ def test_prior_acts_the_first_warmup_episodes_of_all_envs():
     cfg = dataclasses.replace(TINY, num_envs=16, seed_frames=0, replay_size=16 * 100)
     trainer = make_train(cfg)
     su, ts = trainer.setup, jax.jit(trainer.init)(jax.random.key(0))
-    inp = su.prior_in(su.venv.state_obs(ts.env_state), frames=ts.env_state.obs)
+    inp = su.prior_in(su.venv.state_obs(ts.env_state), obs=ts.env_state.obs)
     keys = tuple(jax.random.split(jax.random.key(1), 3))
     for warmup, ended, prior_envs in ((10, 0, 10), (10, 16, 0), (16, 0, 16), (20, 16, 4)):
         s = dataclasses.replace(su, cfg=dataclasses.replace(cfg, warmup_prior_episodes=warmup))
