@@ -52,13 +52,13 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs_type: st
 
     if runs > 1:  # each copy its own keys
         vmapped = jax.vmap(rollout)
-        run = jax.jit(lambda s, k: vmapped(s, jax.random.split(k, runs)))
+        jitted = jax.jit(lambda s, k: vmapped(s, jax.random.split(k, runs)))
         state = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.key(0), runs))
     else:
-        run = jax.jit(rollout)
+        jitted = jax.jit(rollout)
         state = jax.jit(env.reset)(jax.random.key(0))
     t0 = time.perf_counter()
-    compiled = run.lower(state, jax.random.key(1)).compile()
+    compiled = jitted.lower(state, jax.random.key(1)).compile()
     compile_s = time.perf_counter() - t0
     out = compiled(state, jax.random.key(1))
     jax.block_until_ready(out)

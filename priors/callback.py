@@ -35,12 +35,12 @@ def from_callable(fn: Callable, kind: str = "policy", *, reads: str = "state",
         spec = jax.ShapeDtypeStruct(out_shape, jnp.float32)
         feature_dims = 3 if reads == "pixels" else 1
 
-        def run(a, t):  # under vmap the arrays carry extra leading axes
+        def on_host(a, t):  # under vmap the arrays carry extra leading axes
             b = np.broadcast_shapes(a.shape[:a.ndim - feature_dims], t.shape)
             out = np.asarray(fn(a, np.broadcast_to(t, b)), np.float32)
             return out.reshape(b + ((ACTION_SIZE,) if kind == "policy" else ()))
 
-        return jax.pure_callback(run, spec, x, inp.task_id, vmap_method="expand_dims")
+        return jax.pure_callback(on_host, spec, x, inp.task_id, vmap_method="expand_dims")
 
     if kind == "policy":
         return PolicyPrior(params=(), act_fn=lambda p, inp, c, k: (call(inp), c), name=name,

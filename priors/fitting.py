@@ -29,11 +29,11 @@ def collect(task: str, source: str, episodes: int, seed: int):
     prior = make_policy(source, task)
     venv = mjx_envs.make_vec(task, episodes, action_repeat=1)
 
-    def run(key):  # reset and actions from the one key
+    def roll(key):  # reset and actions from the one key
         return rollout(venv, prior, (key, key), record=lambda s, a, s2: (
             s.obs, a, s.metrics["success"])).records
 
-    obs, acts, won = jax.device_get(jax.jit(run)(jax.random.key(seed)))
+    obs, acts, won = jax.device_get(jax.jit(roll)(jax.random.key(seed)))
     return obs.reshape(-1, obs.shape[-1]), acts.reshape(-1, acts.shape[-1]), won.reshape(-1)
 
 

@@ -38,13 +38,13 @@ def batched_rates(task: str, specs, episodes: int, seed: int, *, impl: str | Non
     from priors.specs import make_policy
 
     specs = list(specs)
-    run = prior_rollout(task, specs[0], episodes, impl=impl, runs=len(specs),
+    roll = prior_rollout(task, specs[0], episodes, impl=impl, runs=len(specs),
                         action_repeat=action_repeat)
     params = jax.tree.map(lambda *x: jnp.stack(x),
                           *[make_policy(s, task).params for s in specs])
     keys = jnp.stack([jax.random.key(seed)] * len(specs))  # the same resets for every spec
-    won = np.asarray(jax.device_get(jax.jit(run)(keys, params))[0])
-    return [float(w.mean()) for w in won], run.impl
+    won = np.asarray(jax.device_get(jax.jit(roll)(keys, params))[0])
+    return [float(w.mean()) for w in won], roll.impl
 
 
 def success_rate(task: str, policy: str, episodes: int, *, seed: int = 0,

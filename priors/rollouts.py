@@ -59,15 +59,15 @@ def rollout(venv, prior: PolicyPrior, key, *, steps: int | None = None,
 
 def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = None,
                   runs: int | None = None, action_repeat: int = 1, record=None, **overrides):
-    """-> run(key, params=None) -> (success at any step [episodes], return [episodes],
+    """-> roll(key, params=None) -> (success at any step [episodes], return [episodes],
     final obj_to_target [episodes]): `rollout` of policy prior `policy` in a new
     `mjx_envs.make_vec(task, episodes)` (state obs) for the task's horizon; `params` replaces
     the prior's (same structure: another rate). `runs=R`: batched over R runs, as
-    `fac_jax.make_train`'s functions are (`run(keys[R], params[R])`, each output gains a
+    `fac_jax.make_train`'s functions are (`roll(keys[R], params[R])`, each output gains a
     leading runs axis; all runs' envs one batch of worlds). `record(state) -> pytree`, if
     given, is applied after every step and its values come back stacked over steps, as a 4th
     item. `overrides` go to `mjx_envs.make_vec` (e.g. solver_iterations, horizon).
-    `run.name`, `run.impl`: the prior's name, the physics backend."""
+    `roll.name`, `roll.impl`: the prior's name, the physics backend."""
     if runs is not None and runs < 1:
         raise ValueError(f"runs must be >= 1 (or None: one unbatched run), got {runs}")
     prior = make_policy(policy, task)
@@ -81,9 +81,9 @@ def prior_rollout(task: str, policy: str, episodes: int, *, impl: str | None = N
         out = (r.won, r.ret, r.last.metrics["obj_to_target"])
         return out if record is None else out + (r.records,)
 
-    run = one if runs is None else jax.vmap(one)
-    run.name, run.impl = prior.name, venv.task_env.impl
-    return run
+    roll = one if runs is None else jax.vmap(one)
+    roll.name, roll.impl = prior.name, venv.task_env.impl
+    return roll
 
 
 __all__ = ["Rollout", "rollout", "prior_rollout"]

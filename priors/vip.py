@@ -53,13 +53,13 @@ def collect_episodes(task: str, source: str, episodes: int, pixels: bool, seed: 
     venv = mjx_envs.make_vec(task, episodes + held_out, action_repeat=1, frame_stack=1,
                              obs_type="pixels" if pixels else "state")
 
-    def run(key):  # reset and actions from the one key; one step short of the horizon
+    def roll(key):  # reset and actions from the one key; one step short of the horizon
         return rollout(venv, prior, (key, key), steps=venv.episode_steps - 1,
                        record=lambda s, a, s2: (s.obs, venv.state_obs(s),
                                                 s2.metrics["success"])).records
 
     obs, state, succ = (np.swapaxes(x, 0, 1)  # [E, T, ...]
-                        for x in jax.device_get(jax.jit(run)(jax.random.key(seed))))
+                        for x in jax.device_get(jax.jit(roll)(jax.random.key(seed))))
     train, held = [], []
     for k, (o, st, s) in enumerate(zip(obs, state, succ)):
         if s.any():
@@ -100,11 +100,11 @@ def fit_phi(episodes_by_task: dict[int, list], pixels: bool, *, steps: int = 200
         upd, s = opt.update(g, s, p)
         return (optax.apply_updates(p, upd), s), loss
 
-    run = jax.jit(lambda c, keys: jax.lax.scan(step, c, keys))
+    fit_chunk = jax.jit(lambda c, keys: jax.lax.scan(step, c, keys))
     carry, loss = (params, opt.init(params)), jnp.full(1, jnp.nan)
     keys = jax.random.split(jax.random.key(seed + 1), steps)
     for k in range(0, steps, chunk):
-        carry, loss = run(carry, keys[k:k + chunk])
+        carry, loss = fit_chunk(carry, keys[k:k + chunk])
     params = carry[0]
     goals = np.zeros((len(mjx_envs.TASK_IDS), EMBED), np.float32)
     for tid, es in episodes_by_task.items():
