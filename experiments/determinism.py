@@ -50,9 +50,9 @@ def params_rel_diff(a, b) -> float:
 
 def train_twice(res: C.Resolved, iterations: int) -> dict:
     cfg = res.cfg
-    init, run, _ = make_train(res)
+    init, iterate, _ = make_train(res)
     ts0 = jax.jit(init)(jax.random.key(cfg.seed))
-    step = jax.jit(lambda ts: run(ts, iterations)).lower(ts0).compile()
+    step = jax.jit(lambda ts: iterate(ts, iterations)).lower(ts0).compile()
     (ts_a, m_a), (ts_b, m_b) = step(ts0), step(ts0)
     m_a, m_b = jax.device_get((m_a, m_b))
     diff = compare(m_a, m_b)

@@ -142,13 +142,13 @@ def main(argv=None) -> None:
     trainer = make_train(cfg, runs=n)
     chunk, total = run_files.eval_schedule(trainer.setup.cfg, trainer.frames_per_iteration)
     init = jax.jit(trainer.init)
-    run = jax.jit(lambda ts: trainer.run(ts, chunk))
+    iterate = jax.jit(lambda ts: trainer.iterate(ts, chunk))
     # the probe is one run's function of the trainer's setup: batched as make_train batches
     probe = jax.jit(jax.vmap(make_probe(trainer, args.noise, args.prior_p)))
     seeds = list(range(args.first_seed, args.first_seed + n))
     ts, t0 = init(jnp.stack([jax.random.key(s) for s in seeds])), time.perf_counter()
     for it in range(chunk, total + 1, chunk):
-        ts, m = run(ts)
+        ts, m = iterate(ts)
         p = probe(ts, jnp.stack([run_files.eval_key(s, it) for s in seeds]))
         for i, s in enumerate(seeds):
             done = m["episodes_done"][i].sum()

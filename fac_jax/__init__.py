@@ -5,7 +5,7 @@
 - `config`: frozen dataclasses (defaults: the paper's where it gives one, else DrQ-v2's or
   ours: docs/design.md, "Where each default comes from"); `resolve` checks a config once and
   builds its backend choice and priors.
-- `train`: `make_train` -> `Trainer(init, run, evaluate)`, pure and vmappable, in named
+- `train`: `make_train` -> `Trainer(init, iterate, evaluate)`, pure and vmappable, in named
   stages (act, reward, store, learn); `agent`, `networks`, `losses`, `buffers`, `warmup`.
 - `loop` (the one host loop), `run_files` (config.json, metrics.csv, checkpoints),
   `runner` (`fac train`), `sweep/` (`fac sweep`), `bench` (`fac bench`), `demo`,

@@ -1,7 +1,7 @@
 """`fac bench`: throughput, compile time measured apart, one JSON-ready dict per measurement.
 
 - `bench_env`: env steps/s of a jitted `lax.scan` over a vectorized env (random actions).
-- `bench_train`: `make_train`'s jitted `run` (env steps, priors, replay, gradient updates),
+- `bench_train`: `make_train`'s jitted `iterate` (env steps, priors, replay, gradient updates),
   vmapped over `runs` seeds as a sweep would run them.
 - `profile_train`: one traced run, GPU time per kernel category and per part of an iteration
   (`fac_jax.trace`), the cost of one update and its roofline on the card (`update_cost`,
@@ -91,12 +91,12 @@ def _steady(cfg: C.TrainConfig | C.Resolved, **agent) -> C.Resolved:
 
 
 def _compiled(res: C.Resolved, runs: int, iterations: int, lazy_resets: bool = True):
-    """(trainer, `run` of `iterations` iterations compiled for `runs` runs, its initial
+    """(trainer, `iterate` of `iterations` iterations compiled for `runs` runs, its initial
     state, compile seconds). `lazy_resets` False: the runs' envs reset every step."""
     trainer = make_train(res, runs=runs, lazy_resets=lazy_resets)
     ts = jax.jit(trainer.init)(jax.random.split(jax.random.key(res.cfg.seed), runs))
     t0 = time.perf_counter()
-    compiled = jax.jit(lambda ts: trainer.run(ts, iterations)).lower(ts).compile()
+    compiled = jax.jit(lambda ts: trainer.iterate(ts, iterations)).lower(ts).compile()
     return trainer, compiled, ts, time.perf_counter() - t0
 
 
@@ -182,7 +182,7 @@ def _time_call(compiled, ts, iterations: int):
 
 def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: str,
                   runs: int = 1) -> dict:
-    """One traced call of `run` (`iterations` iterations of `runs` vmapped runs, compiled and
+    """One traced call of `iterate` (`iterations` iterations of `runs` vmapped runs, compiled and
     warmed first), summarised by `fac_jax.trace.summarize_trace` with the program's HLO (GPU
     seconds per part of an iteration; the HLO is kept in `trace_dir` as program.hlo.txt.gz);
     plus the same config with one gradient update per iteration, so the cost of one update

@@ -17,11 +17,11 @@ from fac_jax import run_files
 
 @dataclasses.dataclass(frozen=True)
 class Chunks:
-    """A program's compiled pieces. `run(ts) -> (ts, metrics [runs, sub, ...])`: `sub`
+    """A program's compiled pieces. `iterate(ts) -> (ts, metrics [runs, sub, ...])`: `sub`
     iterations of every run; `evaluate(ts, iteration) -> {name: [runs]}`; `chunk` iterations
     (a multiple of `sub`) between evaluations, `total` in all (0: evaluate only, e.g. a
     behaviour-cloned actor); `per_iter` frames per iteration of one run."""
-    run: Callable | None
+    iterate: Callable | None
     evaluate: Callable
     sub: int
     chunk: int
@@ -105,7 +105,7 @@ def train_loop(c: Chunks, ts, it: int, t0: float, rows: list[list[dict]], *, sav
             chunks += 1
             t_chunk, parts = time.perf_counter(), []
             for _ in range(c.chunk // c.sub):
-                ts, part = c.run(ts)
+                ts, part = c.iterate(ts)
                 parts.append(jax.device_get(part))
                 it += c.sub
                 show.update(it * c.per_iter, rate())

@@ -53,8 +53,8 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
     chunk, total = eval_schedule(cfg, per_iter)
     sub = sub_chunk(chunk)  # progress between evaluations, one compiled program
     one = lambda tree: jax.tree.map(lambda x: x[None], tree)  # noqa: E731
-    run_j = jax.jit(lambda ts: (lambda t, m: (t, one(m)))(*trainer.run(ts, sub)),
-                    donate_argnums=0)
+    iterate_j = jax.jit(lambda ts: (lambda t, m: (t, one(m)))(*trainer.iterate(ts, sub)),
+                        donate_argnums=0)
     eval_j = jax.jit(lambda ts, key: one(trainer.evaluate(ts, key)))
     ts = jax.jit(trainer.init)(jax.random.key(cfg.seed))
     it, wall0, rows = 0, 0.0, [[]]
@@ -72,7 +72,7 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
     show = Progress(total * per_iter, cfg.task, enabled=progress, bar=bar,
                     done_frames=it * per_iter, json_lines=json_lines)
     evaluate = lambda ts, it: eval_j(ts, eval_key(cfg.seed, it))  # noqa: E731
-    chunks = loop.Chunks(run=run_j, evaluate=evaluate,
+    chunks = loop.Chunks(iterate=iterate_j, evaluate=evaluate,
                          sub=sub, chunk=chunk, total=total, per_iter=per_iter)
     ts, it, finished = loop.train_loop(
         chunks, ts, it, time.perf_counter() - wall0, rows, saver=loop.Saver(ckpt, ts),

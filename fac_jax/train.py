@@ -1,8 +1,8 @@
 """`make_train(config)`: the whole FAC run as pure functions (PureJaxRL style).
 
-    trainer = make_train(cfg)                      # or: init, run, evaluate = make_train(cfg)
+    trainer = make_train(cfg)                      # or: init, iterate, evaluate = make_train(cfg)
     ts = trainer.init(jax.random.key(0))           # TrainState: agent, envs, buffers, priors
-    ts, metrics = jax.jit(trainer.run, static_argnums=1)(ts, 100)  # 100 iterations of all envs
+    ts, metrics = jax.jit(trainer.iterate, static_argnums=1)(ts, 100)  # 100 iterations of all envs
 
     grid = make_train(cfg, runs=8)                 # 8 runs (seeds x float hyper-parameters)
     ts = jax.jit(grid.init)(jax.random.split(jax.random.key(0), 8), hparams)  # batched
@@ -101,10 +101,10 @@ class Setup:
 @dataclasses.dataclass(frozen=True)
 class Trainer:
     """`make_train`'s result: `init(key, hparams=None, prior_params=None) -> TrainState`,
-    `run(ts, num_iterations) -> (ts, metrics)`, `evaluate(ts, key) -> metrics`; unpacks as
-    `init, run, evaluate`."""
+    `iterate(ts, num_iterations) -> (ts, metrics)`, `evaluate(ts, key) -> metrics`; unpacks as
+    `init, iterate, evaluate`."""
     init: Callable
-    run: Callable
+    iterate: Callable
     evaluate: Callable
     setup: Setup
 
@@ -113,7 +113,7 @@ class Trainer:
         return self.setup.sizes.frames_per_iteration
 
     def __iter__(self):
-        return iter((self.init, self.run, self.evaluate))
+        return iter((self.init, self.iterate, self.evaluate))
 
 
 
@@ -126,7 +126,7 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
     of them resets envs on every step: lax.cond under vmap becomes a select).
     `runs=R` (1 included, as a sweep runs one run): the functions are batched over a leading
     axis of R runs on one device: `init(keys[R], hparams[R]=None, prior_params[R]=None)`,
-    `run(ts, num_iterations)`, `evaluate(ts, keys[R])`. All runs' envs are one batch of
+    `iterate(ts, num_iterations)`, `evaluate(ts, keys[R])`. All runs' envs are one batch of
     worlds (one Warp contact buffer, one render call); env resets and the learning stage's
     condition are taken across runs, so they stay conds (`lazy_resets=False`: resets on every
     step, a benchmark's comparison).
@@ -152,7 +152,7 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
     def init(key, hparams: HParams | None = None, prior_params: dict | None = None):
         return init_state(su, key, hparams, prior_params)
 
-    def run(ts: TrainState, num_iterations: int):
+    def iterate(ts: TrainState, num_iterations: int):
         """num_iterations of all envs as one lax.scan -> (ts, per-iteration metrics)."""
         return jax.lax.scan(lambda t, _: iteration(su, t), ts, None, length=num_iterations)
 
@@ -160,8 +160,9 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
         return evaluate(su, ts, key)
 
     if runs is None:
-        return Trainer(init=init, run=run, evaluate=evaluate_, setup=su)
-    return Trainer(init=jax.vmap(init), run=lambda ts, n: jax.vmap(lambda t: run(t, n))(ts),
+        return Trainer(init=init, iterate=iterate, evaluate=evaluate_, setup=su)
+    return Trainer(init=jax.vmap(init),
+                   iterate=lambda ts, n: jax.vmap(lambda t: iterate(t, n))(ts),
                    evaluate=jax.vmap(evaluate_), setup=su)
 
 

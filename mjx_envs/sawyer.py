@@ -2,7 +2,7 @@
 package) behind `make_vec`'s VecEnv interface, so the same jitted FAC program trains on them.
 
     venv = mjx_envs.sawyer.make_sawyer_vec("drawer-close", 16)        # 16 Sawyer envs on the host
-    init, run, evaluate = fac_jax.make_train(cfg, envs=(venv, eval_venv))
+    init, iterate, evaluate = fac_jax.make_train(cfg, envs=(venv, eval_venv))
 
 The envs live on the host and are STATEFUL: `reset`/`step` reach them through
 `jax.experimental.io_callback(..., ordered=True)`, so they work inside `jax.jit` and

@@ -18,7 +18,7 @@ TINY = TrainConfig(task="drawer-close", num_envs=2, seed_frames=8, replay_size=4
 def _trained():
     trainer = make_train(TINY)
     ts = jax.jit(trainer.init)(jax.random.key(0))
-    ts, _ = jax.jit(lambda t: trainer.run(t, 12))(ts)
+    ts, _ = jax.jit(lambda t: trainer.iterate(t, 12))(ts)
     return trainer, ts
 
 

@@ -50,11 +50,11 @@ def test_presets_set_the_paper_baselines():
 
 @pytest.fixture(scope="module")
 def tiny_vmapped():
-    init, run, _ = make_train(TINY, runs=3)
+    init, iterate, _ = make_train(TINY, runs=3)
     keys = jax.random.split(jax.random.key(0), 2)
     keys = jax.numpy.stack([keys[0], keys[0], keys[1]])  # seeds A, A, B
     ts = jax.jit(init)(keys)
-    ts, m = jax.jit(run, static_argnums=1)(ts, 8)
+    ts, m = jax.jit(iterate, static_argnums=1)(ts, 8)
     return ts, jax.device_get(m)
 
 
@@ -65,9 +65,9 @@ def test_vmapped_runs_reset_lazily_across_runs():
     keys = jax.random.split(jax.random.key(3), 2)
     out = {}
     for lazy in (False, True):
-        init, run, _ = make_train(TINY, runs=2, lazy_resets=lazy)
+        init, iterate, _ = make_train(TINY, runs=2, lazy_resets=lazy)
         ts = jax.jit(init)(keys)
-        step = lambda t: run(t, 70)  # noqa: E731  (past one episode: 62 agent steps)
+        step = lambda t: iterate(t, 70)  # noqa: E731  (past one episode: 62 agent steps)
         out[lazy] = jax.device_get(jax.jit(step)(ts)[1]), str(jax.make_jaxpr(step)(ts))
     (m0, jaxpr0), (m1, jaxpr1) = out[False], out[True]
     assert jaxpr1.count("cond[") > jaxpr0.count("cond[")

@@ -149,16 +149,16 @@ def test_make_train_on_host_env():
                       success_buffer_episodes=4,
                       agent=AgentConfig(hidden_dim=32, feature_dim=16, batch_size=16, utd=1.0))
     mk = lambda n: make_sawyer_vec(cfg.task, n, action_repeat=cfg.action_repeat)  # noqa: E731
-    init, run, evaluate = fac_jax.make_train(cfg, envs=(mk(2), mk(2)))
+    init, iterate, evaluate = fac_jax.make_train(cfg, envs=(mk(2), mk(2)))
     ts = jax.jit(init)(jax.random.key(0))
-    ts, m = jax.jit(run, static_argnums=1)(ts, 10)
+    ts, m = jax.jit(iterate, static_argnums=1)(ts, 10)
     m = jax.device_get(m)
     for k, v in m.items():
         assert np.all(np.isfinite(np.asarray(v))), k
     assert m["updated"].sum() > 0
     ev = jax.device_get(jax.jit(evaluate)(ts, jax.random.key(1)))
     assert 0.0 <= float(ev["eval_success_rate"]) <= 1.0 and np.isfinite(ev["eval_return"])
-    ts, _ = jax.jit(run, static_argnums=1)(ts, 2)  # continues from the returned state
+    ts, _ = jax.jit(iterate, static_argnums=1)(ts, 2)  # continues from the returned state
     with pytest.raises(ValueError, match="envs hold"):
         fac_jax.make_train(dataclasses.replace(cfg, eval_episodes=3), envs=(mk(2), mk(2)))
     with pytest.raises(ValueError, match="hold one run.s envs"):
