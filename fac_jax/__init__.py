@@ -7,7 +7,7 @@
   builds its backend choice and priors.
 - `methods`: the registry of what runs (FAC, DrQ-v2, BC, the prior alone, Brax's PPO/SAC),
   looked up by name in `fac train --method`, grids and `fac sweep`.
-- `train`: `make_train` -> `Trainer(init, run, evaluate)`, pure and vmappable, in named
+- `train`: `make_train` -> `Trainer(init, iterate, evaluate)`, pure and vmappable, in named
   stages (act, reward, store, learn); `agent`, `networks`, `losses`, `buffers`, `warmup`.
 - `loop` (the one host loop), `run_files` (config.json, metrics.csv, checkpoints),
   `runner` (`fac train`), `sweep/` (`fac sweep`), `bench` (`fac bench`), `demo`,

@@ -1,8 +1,8 @@
 """`make_train(config)`: the whole FAC run as pure functions (PureJaxRL style).
 
-    trainer = make_train(cfg)                      # or: init, run, evaluate = make_train(cfg)
+    trainer = make_train(cfg)                      # or: init, iterate, evaluate = make_train(cfg)
     ts = trainer.init(jax.random.key(0))           # TrainState: agent, envs, buffers, priors
-    ts, metrics = jax.jit(trainer.run, static_argnums=1)(ts, 100)  # 100 iterations of all envs
+    ts, metrics = jax.jit(trainer.iterate, static_argnums=1)(ts, 100)  # 100 iterations of all envs
 
     grid = make_train(cfg, runs=8)                 # 8 runs (seeds x float hyper-parameters)
     ts = jax.jit(grid.init)(jax.random.split(jax.random.key(0), 8), hparams)  # batched
@@ -91,18 +91,20 @@ class Setup:
     def pixels(self) -> bool:
         return self.cfg.obs_type == "pixels"
 
-    def prior_in(self, state39, success=None, frames=None) -> priors.PriorInput:
+    def prior_in(self, state39, success=None, obs=None) -> priors.PriorInput:
+        """The priors' input: the 39-float state, the env's success and, on a pixels run, the
+        observation `obs` (a frame stack) as pixels."""
         return priors.prior_input(state39, self.task_id, env_success=success,
-                                  pixels=frames if self.pixels else None)
+                                  pixels=obs if self.pixels else None)
 
 
 @dataclasses.dataclass(frozen=True)
 class Trainer:
     """`make_train`'s result: `init(key, hparams=None, prior_params=None) -> TrainState`,
-    `run(ts, num_iterations) -> (ts, metrics)`, `evaluate(ts, key) -> metrics`; unpacks as
-    `init, run, evaluate`."""
+    `iterate(ts, num_iterations) -> (ts, metrics)`, `evaluate(ts, key) -> metrics`; unpacks as
+    `init, iterate, evaluate`."""
     init: Callable
-    run: Callable
+    iterate: Callable
     evaluate: Callable
     setup: Setup
 
@@ -111,7 +113,7 @@ class Trainer:
         return self.setup.sizes.frames_per_iteration
 
     def __iter__(self):
-        return iter((self.init, self.run, self.evaluate))
+        return iter((self.init, self.iterate, self.evaluate))
 
 
 
@@ -124,7 +126,7 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
     of them resets envs on every step: lax.cond under vmap becomes a select).
     `runs=R` (1 included, as a sweep runs one run): the functions are batched over a leading
     axis of R runs on one device: `init(keys[R], hparams[R]=None, prior_params[R]=None)`,
-    `run(ts, num_iterations)`, `evaluate(ts, keys[R])`. All runs' envs are one batch of
+    `iterate(ts, num_iterations)`, `evaluate(ts, keys[R])`. All runs' envs are one batch of
     worlds (one Warp contact buffer, one render call); env resets and the learning stage's
     condition are taken across runs, so they stay conds (`lazy_resets=False`: resets on every
     step, a benchmark's comparison).
@@ -150,7 +152,7 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
     def init(key, hparams: HParams | None = None, prior_params: dict | None = None):
         return init_state(su, key, hparams, prior_params)
 
-    def run(ts: TrainState, num_iterations: int):
+    def iterate(ts: TrainState, num_iterations: int):
         """num_iterations of all envs as one lax.scan -> (ts, per-iteration metrics)."""
         return jax.lax.scan(lambda t, _: iteration(su, t), ts, None, length=num_iterations)
 
@@ -158,8 +160,9 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
         return evaluate(su, ts, key)
 
     if runs is None:
-        return Trainer(init=init, run=run, evaluate=evaluate_, setup=su)
-    return Trainer(init=jax.vmap(init), run=lambda ts, n: jax.vmap(lambda t: run(t, n))(ts),
+        return Trainer(init=init, iterate=iterate, evaluate=evaluate_, setup=su)
+    return Trainer(init=jax.vmap(init),
+                   iterate=lambda ts, n: jax.vmap(lambda t: iterate(t, n))(ts),
                    evaluate=jax.vmap(evaluate_), setup=su)
 
 
@@ -259,7 +262,8 @@ def reward(su: Setup, ts: TrainState, inp, ns, key):
     (`r_success` lambda*M_R, `r_shaping` gamma*M_V(s') - M_V(s), `env_reward` the dense
     reward, for reference whichever reward is stored)."""
     hp = ts.hparams
-    next39 = su.venv.final_state_obs(ns)
+    # the step's last observation, before any auto-reset: its state and the run's observation
+    next39, next_obs = su.venv.final_state_obs(ns), ns.info["final_obs"]
     with jax.named_scope("priors"):
         m_r = priors.success(ts.success_prior, su.prior_in(next39, ns.metrics["success"]), key)
     zero = jnp.zeros_like(ns.reward)
@@ -267,8 +271,7 @@ def reward(su: Setup, ts: TrainState, inp, ns, key):
     if su.cfg.agent.reward == "fac":
         with jax.named_scope("priors"):
             v_s = priors.value(ts.value_prior, inp)
-            v_next = priors.value(ts.value_prior,
-                                  su.prior_in(next39, frames=ns.info["final_obs"]))
+            v_next = priors.value(ts.value_prior, su.prior_in(next39, obs=next_obs))
         terms |= {"r_success": hp.lam * m_r, "r_shaping": hp.gamma * v_next - v_s}
         return losses.shaped_reward(m_r, v_s, v_next, hp.lam, hp.gamma), m_r, terms
     if su.cfg.agent.reward == "success":
@@ -340,7 +343,7 @@ def iteration(su: Setup, ts: TrainState):
     s = ts.env_state
     frames = ts.agent_steps * su.sizes.frames_per_iteration
     std = exploration_std(cfg.agent, ts.agent_steps * cfg.num_envs)
-    inp = su.prior_in(su.venv.state_obs(s), frames=s.obs)
+    inp = su.prior_in(su.venv.state_obs(s), obs=s.obs)
     # named scopes: a profile's split of an iteration (fac_jax.trace)
     with jax.named_scope("act"):
         action, prior_a, carry = act(su, ts, inp, std, (k_prior, k_act, k_rand))

@@ -55,12 +55,12 @@ def batched_won(task: str, specs, episodes: int, seed: int, *, impl: str | None 
     from priors.specs import make_policy
 
     specs = list(specs)
-    run = prior_rollout(task, specs[0], episodes, impl=impl, runs=len(specs),
-                        action_repeat=action_repeat)
+    roll = prior_rollout(task, specs[0], episodes, impl=impl, runs=len(specs),
+                         action_repeat=action_repeat)
     params = jax.tree.map(lambda *x: jnp.stack(x),
                           *[make_policy(s, task).params for s in specs])
     keys = jnp.stack([jax.random.key(seed)] * len(specs))  # the same resets for every spec
-    return np.asarray(jax.device_get(jax.jit(run)(keys, params))[0]), run.impl
+    return np.asarray(jax.device_get(jax.jit(roll)(keys, params))[0]), roll.impl
 
 
 def batched_rates(task: str, specs, episodes: int, seed: int, *, impl: str | None = None,

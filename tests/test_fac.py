@@ -54,11 +54,11 @@ def test_presets_and_methods_set_the_paper_baselines():
 
 @pytest.fixture(scope="module")
 def tiny_vmapped():
-    init, run, _ = make_train(TINY, runs=3)
+    init, iterate, _ = make_train(TINY, runs=3)
     keys = jax.random.split(jax.random.key(0), 2)
     keys = jax.numpy.stack([keys[0], keys[0], keys[1]])  # seeds A, A, B
     ts = jax.jit(init)(keys)
-    ts, m = jax.jit(run, static_argnums=1)(ts, 8)
+    ts, m = jax.jit(iterate, static_argnums=1)(ts, 8)
     return ts, jax.device_get(m)
 
 
@@ -69,9 +69,9 @@ def test_vmapped_runs_reset_lazily_across_runs():
     keys = jax.random.split(jax.random.key(3), 2)
     out = {}
     for lazy in (False, True):
-        init, run, _ = make_train(TINY, runs=2, lazy_resets=lazy)
+        init, iterate, _ = make_train(TINY, runs=2, lazy_resets=lazy)
         ts = jax.jit(init)(keys)
-        step = lambda t: run(t, 70)  # noqa: E731  (past one episode: 62 agent steps)
+        step = lambda t: iterate(t, 70)  # noqa: E731  (past one episode: 62 agent steps)
         out[lazy] = jax.device_get(jax.jit(step)(ts)[1]), str(jax.make_jaxpr(step)(ts))
     (m0, jaxpr0), (m1, jaxpr1) = out[False], out[True]
     assert jaxpr1.count("cond[") > jaxpr0.count("cond[")
@@ -170,7 +170,7 @@ def test_behaviour_noise_is_the_unclipped_scheduled_gaussian_as_in_drqv2():
     cfg = dataclasses.replace(TINY, num_envs=256, seed_frames=0, replay_size=256 * 200)
     trainer = make_train(cfg)
     su, ts = trainer.setup, jax.jit(trainer.init)(jax.random.key(0))
-    inp = su.prior_in(su.venv.state_obs(ts.env_state), frames=ts.env_state.obs)
+    inp = su.prior_in(su.venv.state_obs(ts.env_state), obs=ts.env_state.obs)
     keys = tuple(jax.random.split(jax.random.key(1), 3))
     action, _, _ = T.act(su, ts, inp, 0.5, keys)
     mu = su.nets.mean_action(ts.agent, ts.env_state.obs)
@@ -193,7 +193,7 @@ def test_prior_acts_the_first_warmup_episodes_of_all_envs():
     cfg = dataclasses.replace(TINY, num_envs=16, seed_frames=0, replay_size=16 * 100)
     trainer = make_train(cfg)
     su, ts = trainer.setup, jax.jit(trainer.init)(jax.random.key(0))
-    inp = su.prior_in(su.venv.state_obs(ts.env_state), frames=ts.env_state.obs)
+    inp = su.prior_in(su.venv.state_obs(ts.env_state), obs=ts.env_state.obs)
     keys = tuple(jax.random.split(jax.random.key(1), 3))
     for warmup, ended, prior_envs in ((10, 0, 10), (10, 16, 0), (16, 0, 16), (20, 16, 4)):
         s = dataclasses.replace(su, cfg=dataclasses.replace(cfg, warmup_prior_episodes=warmup))

@@ -202,14 +202,14 @@ def _programs(run0, mesh, local, padded, put, evaluate_only):
     if evaluate_only:
         chunk, total = 0, 0
     sub = sub_chunk(chunk) if chunk else 1
-    run_j = _sharded(mesh, lambda ts: trainer.run(ts, sub), 1) if chunk else None
+    iterate_j = _sharded(mesh, lambda ts: trainer.iterate(ts, sub), 1) if chunk else None
     eval_j = _sharded(mesh, trainer.evaluate, 2)
 
     def evaluate(ts, it):
         return eval_j(ts, put(jnp.stack([run_files.eval_key(r.seed, it) for r in padded])))
 
-    return _sharded(mesh, trainer.init, 3), loop.Chunks(run=run_j, evaluate=evaluate, sub=sub,
-                                                          chunk=chunk, total=total,
+    return _sharded(mesh, trainer.init, 3), loop.Chunks(iterate=iterate_j, evaluate=evaluate,
+                                                          sub=sub, chunk=chunk, total=total,
                                                           per_iter=per_iter)
 
 
