@@ -20,7 +20,7 @@ Expert = Callable[[jax.Array], jax.Array]
 EXPERTS: dict[str, Expert] = {}  # Meta-World policy class name -> its JAX port
 
 
-def register(policy: str):
+def register_expert(policy: str):
     """Registers a port of Meta-World's scripted policy class `policy`."""
     def deco(fn: Expert) -> Expert:
         EXPERTS[policy] = fn
@@ -48,7 +48,7 @@ def _where(cond, a, b):
     return jnp.where(cond[..., None], a, b)
 
 
-@register("SawyerDrawerOpenV3Policy")
+@register_expert("SawyerDrawerOpenV3Policy")
 def drawer_open(s: jax.Array) -> jax.Array:
     """Above the handle, drop to it, then pull it out with a stiff gain; gripper open."""
     hand, handle = s[..., :3], s[..., 4:7] + jnp.array([0.0, 0.0, -0.02])
@@ -61,7 +61,7 @@ def drawer_open(s: jax.Array) -> jax.Array:
     return _action(delta, -1.0)
 
 
-@register("SawyerDrawerCloseV3Policy")
+@register_expert("SawyerDrawerCloseV3Policy")
 def drawer_close(s: jax.Array) -> jax.Array:
     """Rise, come in front of the handle high, drop, then push it shut; gripper closed."""
     hand, handle = s[..., :3], s[..., 4:7] + jnp.array([0.0, 0.0, -0.02])
@@ -75,7 +75,7 @@ def drawer_close(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), 1.0)
 
 
-@register("SawyerButtonPressTopdownV3Policy")
+@register_expert("SawyerButtonPressTopdownV3Policy")
 def button_press_topdown(s: jax.Array) -> jax.Array:
     """Above the button (10 cm up) until within 4 cm in xy, then straight onto it; gripper closed."""
     hand, button = s[..., :3], s[..., 4:7]
@@ -84,7 +84,7 @@ def button_press_topdown(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), 1.0)
 
 
-@register("SawyerWindowCloseV3Policy")
+@register_expert("SawyerWindowCloseV3Policy")
 def window_close(s: jax.Array) -> jax.Array:
     """Above a point 3 cm beside/in front of the handle, drop 8 cm below it, then push along -x."""
     hand, wndw = s[..., :3], s[..., 4:7] + jnp.array([0.03, -0.03, -0.08])
@@ -95,7 +95,7 @@ def window_close(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), 1.0)
 
 
-@register("SawyerDoorOpenV3Policy")
+@register_expert("SawyerDoorOpenV3Policy")
 def door_open(s: jax.Array) -> jax.Array:
     """Above the gap between handle and door, drop to handle height, then pull the handle round."""
     hand, door = s[..., :3], s[..., 4:7] + jnp.array([-0.05, 0.0, 0.0])
@@ -106,7 +106,7 @@ def door_open(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), 1.0)
 
 
-@register("SawyerDoorUnlockV3Policy")
+@register_expert("SawyerDoorUnlockV3Policy")
 def door_unlock(s: jax.Array) -> jax.Array:
     """Come down and in front of the lock (diagonally while high), then sweep it level along +x."""
     hand, lock = s[..., :3], s[..., 4:7] + jnp.array([-0.04, -0.02, -0.03])
@@ -117,7 +117,7 @@ def door_unlock(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), 1.0)
 
 
-@register("SawyerBinPickingV3Policy")
+@register_expert("SawyerBinPickingV3Policy")
 def bin_picking(s: jax.Array) -> jax.Array:
     """Above the cube (y pulled to the bin's middle band), down, grip at 0.6, lift to 15 cm, carry
     to above the goal bin at 18 cm, then lower into it."""
@@ -137,7 +137,7 @@ def bin_picking(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), jnp.where(release, -1.0, 0.6))
 
 
-@register("SawyerHammerV3Policy")
+@register_expert("SawyerHammerV3Policy")
 def hammer(s: jax.Array) -> jax.Array:
     """Above a point 4 cm behind the hammer's origin on the handle, drop onto it closing at 0.8
     once within 10 cm, then carry it level to x 0.05, z 0.16 and along +y onto the nail."""
@@ -156,7 +156,7 @@ def hammer(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 10.0), jnp.where(far_xy | (dz > 0.1), 0.0, 0.8))
 
 
-@register("SawyerWindowOpenV3Policy")
+@register_expert("SawyerWindowOpenV3Policy")
 def window_open(s: jax.Array) -> jax.Array:
     """Above a point 3 cm behind/in front of the handle, drop 8 cm below it, then push along +x."""
     hand, wndw = s[..., :3], s[..., 4:7] + jnp.array([-0.03, -0.03, -0.08])
@@ -167,13 +167,13 @@ def window_open(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 25.0), 1.0)
 
 
-@register("SawyerReachV3Policy")
+@register_expert("SawyerReachV3Policy")
 def reach(s: jax.Array) -> jax.Array:
     """Straight at the goal with a soft gain; gripper effort 0."""
     return _action(move(s[..., :3], s[..., 36:39], 5.0), 0.0)
 
 
-@register("SawyerPushV3Policy")
+@register_expert("SawyerPushV3Policy")
 def push(s: jax.Array) -> jax.Array:
     """Above the puck (0.5 cm behind it in x) at 20 cm, down to 3 cm over it, then to the goal;
     grab effort 0.6 once within 2 cm in xy and 10 cm in z."""
@@ -188,7 +188,7 @@ def push(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 10.0), jnp.where(release, 0.0, 0.6))
 
 
-@register("SawyerPickPlaceV3Policy")
+@register_expert("SawyerPickPlaceV3Policy")
 def pick_place(s: jax.Array) -> jax.Array:
     """Above the puck (0.5 cm behind it in x) at 10 cm, down to 3 cm over it while it is on the
     table, hold still until the gripper reads <= 0.73, then to the goal; grab effort 1 within
@@ -204,7 +204,7 @@ def pick_place(s: jax.Array) -> jax.Array:
     return _action(move(hand, to, 10.0), jnp.where(near, 1.0, 0.0))
 
 
-@register("SawyerPegInsertionSideV3Policy")
+@register_expert("SawyerPegInsertionSideV3Policy")
 def peg_insert_side(s: jax.Array) -> jax.Array:
     """30 cm above the peg, down to it, then (holding, effort 0.6 within 4 cm in xy and 15 cm
     in z) to 40 cm in front of the hole at z 0.16 and, once the peg is within 3 cm of that line
