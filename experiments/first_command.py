@@ -20,8 +20,8 @@ import tempfile
 import time
 
 README_COMMAND = ["train", "--task", "drawer-close", "--frames", "7500", "--eval-every-frames",
-                  "2500", "--agent.hidden-dim", "256", "--agent.kl-std", "0.1",
-                  "--warmup-prior-episodes", "16", "--no-video"]
+                  "2500", "--agent.hidden-dim", "256", "--warmup-prior-episodes", "16",
+                  "--no-video"]
 
 
 def time_seed(seed: int, extra: list[str], target: float) -> dict:
