@@ -57,16 +57,21 @@ def t_below(stats, ev, rates):
     return flags, "; ".join(parts)
 
 
+def _per_task(ev, judge):
+    """(flags, text) of `judge(task) -> (flag, text)` over the claim's tasks."""
+    judged = [judge(t) for t in ev.tasks]
+    return [f for f, _ in judged], "; ".join(x for _, x in judged)
+
+
 def _first_against_rest(stats, ev, holds):
     """Per task, whether `holds(first variant's mean success, the others')` and the line."""
     v0 = ev.variants[0]
-    flags, parts = [], []
-    for t in ev.tasks:
+
+    def judge(t):
         a = {v: _c(stats, v, t)["auc"] for v in ev.variants}
         rest = [x for v, x in a.items() if v != v0]
-        flags.append(holds(a[v0], rest))
-        parts.append(f"{t} {a[v0]:.2f} (others {span(rest)})")
-    return flags, "; ".join(parts)
+        return holds(a[v0], rest), f"{t} {a[v0]:.2f} (others {span(rest)})"
+    return _per_task(ev, judge)
 
 
 def t_lowest(stats, ev, rates):
@@ -90,37 +95,37 @@ def t_similar(stats, ev, rates):
 def t_noisy_solves(stats, ev, rates):
     """The noisy prior below the clean one over the run, and every seed still reaching 100%."""
     clean, noisy = ev.variants
-    flags, parts = [], []
-    for t in ev.tasks:
+
+    def judge(t):
         c, n = _c(stats, clean, t), _c(stats, noisy, t)
-        flags.append(n["auc"] < c["auc"] and n["reached"] == n["seeds"])
-        parts.append(f"{t} {n['auc']:.2f} vs {c['auc']:.2f}, 100% {n['reached']}/{n['seeds']}"
-                     f" at {kfr(n['first'])}")
-    return flags, "; ".join(parts)
+        return (n["auc"] < c["auc"] and n["reached"] == n["seeds"],
+                f"{t} {n['auc']:.2f} vs {c['auc']:.2f}, 100% {n['reached']}/{n['seeds']}"
+                f" at {kfr(n['first'])}")
+    return _per_task(ev, judge)
 
 
 def t_invert(stats, ev, rates):
     """invert(0.2) reaches 100% on every seed, invert(0.5) not."""
     mild, strong = ev.variants
-    flags, parts = [], []
-    for t in ev.tasks:
+
+    def judge(t):
         m, s = _c(stats, mild, t), _c(stats, strong, t)
-        flags.append(m["reached"] == m["seeds"] and s["reached"] < s["seeds"])
-        parts.append(f"{t} invert(0.2) {kfr(m['first'])} ({m['reached']}/{m['seeds']}), "
-                     f"invert(0.5) {kfr(s['first'])} ({s['reached']}/{s['seeds']}, "
-                     f"final {s['final']:.2f})")
-    return flags, "; ".join(parts)
+        return (m["reached"] == m["seeds"] and s["reached"] < s["seeds"],
+                f"{t} invert(0.2) {kfr(m['first'])} ({m['reached']}/{m['seeds']}), "
+                f"invert(0.5) {kfr(s['first'])} ({s['reached']}/{s['seeds']}, "
+                f"final {s['final']:.2f})")
+    return _per_task(ev, judge)
 
 
 def t_slower(stats, ev, rates):
     """The baseline's first 100% later than FAC's (never counts as later)."""
     fac, base = ev.variants
-    flags, parts = [], []
-    for t in ev.tasks:
+
+    def judge(t):
         f, b = _c(stats, fac, t)["first"], _c(stats, base, t)["first"]
-        flags.append(f is not None and (b is None or b > f))
-        parts.append(f"{t} {base} {kfr(b) if b else 'never'} vs {fac} {kfr(f)}")
-    return flags, "; ".join(parts)
+        return (f is not None and (b is None or b > f),
+                f"{t} {base} {kfr(b) if b else 'never'} vs {fac} {kfr(f)}")
+    return _per_task(ev, judge)
 
 
 def t_few_solved(stats, ev, rates):
@@ -137,24 +142,22 @@ def t_far_below(stats, ev, rates):
     """FAC's final success at least 0.5 above its policy prior's own rate (the paper's
     smallest gap is 0.55)."""
     (v,) = ev.variants
-    flags, parts = [], []
-    for t in ev.tasks:
+
+    def judge(t):
         f, p = _c(stats, v, t)["final"], policy_rate(ev.prior_alone, t, rates)
-        flags.append(f - p >= 0.5)
-        parts.append(f"{t} {f:.2f} vs {p:.2f}")
-    return flags, "FAC final vs the prior alone: " + "; ".join(parts)
+        return f - p >= 0.5, f"{t} {f:.2f} vs {p:.2f}"
+    flags, text = _per_task(ev, judge)
+    return flags, "FAC final vs the prior alone: " + text
 
 
 def t_wall_ratio(stats, ev, rates):
     """FAC's wall time over DrQ-v2's within a factor 1.5 of the paper's 2.22 (71m17s/32m2s)."""
     fac, base = ev.variants
-    flags, parts = [], []
-    for t in ev.tasks:
-        r = _c(stats, fac, t)["wall"] / _c(stats, base, t)["wall"]
-        flags.append(2.22 / 1.5 <= r <= 2.22 * 1.5)
-        parts.append(f"{t} {_c(stats, fac, t)['wall']:.0f} s / {_c(stats, base, t)['wall']:.0f}"
-                     f" s = {r:.2f}x")
-    return flags, "; ".join(parts)
+
+    def judge(t):
+        w, b = _c(stats, fac, t)["wall"], _c(stats, base, t)["wall"]
+        return 2.22 / 1.5 <= w / b <= 2.22 * 1.5, f"{t} {w:.0f} s / {b:.0f} s = {w / b:.2f}x"
+    return _per_task(ev, judge)
 
 
 def t_wall_under(stats, ev, rates):

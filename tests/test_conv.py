@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from jax import lax
 
-from fac_jax.conv import (EVERYWHERE, GPU_FORMS, _im2col, _grads_canonical, _grads_patches, _space_to_depth,
+from fac_jax.conv import (EVERYWHERE, GPU_FORMS, _grads_canonical, _grads_patches, _space_to_depth,
                           conv_general_dilated, make_conv)
 from fac_jax.networks import Encoder
 
@@ -19,6 +19,7 @@ NHWC = ("NHWC", "HWIO", "NHWC")
 @pytest.mark.parametrize("shape,cin,stride", [((9, 11), 5, 1), ((17, 14), 3, 2),
                                               ((84, 84), 9, 2), ((41, 41), 32, 1)])
 def test_gradient_equals_autodiff(shape, cin, stride):
+    """The CPU's canonical gradient and the im2col form compute autodiff's numbers."""
     k = jax.random.split(jax.random.key(0), 3)
     x = jax.random.normal(k[0], (2, *shape, cin))
     w = jax.random.normal(k[1], (3, 3, cin, 4))
@@ -29,10 +30,14 @@ def test_gradient_equals_autodiff(shape, cin, stride):
     g = jax.random.normal(k[2], ref(x, w).shape)
     np.testing.assert_array_equal(np.asarray(ours(x, w)), np.asarray(ref(x, w)))
     want = jax.vjp(ref, x, w)[1](g)
-    for got in (jax.vjp(ours, x, w)[1](g), _grads_canonical(s, x, w, g)):
+    im2col = lambda x, w: make_conv("im2col")(x, w, s, "VALID", dimension_numbers=NHWC)  # noqa: E731
+    np.testing.assert_allclose(np.asarray(im2col(x, w)), np.asarray(ref(x, w)), rtol=1e-5,
+                               atol=1e-4)
+    for got, tol in ((jax.vjp(ours, x, w)[1](g), 1e-4), (_grads_canonical(s, x, w, g), 1e-4),
+                     (jax.vjp(im2col, x, w)[1](g), 1e-3)):  # im2col sums in another order
         for a, b in zip(got, want):
             assert a.shape == b.shape
-            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-4)
+            np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=tol)
 
 
 @pytest.mark.parametrize("shape,cin", [((17, 14), 3), ((84, 84), 9), ((9, 10), 2)])
@@ -99,24 +104,6 @@ def test_cpu_loop_body_keeps_every_convolution_canonical():
     # what it avoids: autodiff's gradient stays non-canonical inside the loop (if XLA ever
     # canonicalises it there too, fac_jax.conv is no longer needed)
     assert _labels_in_loop(lax.conv_general_dilated) != {"b01f_01io->b01f"}
-
-
-@pytest.mark.parametrize("shape,cin,stride", [((9, 11), 5, 1), ((17, 14), 3, 2),
-                                              ((84, 84), 9, 2), ((10, 9), 4, 2)])
-def test_im2col_equals_lax_value_and_gradient(shape, cin, stride):
-    k = jax.random.split(jax.random.key(2), 3)
-    x = jax.random.normal(k[0], (2, *shape, cin))
-    w = jax.random.normal(k[1], (3, 3, cin, 4))
-    s = (stride, stride)
-    ref = lambda x, w: lax.conv_general_dilated(  # noqa: E731
-        x, w, s, "VALID", dimension_numbers=NHWC)
-    ours = lambda x, w: make_conv("im2col")(x, w, s, "VALID", dimension_numbers=NHWC)  # noqa: E731
-    y = ref(x, w)
-    np.testing.assert_allclose(np.asarray(ours(x, w)), np.asarray(y), rtol=1e-5, atol=1e-4)
-    g = jax.random.normal(k[2], y.shape)
-    for a, b in zip(jax.vjp(ours, x, w)[1](g), jax.vjp(ref, x, w)[1](g)):
-        assert a.shape == b.shape
-        np.testing.assert_allclose(np.asarray(a), np.asarray(b), rtol=1e-4, atol=1e-3)
 
 
 def test_im2col_batches_vmapped_runs_as_matrix_products_not_grouped_convolutions():
