@@ -86,7 +86,9 @@ def test_a_grid_whose_priors_miss_mt10_tasks_names_them_before_compiling(tmp_pat
     out = tmp_path / "sweep"
     assert cli.main(["sweep", "success-noise", "--tasks", "mt10", "--out", str(out)]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "variant 'learned'" in err and "learned success" in err
+    # every variant values with the state VIP, trained on the paper's eight (the learned
+    # success classifier too misses these tasks; the first refusal of a variant is named)
+    assert len(err.splitlines()) == 1 and "variant 'learned'" in err and "vip-state" in err
     for task in ("reach", "push", "pick-place", "peg-insert-side", "window-open"):
         assert task in err
     assert not out.exists()
