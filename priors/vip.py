@@ -171,9 +171,11 @@ def _input(o, tid, reads: str) -> PriorInput:
     return prior_input(o, tid)
 
 
-def _provenance(argv) -> dict:
-    """The command line, the UTC date and the source commit, for the training record."""
+def _provenance(argv, out: str) -> dict:
+    """The command line (its --out as the shipped path, `priors/weights/NAME`: no machine's
+    folder in a record), the UTC date and the source commit, for the training record."""
     args = sys.argv[1:] if argv is None else list(argv)
+    args = [shipped_path(out) if x == out else x for x in args]
     try:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True,
                                 text=True, cwd=os.path.dirname(os.path.abspath(__file__)),
@@ -183,6 +185,11 @@ def _provenance(argv) -> dict:
     return {"command": " ".join(["python -m priors.vip"] + [shlex.quote(x) for x in args]),
             "date": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%dT%H:%MZ"),
             "commit": commit}
+
+
+def shipped_path(out: str) -> str:
+    """Where weights written to `out` ship: priors/weights/ under the file's name."""
+    return "priors/weights/" + os.path.basename(out)
 
 
 def main(argv=None) -> None:
@@ -223,9 +230,10 @@ def main(argv=None) -> None:
     with open(a.out, "wb") as f:
         f.write(serialization.msgpack_serialize({"phi": serialization.to_state_dict(params),
                                                  "goals": np.asarray(goals), "pixels": pixels}))
-    record = {"out": a.out, "obs_type": a.obs_type, "tasks": a.tasks, "source": a.source,
+    record = {"out": shipped_path(a.out), "obs_type": a.obs_type, "tasks": a.tasks,
+              "source": a.source,
               "steps": a.steps, "seed": a.seed, "final_loss": loss,
-              **_provenance(argv), "collect_seconds": round(collected - started, 1),
+              **_provenance(argv, a.out), "collect_seconds": round(collected - started, 1),
               "fit_seconds": round(fitted - collected, 1),
               "episodes": {mjx_envs.TASK_IDS[k]: len(v) for k, v in data.items()},
               "held_out_ranking": progress_ranking(vip_value(params, goals, pixels), obs_of),

@@ -367,3 +367,17 @@ def test_fac_train_without_the_pixel_vip_weights_fails_in_one_line(tmp_path, mon
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and "python -m priors.vip --obs-type pixels" in err, err
     assert not any(tmp_path.iterdir())  # nothing written
+
+
+def test_vip_record_names_the_shipped_path_not_the_machines_folder(tmp_path, capsys):
+    import json
+
+    from priors import vip
+    out = tmp_path / "vip-x.msgpack"
+    vip.main(["--tasks", "drawer-close", "--source", "expert", "--episodes", "2",
+              "--eval-episodes", "2", "--steps", "2", "--out", str(out)])
+    capsys.readouterr()
+    record = json.loads((tmp_path / "vip-x.json").read_text())
+    assert record["out"] == "priors/weights/vip-x.msgpack"
+    assert "--out priors/weights/vip-x.msgpack" in record["command"]
+    assert str(tmp_path) not in json.dumps(record) and out.exists()
