@@ -152,13 +152,18 @@ def _sweep(args) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    from mjx_envs.names import IMPLS
-
     p = argparse.ArgumentParser(prog="fac", description=__doc__,
                                 epilog="--verbose (anywhere): keep Warp's module-load lines")
     sub = p.add_subparsers(dest="command", required=True)
     sub.add_parser("train", help="train FAC or a baseline (fac train --help)")
     sub.add_parser("env-info", help="tasks, JAX backend and devices").set_defaults(fn=_env_info)
+    _add_sweep(sub)
+    _add_bench(sub)
+    _add_demo(sub)
+    return p
+
+
+def _add_sweep(sub) -> None:
     sw = sub.add_parser("sweep", help="a grid of runs (the paper's experiments), vmapped and "
                         "sharded over local devices; resumable")
     sw.add_argument("grid", help="built-in grid (main, prior-ablation, policy-noise, "
@@ -196,6 +201,11 @@ def build_parser() -> argparse.ArgumentParser:
     mh.add_argument("--distributed", action="store_true",
                     help="read the three above from the cluster (SLURM, Open MPI, TPU)")
     sw.set_defaults(fn=_sweep)
+
+
+def _add_bench(sub) -> None:
+    from mjx_envs.names import IMPLS
+
     bench = sub.add_parser("bench", help="benchmarks (print JSON lines)")
     bsub = bench.add_subparsers(dest="what", required=True)
     be = bsub.add_parser("env", help="vectorized env steps/s", description="Env steps/s of "
@@ -229,12 +239,14 @@ def build_parser() -> argparse.ArgumentParser:
                          "print GPU time per kernel category, and the cost per gradient update")
     bt.add_argument("--profile-runs", type=int, default=1, help="vmapped runs --profile traces")
     bt.set_defaults(fn=_bench_train)
+
+
+def _add_demo(sub) -> None:
     demo = sub.add_parser("demo", help="Meta-World's scripted policy on our envs")
     demo.add_argument("--task", default=DEFAULT_TASK)
     demo.add_argument("--num-envs", type=int, default=4)
     demo.add_argument("--episodes", type=int, default=1)
     demo.set_defaults(fn=_demo)
-    return p
 
 
 def _train(argv: list[str], verbose: bool) -> int:

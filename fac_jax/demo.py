@@ -12,6 +12,7 @@ import numpy as np
 import mjx_envs
 from priors.rates import rate_record
 
+
 def scripted_policy(task: str):
     """Meta-World's scripted expert for `task`, the one its registry entry names (reads our
     39-float observations)."""

@@ -34,16 +34,16 @@ fi
 
 run_mode() {  # run_mode MODE [NAME=VALUE...]: the grid in one process, MODE's environment
   local mode=$1; shift
-  local out=$results/sweeps/$mode t0; t0=$(date +%s)
-  rm -rf "$out"
+  local sweep_dir=$results/sweeps/$mode t0; t0=$(date +%s)
+  rm -rf "$sweep_dir"
   echo "== $mode start $(date -u +%T) timeout ${MODE_SECONDS:-170} s: $*" | tee -a "$results/log.txt"
   (cd "$here" && env "$@" timeout "${MODE_SECONDS:-170}" python -m fac_jax.cli sweep "$grid" \
-     --out "$out") 2>"$results/stderr-$mode.txt" | grep --line-buffered '^{' \
+     --out "$sweep_dir") 2>"$results/stderr-$mode.txt" | grep --line-buffered '^{' \
     | sed -u "s/^{/{\"mode\": \"$mode\", /" | tee -a "$results/many_programs.jsonl"
   local rc=${PIPESTATUS[0]}
   echo "$rc" > "$results/rc-$mode"
   local done errors
-  done=$(find "$out/runs" -name status.json 2>/dev/null | wc -l)
+  done=$(find "$sweep_dir/runs" -name status.json 2>/dev/null | wc -l)
   errors=$(grep -c -i -E "graph capture|stream_capture|capture stream" "$results/stderr-$mode.txt")
   echo "{\"mode\": \"$mode\", \"rc\": $rc, \"runs_done\": $done, \"runs\": 5," \
        "\"capture_errors\": $errors, \"wall_s\": $(( $(date +%s) - t0 ))," \

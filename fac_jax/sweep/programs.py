@@ -97,8 +97,7 @@ def _variant_runs(grid: Grid, v: Variant, method: M.Method, task: str, frames: i
     # an own-folder method's own overrides ("ppo.num_envs") set its own config
     own = {k: x for k, x in v.overrides.items() if k.split(".")[0] in method.own_fields}
     base = C.replace_paths(C.TrainConfig(), method.config)
-    over = {**grid.base, **v.overrides, **extra, "task": task, "frames": frames}
-    obs = over.get("obs_type", base.obs_type)
+    obs = {**grid.base, **v.overrides, **extra}.get("obs_type", base.obs_type)
     over = {**grid.base, **v.overrides, **v.by_obs.get(obs, {}), **extra,
             "task": task, "frames": frames}
     cfg = C.replace_paths(base, {k: x for k, x in over.items() if k not in own})
