@@ -30,10 +30,12 @@ name=$(basename "$grid" .py)
 log=$results/sweep-$name.log
 end=$(( $(date +%s) + ${TIME_LIMIT:-0} ))
 sweep() { (cd "$here" && python -m fac_jax.cli sweep "$grid" --out "$dir" "$@"); }
-# the programs with missing runs, by index
 plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
+# the programs with missing runs, the paper's methods first and the Brax baselines (not in the
+# paper) last, so that a time-boxed call spends its minutes on the paper's comparison
 todo=$(python -c 'import json, sys
-print(*(p["index"] for p in json.loads(sys.argv[1])["list"] if p["missing"]))' "$plan") || {
+todo = [p for p in json.loads(sys.argv[1])["list"] if p["missing"]]
+print(*(p["index"] for p in sorted(todo, key=lambda p: p["method"].startswith("brax"))))' "$plan") || {
   echo "sweep $name: no program list (see $log) $(date -u +%FT%T)" | tee -a "$log"; exit 2; }
 echo "sweep $name: programs to run: ${todo:-none} $(date -u +%FT%T)" | tee -a "$log"
 rc=0
