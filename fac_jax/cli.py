@@ -101,18 +101,25 @@ def _demo(args) -> int:
     return 0
 
 
-def program_range(text: str | None) -> tuple[int, int] | None:
-    """`--program K` -> (K, K+1); `--program A:B` -> (A, B): programs A..B-1."""
+def program_selection(text: str | None) -> tuple[int, ...] | None:
+    """`--program K` -> (K,); `A:B` -> programs A..B-1; items joined by commas ("0:5,11,5:11")
+    -> their programs in the order given."""
     if text is None:
         return None
-    parts = text.split(":")
-    try:
-        start, stop = (int(parts[0]), int(parts[0]) + 1) if len(parts) == 1 else map(int, parts)
-    except ValueError:
-        raise ValueError(f"--program takes K or A:B (programs A..B-1), got {text!r}") from None
-    if start < 0 or stop <= start:
-        raise ValueError(f"--program takes K >= 0 or A:B with 0 <= A < B, got {text!r}")
-    return start, stop
+    picked: list[int] = []
+    for item in text.split(","):
+        parts = item.split(":")
+        try:
+            start, stop = (int(parts[0]), int(parts[0]) + 1) if len(parts) == 1 else map(int, parts)
+        except ValueError:
+            raise ValueError(f"--program takes K, A:B (programs A..B-1) or a comma list of them, "
+                             f"got {text!r}") from None
+        if start < 0 or stop <= start:
+            raise ValueError(f"--program takes K >= 0 or A:B with 0 <= A < B, got {item!r}")
+        picked += range(start, stop)
+    if len(set(picked)) < len(picked):
+        raise ValueError(f"--program names a program twice: {text!r}")
+    return tuple(picked)
 
 
 def _sweep(args) -> int:
@@ -129,7 +136,7 @@ def _sweep(args) -> int:
         expand_tasks(args.tasks or ())  # set names expand; unknown names fail here
         over = overrides(args.rest, args.set, TrainConfig(), "fac sweep")
         check_fixed(grid, args.frames, over)
-        select = program_range(args.program)
+        select = program_selection(args.program)
         quiet_warp(args)
         from fac_jax.sweep import processes, run_grid
         from fac_jax.sweep.run import list_programs
@@ -187,9 +194,10 @@ def _add_sweep(sub) -> None:
                     help="least seconds between checkpoints (default 0: after every "
                          "evaluation chunk)")
     sw.add_argument("--json", action="store_true", help=JSON_HELP)
-    sw.add_argument("--program", default=None, metavar="K|A:B",
-                    help="run only program K (or A..B-1) of the grid's programs, in the "
-                         "fixed order --list-programs prints; its finished runs are skipped")
+    sw.add_argument("--program", default=None, metavar="K|A:B[,...]",
+                    help="run only program K (or A..B-1, or a comma list of these, in the "
+                         "order given) of the grid's programs, indexed as --list-programs "
+                         "prints; finished runs are skipped")
     sw.add_argument("--list-programs", action="store_true",
                     help="print the grid's programs (index, id, runs, missing) as one JSON "
                          "line and exit; compiles nothing")

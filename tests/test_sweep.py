@@ -307,7 +307,8 @@ def test_one_process_per_program_gives_the_one_sweep_runs(tiny_sweep, tmp_path):
 @pytest.mark.parametrize("bad, says", [("2", "this sweep has 2 programs"),
                                        ("0:3", "this sweep has 2 programs"),
                                        ("1:1", "0 <= A < B"), ("-1", "K >= 0"),
-                                       ("one", "takes K or A:B")])
+                                       ("one", "takes K, A:B"), ("0,1,0", "twice"),
+                                       ("1,x", "takes K, A:B")])
 def test_bad_program_is_one_line_before_any_compile(tmp_path, capsys, bad, says):
     out = str(tmp_path / "o")
     assert cli.main(["sweep", GRID, "--out", out, "--program", bad]) == 2
@@ -336,3 +337,16 @@ def test_main_grids_fac_values_with_vip_on_what_it_sees_and_drqv2_keeps_its_mlps
     (given,) = expand(grid, extra={"obs_type": "pixels", "prior.value": "oracle"})
     assert (state.cfg.prior.value, pixels.cfg.prior.value, given.cfg.prior.value) == (
         "oracle", "oracle(0)", "oracle")
+
+
+def test_program_selection_keeps_the_order_given_and_checks_every_index():
+    from fac_jax.cli import program_selection
+    from fac_jax.sweep.run import check_select
+
+    assert program_selection(None) is None
+    assert program_selection("3") == (3,)
+    assert program_selection("5,0:2,7:9") == (5, 0, 1, 7, 8)
+    assert check_select(None, 3) == (0, 1, 2)
+    assert check_select((2, 0), 3) == (2, 0)
+    with pytest.raises(ValueError, match="--program 3: this sweep has 3 programs"):
+        check_select((0, 3), 3)

@@ -24,11 +24,11 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
              max_runs_per_program: int = 64, devices=None, progress: bool = True,
              stop_after_programs: int | None = None, stop_after_chunks: int | None = None,
              time_limit_s: float | None = None, checkpoint_every_s: float = 0.0,
-             select: tuple[int, int] | None = None, json_lines: bool | None = None) -> dict:
+             select: tuple[int, ...] | None = None, json_lines: bool | None = None) -> dict:
     """Runs every missing run of `grid` into `out`; writes summary.csv, GRID.png, report.md
     of the runs finished so far. Every config is validated before anything compiles.
-    `select` = (start, stop): only programs start..stop-1 of `plan`'s list (all the grid's
-    programs, in a fixed order; one process per program resumes a sweep alike).
+    `select`: only these indices of `plan`'s list (all the grid's programs, in a fixed
+    order), in the order given; one process per program resumes a sweep alike.
     `stop_after_programs` / `stop_after_chunks` (per program) stop early as a kill would.
     `time_limit_s`: stop, checkpointed, before an evaluation chunk that would end later than
     this many seconds from the start (a program's first chunk, which compiles, always runs);
@@ -49,8 +49,8 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     check_run_dirs(out, runs)
     mesh = make_mesh(devices)
     every = plan(runs, mesh, max_runs_per_program)
-    start, stop = check_select(select, len(every))
-    programs = [p for p in (pending(q, out) for q in every[start:stop]) if p is not None]
+    chosen = check_select(select, len(every))
+    programs = [p for p in (pending(every[k], out) for k in chosen) if p is not None]
     todo = [r for p in programs for r in p.runs]
     processes.check_same_todo([r.name for r in todo])
     processes.barrier("fac-sweep-todo")  # nobody writes a status before everyone has read them
@@ -60,7 +60,7 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     if progress:
         plan_row = {"sweep": g.name, "runs": len(runs), "missing": len(todo),
                     "programs": len(programs), "devices": mesh.devices.size} | (
-                        {"selected": [start, stop]} if select is not None else {}) | (
+                        {"selected": list(chosen)} if select is not None else {}) | (
                         {"process": index, "processes": count} if count > 1 else {})
         print(json.dumps(plan_row) if as_json else format_sweep_plan(plan_row), flush=True)
     t0 = time.perf_counter()
@@ -126,16 +126,16 @@ def pending(prog: Program, out: str) -> Program | None:
     return renamed(Program(prog.id, prog.method, left)) if left else None
 
 
-def check_select(select: tuple[int, int] | None, n: int) -> tuple[int, int]:
-    """(start, stop) of the programs to run; a range outside 0..n is a clear error."""
+def check_select(select: tuple[int, ...] | None, n: int) -> tuple[int, ...]:
+    """The indices of the programs to run (all n without `select`); an index outside 0..n-1
+    is a clear error."""
     if select is None:
-        return 0, n
-    start, stop = select
-    if not 0 <= start < stop <= n:
-        shown = str(start) if stop == start + 1 else f"{start}:{stop}"
-        raise ValueError(f"--program {shown}: this sweep has {n} programs (indices 0.."
+        return tuple(range(n))
+    bad = [k for k in select if not 0 <= k < n]
+    if bad:
+        raise ValueError(f"--program {bad[0]}: this sweep has {n} programs (indices 0.."
                          f"{n - 1}; `fac sweep ... --list-programs` lists them)")
-    return start, stop
+    return tuple(select)
 
 
 def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None,
