@@ -125,15 +125,27 @@ def load_learned_success(path: str, task: str | None = None) -> SuccessPrior:
                                        "priors.learned_success"))
 
 
+def blocks(x, k: int):
+    """[..., H, W, C] -> [..., H/k, W/k, k*k*C]: each k x k block of pixels as one vector."""
+    *lead, h, w, c = x.shape
+    x = x.reshape(*lead, h // k, k, w // k, k, c)
+    return jnp.swapaxes(x, -4, -3).reshape(*lead, h // k, w // k, k * k * c)
+
+
 class Phi(nn.Module):
+    """VIP's embedding phi. On pixels (the newest 84x84 frame): three patch layers, each a
+    Dense on non-overlapping k x k blocks (k = 7, 2, 2: 12x12, 6x6, 3x3 cells of 64), i.e.
+    convolutions whose stride is their size, written as matrix products so that their gradients
+    run fast inside XLA's CPU loops (where a strided convolution's gradient falls back to a
+    slow kernel); then an MLP, as on the 39-float state."""
     pixels: bool = False
 
     @nn.compact
     def __call__(self, o):
         if self.pixels:
             x = o[..., -3:].astype(jnp.float32) / 255.0 - 0.5  # newest frame
-            for i in range(3):
-                x = nn.relu(nn.Conv(32, (3, 3), strides=2)(x))
+            for k in (7, 2, 2):
+                x = nn.relu(nn.Dense(64)(blocks(x, k)))
             x = x.reshape(x.shape[:-3] + (-1,))
         else:
             x = o

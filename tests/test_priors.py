@@ -253,6 +253,39 @@ def test_vip_learns_a_value_that_rises_along_successful_episodes(tmp_path):
         priors.make_value(f"vip:{path}", "door-open")
 
 
+def test_phi_blocks_are_a_convolution_whose_stride_is_its_size():
+    from jax import lax
+
+    from priors.learned import blocks
+    x = jax.random.normal(jax.random.key(0), (2, 84, 84, 3))
+    w = jax.random.normal(jax.random.key(1), (7, 7, 3, 5))
+    conv = lax.conv_general_dilated(x, w, (7, 7), "VALID",
+                                    dimension_numbers=("NHWC", "HWIO", "NHWC"))
+    mine = blocks(x, 7) @ w.reshape(-1, 5)
+    assert mine.shape == conv.shape == (2, 12, 12, 5)
+    np.testing.assert_allclose(mine, conv, rtol=1e-4, atol=1e-4)
+
+
+def test_pixel_vip_learns_a_value_that_rises_as_a_square_nears_its_goal():
+    from priors import vip
+    from priors.learned import vip_value
+    rng = np.random.default_rng(0)
+    episodes = []
+    for _ in range(8):  # a bright square walks from a random corner to the centre in 12 frames
+        (y0, x0), frames = rng.integers(0, 70, 2), []
+        for w in np.linspace(0, 1, 12):
+            f = np.zeros((84, 84, 3), np.uint8)
+            y, x = int((1 - w) * y0 + w * 35), int((1 - w) * x0 + w * 35)
+            f[y:y + 14, x:x + 14] = 255
+            frames.append(f)
+        episodes.append(np.stack(frames))
+    tid = mjx_envs.task_id("drawer-open")
+    params, goals, loss = vip.fit_phi({tid: episodes}, True, steps=200, batch=32, lr=1e-3)
+    assert np.isfinite(loss)
+    rank = vip.progress_ranking(vip_value(params, goals, True), {tid: episodes})["drawer-open"]
+    assert rank["spearman"] > 0.8 and rank["end_above_start"] == 1.0, rank
+
+
 def test_vip_held_out_episodes_carry_their_states_and_the_oracle_ranks_them_by_progress():
     from priors import vip
     train, held = vip.collect_episodes("drawer-close", "expert", 2, False, 0, held_out=3)
