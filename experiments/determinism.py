@@ -48,9 +48,8 @@ def params_rel_diff(a, b) -> float:
     return (num / max(den, 1e-30)) ** 0.5
 
 
-def train_twice(res: C.Resolved, iterations: int) -> dict:
-    cfg = res.cfg
-    init, iterate, _ = make_train(res)
+def train_twice(cfg: C.TrainConfig, iterations: int) -> dict:
+    init, iterate, _ = make_train(cfg)
     ts0 = jax.jit(init)(jax.random.key(cfg.seed))
     step = jax.jit(lambda ts: iterate(ts, iterations)).lower(ts0).compile()
     (ts_a, m_a), (ts_b, m_b) = step(ts0), step(ts0)
@@ -94,13 +93,14 @@ def main(argv=None) -> int:
     try:
         cfgs = [settle(dataclasses.replace(base, obs_type=o), rest, args.set,
                        "python experiments/determinism.py") for o in args.obs_type]
+        for cfg in cfgs:  # env_twice builds its envs without make_train
+            C.validate(cfg)
     except ValueError as e:
         ap.error(str(e))
     common = {"backend": jax.default_backend(), "device": str(jax.devices()[0].device_kind),
               "xla_flags": os.environ.get("XLA_FLAGS", "")}
     for cfg in cfgs:
-        res = C.resolve(cfg)
-        for out in (env_twice(res.cfg, args.iterations), train_twice(res, args.iterations)):
+        for out in (env_twice(cfg, args.iterations), train_twice(cfg, args.iterations)):
             print(json.dumps(common | out), flush=True)
     return 0
 

@@ -29,8 +29,10 @@ import types
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # fac_jax
 
+from mjx_envs.names import ACTION_SIZE  # noqa: E402  (light: no JAX, no MuJoCo)
+
 OBS = (84, 84, 9)  # NHWC for ours; the official agent takes (9, 84, 84)
-ACTION, BATCH = 4, 256
+ACTION, BATCH = ACTION_SIZE, 256  # the tasks' action size
 
 
 def _median(xs):
@@ -113,7 +115,7 @@ def ours(runs: int, updates: int, batches: int, repeats: int, encoder_dtype: str
 
     cfg = dataclasses.replace(train_config("drqv2"), obs_type="pixels")
     a = dataclasses.replace(cfg.agent, encoder_dtype=encoder_dtype, encoder_conv=encoder_conv)
-    nets = Networks(a, pixels=True, vmapped_runs=runs > 1)
+    nets = Networks(a, pixels=True, action_dim=ACTION, vmapped_runs=runs > 1)
     hp = HParams.from_config(a)
 
     def make_data(key):

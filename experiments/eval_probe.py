@@ -131,15 +131,15 @@ def main(argv=None) -> None:
     add_set_argument(ap)
     ap.add_argument("--checkpoints", default=None, help="folder for each point's TrainState")
     args, rest = ap.parse_known_args(argv)
-    try:
-        cfg = settle(TrainConfig(frames=50_000, eval_every_frames=5000), rest, args.set,
-                     "python -m experiments.eval_probe")
-    except ValueError as e:
-        ap.error(str(e))
     n = args.seeds
     if n < 1 or args.first_seed < 0:
         ap.error("--seeds must be >= 1 and --first-seed >= 0")
-    trainer = make_train(cfg, runs=n)
+    try:
+        cfg = settle(TrainConfig(frames=50_000, eval_every_frames=5000), rest, args.set,
+                     "python -m experiments.eval_probe")
+        trainer = make_train(cfg, runs=n)  # checks the config before building anything
+    except ValueError as e:
+        ap.error(str(e))
     chunk, total = run_files.eval_schedule(trainer.setup.cfg, trainer.frames_per_iteration)
     init = jax.jit(trainer.init)
     iterate = jax.jit(lambda ts: trainer.iterate(ts, chunk))

@@ -37,6 +37,7 @@ def main(argv=None) -> int:
     try:
         cfg = settle(dataclasses.replace(C.preset("fac"), num_envs=16), rest, args.set,
                      "python experiments/lazy_reset_bench.py")
+        C.validate(cfg)  # --env-only reads the fields without make_train
     except ValueError as e:
         ap.error(str(e))
     for _ in range(args.repeats):

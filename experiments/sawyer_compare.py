@@ -36,7 +36,7 @@ import mjx_envs
 import priors
 from fac_jax.demo import scripted_policy
 from fac_jax import run_files, runner
-from fac_jax.config import AgentConfig, PriorConfig, TrainConfig
+from fac_jax.config import AgentConfig, PriorConfig, TrainConfig, validate
 from fac_jax.settings import FIELDS_HELP, add_set_argument, settle
 from mjx_envs.sawyer import make_sawyer_vec
 from priors.rates import rate_record
@@ -138,7 +138,9 @@ def fac_config(task: str, seed: int, args) -> TrainConfig:
                       agent=AgentConfig(hidden_dim=args.hidden_dim),
                       prior=PriorConfig(policy=args.policy_prior, value=args.value_prior,
                                         success=args.success_prior))
-    return settle(cfg, getattr(args, "rest", []), args.set, "python -m experiments.sawyer_compare")
+    cfg = settle(cfg, getattr(args, "rest", []), args.set, "python -m experiments.sawyer_compare")
+    validate(cfg)  # before the prior rates are measured (training checks it again)
+    return cfg
 
 
 def _train(cfg: TrainConfig, out: str, envs) -> list[dict]:

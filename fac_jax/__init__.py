@@ -3,8 +3,8 @@
     from fac_jax import TrainConfig, make_train, preset
 
 - `config`: frozen dataclasses (defaults: the paper's where it gives one, else DrQ-v2's or
-  ours: docs/design.md, "Where each default comes from"); `resolve` checks a config once and
-  builds its backend choice and priors.
+  ours: docs/design.md, "Where each default comes from"); `resolve` checks a config and
+  builds its priors, as `make_train` does first.
 - `methods`: the registry of what runs (FAC, DrQ-v2, BC, the prior alone, Brax's PPO/SAC),
   looked up by name in `fac train --method`, grids and `fac sweep`.
 - `train`: `make_train` -> `Trainer(init, iterate, evaluate)`, pure and vmappable, in named

@@ -10,8 +10,6 @@ import jax.numpy as jnp
 import optax
 from flax import struct
 
-from mjx_envs.names import ACTION_SIZE
-
 from fac_jax import losses
 from fac_jax.config import AgentConfig
 from fac_jax.conv import make_conv
@@ -49,14 +47,15 @@ class AgentState:
 
 
 class Networks:
-    """The modules of one config; `pixels` adds the conv encoder (identity for state).
-    `vmapped_runs`: the agent will be vmapped over runs; the encoder then runs once per run
-    (`networks.per_run`) rather than as one grouped convolution, or, with
-    `encoder_conv="im2col"`, batched across runs as matrix products."""
+    """The modules of one config for an env of `action_dim` actions (its `action_size`);
+    `pixels` adds the conv encoder (identity for state). `vmapped_runs`: the agent will be
+    vmapped over runs; the encoder then runs once per run (`networks.per_run`) rather than
+    as one grouped convolution, or, with `encoder_conv="im2col"`, batched across runs as
+    matrix products."""
 
-    def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int = 4,
+    def __init__(self, cfg: AgentConfig, pixels: bool, action_dim: int,
                  vmapped_runs: bool = False):
-        self.cfg, self.pixels = cfg, pixels
+        self.cfg, self.pixels, self.action_dim = cfg, pixels, action_dim
         self.encoder = (Encoder(cfg.encoder_dtype, conv=make_conv(cfg.encoder_conv)) if pixels
                         else None)
         apply = self.encoder.apply if pixels else None
@@ -78,7 +77,7 @@ class Networks:
         enc = self.encoder.init(k1, obs) if self.pixels else {}
         h = self.encode(enc, obs)
         actor = self.actor.init(k2, h)
-        critic = self.critic.init(k3, h, jnp.zeros((1, ACTION_SIZE)))
+        critic = self.critic.init(k3, h, jnp.zeros((1, self.action_dim)))
         opt = lambda p: self._opt_init(p, hp.lr)  # noqa: E731
         return AgentState(encoder=enc, actor=actor, critic=critic, critic_target=critic,
                           encoder_opt=opt(enc), actor_opt=opt(actor), critic_opt=opt(critic))

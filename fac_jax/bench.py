@@ -18,7 +18,7 @@ import jax.numpy as jnp
 import mjx_envs
 
 from fac_jax import config as C
-from fac_jax.agent import Networks, update
+from fac_jax.agent import update
 from fac_jax.trace import summarize_trace
 from fac_jax.train import make_train
 
@@ -81,20 +81,17 @@ def bench_env(task: str, num_envs: int, *, impl: str | None = None, obs_type: st
         "device": str(jax.devices()[0]), "backend": jax.default_backend()}
 
 
-def _steady(cfg: C.TrainConfig | C.Resolved, **agent) -> C.Resolved:
-    """`cfg` resolved, without seed frames (every timed iteration does its updates) and with
-    `agent` fields replaced (the priors stay as built)."""
-    res = C.resolve(cfg)
-    c = dataclasses.replace(res.cfg, seed_frames=0,
-                            agent=dataclasses.replace(res.cfg.agent, **agent))
-    return dataclasses.replace(res, cfg=c)
+def _steady(cfg: C.TrainConfig, **agent) -> C.TrainConfig:
+    """`cfg` without seed frames (every timed iteration does its updates) and with `agent`
+    fields replaced."""
+    return dataclasses.replace(cfg, seed_frames=0, agent=dataclasses.replace(cfg.agent, **agent))
 
 
-def _compiled(res: C.Resolved, runs: int, iterations: int, lazy_resets: bool = True):
+def _compiled(cfg: C.TrainConfig, runs: int, iterations: int, lazy_resets: bool = True):
     """(trainer, `iterate` of `iterations` iterations compiled for `runs` runs, its initial
     state, compile seconds). `lazy_resets` False: the runs' envs reset every step."""
-    trainer = make_train(res, runs=runs, lazy_resets=lazy_resets)
-    ts = jax.jit(trainer.init)(jax.random.split(jax.random.key(res.cfg.seed), runs))
+    trainer = make_train(cfg, runs=runs, lazy_resets=lazy_resets)
+    ts = jax.jit(trainer.init)(jax.random.split(jax.random.key(cfg.seed), runs))
     t0 = time.perf_counter()
     compiled = jax.jit(lambda ts: trainer.iterate(ts, iterations)).lower(ts).compile()
     return trainer, compiled, ts, time.perf_counter() - t0
@@ -110,16 +107,15 @@ def _warm(compiled, ts, cfg: C.TrainConfig):
     return ts
 
 
-def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int = 50,
+def bench_train(cfg: C.TrainConfig, runs: int = 1, iterations: int = 50,
                 lazy_resets: bool = True) -> dict:
     """Times `iterations` iterations of all envs (after the seed frames, so every iteration
     does its gradient updates) for `runs` runs of one program (`lazy_resets` False: their envs
     reset on every step)."""
     if runs < 1 or iterations < 1:
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
-    res = _steady(cfg)
-    cfg = res.cfg
-    trainer, compiled, ts, compile_s = _compiled(res, runs, iterations, lazy_resets)
+    cfg = _steady(cfg)
+    trainer, compiled, ts, compile_s = _compiled(cfg, runs, iterations, lazy_resets)
     ts = _warm(compiled, ts, cfg)
     t0 = time.perf_counter()
     ts, m = compiled(ts)
@@ -139,21 +135,20 @@ def bench_train(cfg: C.TrainConfig | C.Resolved, runs: int = 1, iterations: int 
             "device": str(jax.devices()[0].device_kind), "backend": jax.default_backend()}
 
 
-def update_cost(cfg: C.TrainConfig | C.Resolved) -> dict:
+def update_cost(cfg: C.TrainConfig) -> dict:
     """One gradient update as XLA compiles it for this device: its floating-point operations
     and bytes accessed (XLA's cost analysis), and, on a card in PEAKS, its roofline: the
     shortest time those allow (`bound_s_per_update`: the larger of FLOPs over the peak rate
     of the encoder's dtype and bytes over the memory bandwidth) and which of the two binds."""
     trainer = make_train(cfg)
-    cfg = trainer.setup.cfg
     ts = jax.eval_shape(trainer.init, jax.random.key(0))
-    nets = Networks(cfg.agent, cfg.obs_type == "pixels")
+    nets, actions = trainer.setup.nets, trainer.setup.venv.action_size
     b, f = cfg.agent.batch_size, jax.ShapeDtypeStruct
     obs = f((b,) + ts.env_state.obs.shape[1:], ts.env_state.obs.dtype)
     vec = lambda *shape: f((b,) + shape, jnp.float32)  # noqa: E731
-    batch = {"obs": obs, "next_obs": obs, "action": vec(4), "prior_action": vec(4),
+    batch = {"obs": obs, "next_obs": obs, "action": vec(actions), "prior_action": vec(actions),
              "return": vec(), "discount": vec(), "valid": vec()}
-    succ = {"obs": obs, "action": vec(4), "valid": vec()}
+    succ = {"obs": obs, "action": vec(actions), "valid": vec()}
     compiled = jax.jit(lambda ag, hp, bt, sc, k: update(nets, ag, hp, bt, sc, k, 0.2, 1.0)).lower(
         ts.agent, ts.hparams, batch, succ, jax.random.key(0)).compile()
     cost = compiled.cost_analysis()
@@ -180,7 +175,7 @@ def _time_call(compiled, ts, iterations: int):
     return ts, (time.perf_counter() - t0) / iterations
 
 
-def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: str,
+def profile_train(cfg: C.TrainConfig, iterations: int, trace_dir: str,
                   runs: int = 1) -> dict:
     """One traced call of `iterate` (`iterations` iterations of `runs` vmapped runs, compiled and
     warmed first), summarised by `fac_jax.trace.summarize_trace` with the program's HLO (GPU
@@ -193,12 +188,11 @@ def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: s
 
     if runs < 1 or iterations < 1:
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
-    res = _steady(cfg)
-    cfg = res.cfg
+    cfg = _steady(cfg)
     out = {"task": cfg.task, "obs_type": cfg.obs_type, "num_envs": cfg.num_envs, "runs": runs,
            "iterations": iterations, "device": str(jax.devices()[0].device_kind)}
     hi, lo = cfg.agent.utd, 1.0 / cfg.num_envs
-    _, compiled, ts, _ = _compiled(_steady(res, utd=hi), runs, iterations)
+    _, compiled, ts, _ = _compiled(_steady(cfg, utd=hi), runs, iterations)
     ts = _warm(compiled, ts, cfg)
     jax.block_until_ready(ts)
     hlo = compiled.as_text()
@@ -212,7 +206,7 @@ def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: s
     out["trace"] = summarize_trace(trace_dir, time.perf_counter() - t0, hlo_text=hlo)
     _, t_hi = _time_call(compiled, ts, iterations)  # untraced
     del ts, m, compiled  # free the first program's buffers (16 pixel runs need ~16 GiB each)
-    _, compiled, ts, _ = _compiled(_steady(res, utd=lo), runs, iterations)
+    _, compiled, ts, _ = _compiled(_steady(cfg, utd=lo), runs, iterations)
     _, t_lo = _time_call(compiled, _warm(compiled, ts, cfg), iterations)
     u_hi = round(hi * cfg.num_envs)
     per_update = (t_hi - t_lo) / max(u_hi - 1, 1)
@@ -224,7 +218,7 @@ def profile_train(cfg: C.TrainConfig | C.Resolved, iterations: int, trace_dir: s
     if "s_by_part" in out["trace"]:
         out["gpu_s_per_iteration_by_part"] = {k: v / iterations
                                               for k, v in out["trace"]["s_by_part"].items()}
-    out |= update_cost(res)  # one run's update: `runs` of them share each update step
+    out |= update_cost(cfg)  # one run's update: `runs` of them share each update step
     work = runs * out["update_gflop"] * 1e9 / max(per_update, 1e-12)
     out |= {"update_tflop_s": work / 1e12,
             "update_gb_s": runs * out["update_gbytes"] / max(per_update, 1e-12)}

@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import jax
 import jax.numpy as jnp
 
-from mjx_envs.names import DEFAULT_TASK
+from fac_jax.config import RunConfig, replace_paths, validate_run
 
 ALGOS = ("ppo", "sac")
 
@@ -62,29 +62,24 @@ class SACConfig:
 
 
 @dataclass(frozen=True)
-class BraxConfig:
+class BraxConfig(RunConfig):
+    """A RunConfig (task, backend, action repeat, frames, evaluation, seed) and Brax's
+    trainer: its algorithm and that algorithm's settings."""
     algo: str = "ppo"  # "ppo" or "sac"
-    task: str = DEFAULT_TASK
-    impl: str | None = None  # physics backend (default: mjx_envs.default_impl())
-    action_repeat: int = 2
-    frames: int = 1_000_000  # env steps, action repeat included
-    eval_every_frames: int = 50_000
-    eval_episodes: int = 10
-    seed: int = 1
     ppo: PPOConfig = field(default_factory=PPOConfig)
     sac: SACConfig = field(default_factory=SACConfig)
 
 
+# `fac train --method brax-ppo|brax-sac`'s budget where no flag sets it (in a sweep a Brax run
+# takes its TrainConfig's: `from_train_config`): PPO wants more frames than FAC's default
+STANDALONE_BUDGET = {"frames": 1_000_000, "eval_every_frames": 50_000}
+
+
 def validate_brax(cfg: BraxConfig) -> None:
     """Every check that can fail, before anything compiles."""
-    from mjx_envs.names import check_choice
-
-    check_choice(cfg.task, "state", cfg.impl)
+    validate_run(cfg, "state")
     if cfg.algo not in ALGOS:
         raise ValueError(f"algo must be one of {ALGOS}, got {cfg.algo!r}")
-    for name in ("action_repeat", "frames", "eval_every_frames", "eval_episodes"):
-        if getattr(cfg, name) < 1:
-            raise ValueError(f"{name} must be >= 1, got {getattr(cfg, name)}")
     p = cfg.ppo
     if cfg.algo == "ppo" and (p.batch_size * p.num_minibatches) % p.num_envs:
         raise ValueError(f"ppo.batch_size * ppo.num_minibatches ({p.batch_size} * "
@@ -92,15 +87,12 @@ def validate_brax(cfg: BraxConfig) -> None:
                          f"({p.num_envs}), as Brax's PPO requires")
 
 
-def from_train_config(cfg, algo: str, overrides: dict | None = None) -> BraxConfig:
-    """The BraxConfig of a `TrainConfig`'s task, backend, action repeat, frames, evaluation
-    and seed, with dotted `overrides` of its own fields ("ppo.num_envs": 64); validated."""
-    from fac_jax.config import replace_paths
-
-    b = BraxConfig(algo=algo, task=cfg.task, impl=cfg.impl, action_repeat=cfg.action_repeat,
-                   frames=cfg.frames, eval_every_frames=cfg.eval_every_frames,
-                   eval_episodes=cfg.eval_episodes, seed=cfg.seed)
-    b = replace_paths(b, overrides or {})
+def from_train_config(cfg: RunConfig, algo: str, overrides: dict | None = None) -> BraxConfig:
+    """The BraxConfig of a TrainConfig's RunConfig fields (task, backend, action repeat,
+    frames, evaluation, seed), with dotted `overrides` of its own fields ("ppo.num_envs": 64);
+    validated."""
+    run = {f.name: getattr(cfg, f.name) for f in dataclasses.fields(RunConfig)}
+    b = replace_paths(BraxConfig(algo=algo, **run), overrides or {})
     validate_brax(b)
     return b
 
@@ -253,8 +245,8 @@ def train_cli(method, known, rest: list[str]) -> int:
               "the run again", file=sys.stderr)
         return 2
     algo = method.name.removeprefix("brax-")
-    cfg = tyro.cli(BraxConfig, default=BraxConfig(algo=algo), args=rest,
-                   prog=f"fac train --method {method.name}",
+    cfg = tyro.cli(BraxConfig, default=BraxConfig(algo=algo, **STANDALONE_BUDGET),
+                   args=rest, prog=f"fac train --method {method.name}",
                    description="Brax's PPO or SAC on a task (state observations)")
     if cfg.algo != algo:
         print(f"fac train: error: --method {method.name} with --algo {cfg.algo}",

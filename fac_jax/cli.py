@@ -4,7 +4,9 @@ A config field is set the same way in `fac train`, `fac sweep` and `fac bench tr
 flag generated from `fac_jax.config.TrainConfig` (`--agent.hidden-dim 256`, `--prior.policy
 "expert+invert(0.2)"`; `fac train --help` lists them all) or as `--set agent.hidden_dim=256`
 (the spelling of grid files). Two settings of one field that disagree are an error.
-Arguments are parsed and checked before JAX, MuJoCo or Warp are loaded."""
+Arguments are parsed before JAX, MuJoCo or Warp are loaded; a config's values are checked
+(`fac_jax.config.validate`, as `make_train` and a sweep's planning do first) before anything
+is built or compiled."""
 
 from __future__ import annotations
 
@@ -13,6 +15,7 @@ import json
 import os
 import sys
 
+from fac_jax.config import TrainConfig
 from fac_jax.progress import format_summary, json_output
 from fac_jax.settings import FIELDS_HELP
 from mjx_envs.names import DEFAULT_TASK
@@ -70,23 +73,18 @@ def _bench_train(args) -> int:
         bad = [n for n in [*args.runs, args.profile_runs, args.iterations] if n < 1]
         if bad:
             raise ValueError(f"--runs, --profile-runs and --iterations must be >= 1, got {bad[0]}")
-        defaults = {"task": DEFAULT_TASK, "num_envs": 16}  # the benchmarks' usual setting
-        cfg = C.replace_paths(base, {
-            **defaults, **{k: v for k, v in given.items() if v is not None}, **over})
-        C.validate(cfg)
+        cfg = C.replace_paths(base, {k: v for k, v in given.items() if v is not None} | over)
         quiet_warp(args)
-        cfg = C.resolve(cfg)
-    except (ValueError, FileNotFoundError) as e:
+        from fac_jax.bench import bench_train, profile_train
+
+        for r in args.runs:  # one JSON line per number of vmapped runs
+            print(json.dumps(bench_train(cfg, runs=r, iterations=args.iterations)), flush=True)
+        if args.profile:
+            print(json.dumps(profile_train(cfg, args.iterations, args.profile,
+                                           runs=args.profile_runs)), flush=True)
+    except (ValueError, FileNotFoundError) as e:  # the config is checked before any compile
         print(f"fac bench train: error: {e}", file=sys.stderr)
         return 2
-    from fac_jax.bench import bench_train
-
-    for r in args.runs:  # one JSON line per number of vmapped runs
-        print(json.dumps(bench_train(cfg, runs=r, iterations=args.iterations)), flush=True)
-    if args.profile:
-        from fac_jax.bench import profile_train
-        print(json.dumps(profile_train(cfg, args.iterations, args.profile,
-                                       runs=args.profile_runs)), flush=True)
     return 0
 
 
@@ -117,7 +115,6 @@ def program_range(text: str | None) -> tuple[int, int] | None:
 
 def _sweep(args) -> int:
     from fac_jax import gpu_capture
-    from fac_jax.config import TrainConfig
     from fac_jax.settings import overrides
     from fac_jax.sweep import load_grid
     from fac_jax.sweep.grids import check_fixed
@@ -227,7 +224,8 @@ def _add_bench(sub) -> None:
     bt.add_argument("--task", default=None, help=f"default {DEFAULT_TASK}")
     bt.add_argument("--obs-type", choices=("state", "pixels"), default=None,
                     help="default: the method's (state)")
-    bt.add_argument("--num-envs", type=int, default=None, help="default 16")
+    bt.add_argument("--num-envs", type=int, default=None,
+                    help=f"default {TrainConfig.num_envs}")
     bt.add_argument("--impl", choices=IMPLS, default=None,
                     help="physics backend (default: mjx_envs.default_impl())")
     bt.add_argument("--runs", type=int, nargs="*", default=[1],
@@ -312,7 +310,6 @@ def train_run(method, known, rest: list[str]) -> int:
                 + FIELDS_HELP + "."))
             name = known.preset if method.name == "fac" else method.name
             out = known.out or os.path.join("runs", f"{cfg.task}-{name}-s{cfg.seed}")
-        C.validate(cfg)
         if not known.no_video and (known.video_size < 16 or known.video_episodes < 1):
             raise ValueError(f"--video-size must be >= 16 and --video-episodes >= 1, got "
                              f"{known.video_size}, {known.video_episodes}")

@@ -10,7 +10,7 @@ import dataclasses
 import json
 from dataclasses import dataclass, field
 
-from mjx_envs.names import DEFAULT_TASK
+from mjx_envs.names import ACTION_REPEAT, DEFAULT_TASK, FRAME_STACK
 
 # which ended episodes enter the success buffer (AgentConfig.success_buffer_rule)
 SUCCESS_RULES = ("any_step", "final_step")
@@ -90,23 +90,32 @@ ENCODER_CONVS = ("autodiff", "s2d", "patches", "im2col")
 
 
 @dataclass(frozen=True)
-class TrainConfig:
+class RunConfig:
+    """What every trainer's run states (FAC's `TrainConfig`, Brax's `BraxConfig` inherit it):
+    the task, the physics backend (None: `mjx_envs.default_impl()`), the action repeat, the
+    frame budget and the evaluation schedule, the seed."""
     task: str = DEFAULT_TASK
-    obs_type: str = "state"
     impl: str | None = None
-    num_envs: int = 16
-    action_repeat: int = 2
-    frame_stack: int = 3
+    action_repeat: int = ACTION_REPEAT
     frames: int = 100_000  # env steps (agent steps x action repeat), as DrQ-v2 and the paper
+    eval_every_frames: int = 10_000
+    eval_episodes: int = 10
+    seed: int = 1
+
+
+@dataclass(frozen=True)
+class TrainConfig(RunConfig):
+    """A run of FAC or a method that trains as FAC does (`fac_jax.methods`): a RunConfig and
+    its observations, envs, buffers, agent and priors."""
+    obs_type: str = "state"
+    num_envs: int = 16
+    frame_stack: int = FRAME_STACK
     seed_frames: int = 4000
     # real-robot option: the prior acts the first N episodes, counted over all envs (the
     # paper's real-robot warm-up: its first 10 trajectories)
     warmup_prior_episodes: int = 0
     replay_size: int = 1_000_000  # transitions, split evenly over envs
     success_buffer_episodes: int = 256
-    eval_every_frames: int = 10_000
-    eval_episodes: int = 10
-    seed: int = 1
     agent: AgentConfig = field(default_factory=AgentConfig)
     prior: PriorConfig = field(default_factory=PriorConfig)
 
@@ -184,19 +193,28 @@ def preset(name: str, cfg: TrainConfig | None = None) -> TrainConfig:
     return replace_paths(TrainConfig() if cfg is None else cfg, PRESETS[name])
 
 
+def _at_least_one(cfg, names) -> None:
+    for name in names:
+        if getattr(cfg, name) < 1:
+            raise ValueError(f"{name} must be >= 1, got {getattr(cfg, name)}")
+
+
+def validate_run(cfg: RunConfig, obs_type: str) -> None:
+    """The checks of a RunConfig's fields: the task, the backend for `obs_type`, the sizes."""
+    from mjx_envs.names import check_choice
+
+    check_choice(cfg.task, obs_type, cfg.impl)
+    _at_least_one(cfg, ("action_repeat", "frames", "eval_every_frames", "eval_episodes"))
+
+
 def validate(cfg: TrainConfig) -> None:
     """Every check of the config's own fields (prior specs are checked by building them:
     `resolve`), before anything is built or compiled."""
-    from mjx_envs.names import check_choice
-
-    check_choice(cfg.task, cfg.obs_type, cfg.impl)
+    validate_run(cfg, cfg.obs_type)
     a = cfg.agent
     if a.reward not in ("fac", "env", "success"):
         raise ValueError(f"agent.reward must be fac, env or success, got {a.reward!r}")
-    for name in ("num_envs", "action_repeat", "frame_stack", "frames", "replay_size",
-                 "eval_every_frames", "eval_episodes", "success_buffer_episodes"):
-        if getattr(cfg, name) < 1:
-            raise ValueError(f"{name} must be >= 1, got {getattr(cfg, name)}")
+    _at_least_one(cfg, ("num_envs", "frame_stack", "replay_size", "success_buffer_episodes"))
     updates = a.utd * cfg.num_envs
     if updates < 1 or abs(updates - round(updates)) > 1e-9:
         raise ValueError(f"agent.utd * num_envs must be a whole number >= 1 (updates per "
@@ -224,16 +242,6 @@ def validate(cfg: TrainConfig) -> None:
                          f"{a.target_std}")
 
 
-@dataclass(frozen=True)
-class Resolved:
-    """A config resolved once at an entry point (`resolve`): checked, with its canonical task
-    name, its physics backend and its three priors built."""
-    cfg: TrainConfig
-    task: str
-    impl: str
-    priors: dict  # {"policy", "value", "success"}
-
-
 def build_priors(cfg: TrainConfig) -> dict:
     """The config's three priors by name: {"policy", "value", "success"}. Their `params` are
     pytree leaves (corruption and noise rates, value scale, weights), so runs whose prior
@@ -254,16 +262,11 @@ def build_priors(cfg: TrainConfig) -> dict:
     return out
 
 
-def resolve(cfg: TrainConfig | Resolved) -> Resolved:
-    """`validate`, then the task name, backend (`mjx_envs.default_impl()` when impl is None)
-    and priors, once; a Resolved passes through unchanged."""
-    import mjx_envs
-
-    if isinstance(cfg, Resolved):
-        return cfg
+def resolve(cfg: TrainConfig) -> dict:
+    """`validate`, then `build_priors`: the config checked and its priors built, what
+    `make_train` does first (and a sweep's planning, before any program exists)."""
     validate(cfg)
-    return Resolved(cfg=cfg, task=mjx_envs.canonical_task(cfg.task),
-                    impl=cfg.impl or mjx_envs.default_impl(cfg.obs_type), priors=build_priors(cfg))
+    return build_priors(cfg)
 
 
 # fields renamed since config.json files were first written: old name -> today's

@@ -17,7 +17,7 @@ import time
 import jax
 
 from fac_jax import loop
-from fac_jax.config import TrainConfig, resolve
+from fac_jax.config import TrainConfig
 from fac_jax.loggers import check_wandb, open_loggers
 from fac_jax.progress import Progress, sub_chunk
 from fac_jax.run_files import (config_json, eval_key, eval_schedule, plot_success, plot_terms,
@@ -38,17 +38,17 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
     bar (default: when stdout is a terminal); with `progress`, each evaluation is printed as
     a JSON line (`json_lines`, default: when stdout is not a terminal) or a short line.
     `wandb`: also log the evaluation rows to Weights & Biases (`fac_jax.loggers`)."""
-    res = resolve(cfg)
     if envs is not None and resume:
         raise ValueError("--resume with given envs: a stateful (host) env cannot be restored "
                          "from a checkpoint")
     if wandb:
         check_wandb()
-    ckpt = _prepare_out(cfg, out, resume)
     # one run's unbatched program: on a 2-core CPU it compiles ~12 s sooner than the same run
     # vmapped as a sweep runs it (`make_train(cfg, runs=1)`), and computes the same up to
-    # float rounding; the host loop's rows get a runs axis of one
-    trainer = make_train(res, envs=envs)
+    # float rounding; the host loop's rows get a runs axis of one. Built before `out` is
+    # touched: a bad config is an error with no folder written
+    trainer = make_train(cfg, envs=envs)
+    ckpt = _prepare_out(cfg, out, resume)
     per_iter = trainer.frames_per_iteration
     chunk, total = eval_schedule(cfg, per_iter)
     sub = sub_chunk(chunk)  # progress between evaluations, one compiled program

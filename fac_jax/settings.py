@@ -2,7 +2,8 @@
 `fac sweep`, `fac bench train`, the experiment scripts): a config field is a flag generated
 from `fac_jax.config.TrainConfig` (`--agent.hidden-dim 256`, parsed by tyro) or a `--set
 agent.hidden_dim=256` item (the spelling of grid files); two settings of one field that
-disagree are an error naming both. Nothing here loads JAX, MuJoCo or Warp.
+disagree are an error naming both. Nothing here loads JAX, MuJoCo or Warp, and nothing here
+checks the values (`fac_jax.config.validate` does, as `make_train` does first).
 
     p = argparse.ArgumentParser(); add_set_argument(p); args, rest = p.parse_known_args()
     cfg = settle(TrainConfig(task="door-open"), rest, args.set, prog="my-script")
@@ -78,8 +79,8 @@ def overrides(rest: list[str], sets: list[str], base: C.TrainConfig, prog: str,
 
 def settle(base: C.TrainConfig, rest: list[str], sets: list[str], prog: str,
            description: str | None = None) -> C.TrainConfig:
-    """`base` with a command line's config flags and `--set` items applied, validated: the
-    config an entry point runs (ValueError on bad input, before anything compiles)."""
-    cfg = C.replace_paths(base, overrides(rest, sets, base, prog, description))
-    C.validate(cfg)
-    return cfg
+    """`base` with a command line's config flags and `--set` items applied: the config an
+    entry point runs. An unknown field, a value of the wrong type or two settings that
+    disagree is a ValueError; the values themselves are checked where the config is used
+    (`make_train`, or `fac_jax.config.validate`)."""
+    return C.replace_paths(base, overrides(rest, sets, base, prog, description))

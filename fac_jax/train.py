@@ -29,7 +29,7 @@ import priors
 from mjx_envs.vec import any_over_copies
 from fac_jax import buffers, losses
 from fac_jax.agent import AgentState, HParams, Networks, update
-from fac_jax.config import Resolved, TrainConfig, resolve
+from fac_jax.config import TrainConfig, resolve
 from fac_jax.warmup import collect_prior_demos, pretrain_actor
 
 __all__ = ["Setup", "Sizes", "TrainState", "Trainer", "make_train", "run_memory_bytes"]
@@ -116,11 +116,11 @@ class Trainer:
         return iter((self.init, self.iterate, self.evaluate))
 
 
-
-def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=None,
+def make_train(cfg: TrainConfig, runs: int | None = None, *, envs=None,
                lazy_resets: bool = True) -> Trainer:
-    """The run of `cfg` (a TrainConfig, or one `fac_jax.config.resolve` returned) as pure
-    functions: see `Trainer`.
+    """The run of `cfg` as pure functions: see `Trainer`. The config is checked and its
+    priors built first (`fac_jax.config.resolve`: a ValueError names a bad field before
+    anything is built); anything but a TrainConfig is a TypeError.
 
     `runs=None`: one run's functions, unbatched, to compose with your own transforms (a vmap
     of them resets envs on every step: lax.cond under vmap becomes a select).
@@ -134,20 +134,22 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
     `envs`: optional (train_env, eval_env) `BatchedEnv`s with batch sizes `num_envs`,
     `eval_episodes`, e.g. a host env (one run: `runs=None`); default:
     `mjx_envs.make_vec` of the task."""
-    res = resolve(cfg)
-    cfg = res.cfg
+    if not isinstance(cfg, TrainConfig):
+        raise TypeError(f"make_train takes a fac_jax.config.TrainConfig, got "
+                        f"{type(cfg).__name__}")
+    built = resolve(cfg)
     if runs is not None and runs < 1:
         raise ValueError(f"runs must be >= 1 (or None: one unbatched run), got {runs}")
     if envs is not None and runs is not None:
         raise ValueError(f"runs={runs} with given envs: they hold one run's envs (a host env "
                          "cannot be vmapped); pass runs=None, or no envs and make_train builds "
                          "all runs' worlds")
-    venv, eval_env = (_envs(res, runs, lazy_resets) if envs is None
+    venv, eval_env = (_envs(cfg, runs, lazy_resets) if envs is None
                       else _check_envs(cfg, envs))
-    su = Setup(cfg=cfg, nets=Networks(cfg.agent, cfg.obs_type == "pixels",
-                                      vmapped_runs=runs is not None),
-               venv=venv, eval_env=eval_env, priors=res.priors, sizes=Sizes.of(cfg, venv),
-               task_id=venv.task_id)
+    nets = Networks(cfg.agent, cfg.obs_type == "pixels", venv.action_size,
+                    vmapped_runs=runs is not None)
+    su = Setup(cfg=cfg, nets=nets, venv=venv, eval_env=eval_env, priors=built,
+               sizes=Sizes.of(cfg, venv), task_id=venv.task_id)
 
     def init(key, hparams: HParams | None = None, prior_params: dict | None = None):
         return init_state(su, key, hparams, prior_params)
@@ -166,11 +168,10 @@ def make_train(cfg: TrainConfig | Resolved, runs: int | None = None, *, envs=Non
                    evaluate=jax.vmap(evaluate_), setup=su)
 
 
-def _envs(res: Resolved, runs: int | None, lazy_resets: bool):
-    cfg = res.cfg
-    kw = dict(obs_type=cfg.obs_type, impl=res.impl, action_repeat=cfg.action_repeat,
+def _envs(cfg: TrainConfig, runs: int | None, lazy_resets: bool):
+    kw = dict(obs_type=cfg.obs_type, impl=cfg.impl, action_repeat=cfg.action_repeat,
               frame_stack=cfg.frame_stack, lazy_reset=runs is None or lazy_resets)
-    return tuple(mjx_envs.make_vec(res.task, n, max_worlds=n * (runs or 1), **kw)
+    return tuple(mjx_envs.make_vec(cfg.task, n, max_worlds=n * (runs or 1), **kw)
                  for n in (cfg.num_envs, cfg.eval_episodes))
 
 
@@ -381,7 +382,7 @@ def evaluate(su: Setup, ts: TrainState, key):
     return {"eval_success_rate": won.mean(), "eval_return": ret.mean()}
 
 
-def run_memory_bytes(cfg: TrainConfig | Resolved) -> dict:
+def run_memory_bytes(cfg: TrainConfig) -> dict:
     """Device memory one run needs, estimated before anything compiles: its TrainState exactly
     (shapes from `jax.eval_shape(init)`: replay frames stored once as uint8, the success
     buffer, networks, optimizer and env states) plus the update's working set, taken as 8
@@ -392,5 +393,5 @@ def run_memory_bytes(cfg: TrainConfig | Resolved) -> dict:
     state = sum(int(np.prod(x.shape)) * x.dtype.itemsize for x in jax.tree.leaves(shapes)
                 if hasattr(x, "dtype") and not jax.dtypes.issubdtype(x.dtype, jax.dtypes.prng_key))
     obs = shapes.env_state.obs.shape[1:]  # one env's observation
-    work = 8 * trainer.setup.cfg.agent.batch_size * int(np.prod(obs)) * 4
+    work = 8 * cfg.agent.batch_size * int(np.prod(obs)) * 4
     return {"state_bytes": state, "work_bytes": work, "total_bytes": state + work}

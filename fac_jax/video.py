@@ -38,7 +38,7 @@ def rollout_frames(cfg: TrainConfig, agent, size: int = 256, episodes: int = 4,
                             action_repeat=cfg.action_repeat,
                             frame_stack=cfg.frame_stack, impl=cfg.impl)
     camera = Renderer(env.task_env, episodes, size=size)
-    nets = Networks(cfg.agent, cfg.obs_type == "pixels")
+    nets = Networks(cfg.agent, cfg.obs_type == "pixels", env.action_size)
     steps = env.episode_steps
 
     def body(c, _):

@@ -14,9 +14,10 @@ from __future__ import annotations
 
 import importlib
 
-from mjx_envs.names import (ACTION_SIZE, IMPLS, MT10, OBS_TYPES, OBS_SIZE, PAPER_TASKS, TASK_IDS,
-                            MT10_EXTRA, TASK_SETS, TASKS, canonical_task, check_choice, default_impl,
-                            expand_tasks, task_entry, task_id)
+from mjx_envs.names import (ACTION_REPEAT, ACTION_SIZE, FRAME_STACK, IMPLS, MT10, MT10_EXTRA,
+                            OBS_SIZE, OBS_TYPES, PAPER_TASKS, TASK_IDS, TASK_SETS, TASKS,
+                            canonical_task, check_choice, default_impl, expand_tasks,
+                            task_entry, task_id)
 from mjx_envs.registry import REGISTRY, TaskEntry, env_class
 
 # Loaded on first use, so that `import mjx_envs` (and a command line checking its input)
@@ -51,12 +52,13 @@ def make(task: str, *, obs_type: str = "state", impl: str | None = None, **overr
     return env
 
 
-def make_vec(task: str, num_envs: int, *, obs_type: str = "state", action_repeat: int = 2,
-             frame_stack: int = 3, horizon: int | None = None, impl: str | None = None,
-             lazy_reset: bool = True, **overrides):
-    """`num_envs` envs of `task` in the paper's training setting (action repeat 2, 3 stacked
-    84x84 frames for pixels, the task's horizon in env steps: its registry entry's, 125, 150
-    or 175), auto-reset. frame_stack only applies to pixels. Resets are computed
+def make_vec(task: str, num_envs: int, *, obs_type: str = "state",
+             action_repeat: int = ACTION_REPEAT, frame_stack: int = FRAME_STACK,
+             horizon: int | None = None, impl: str | None = None, lazy_reset: bool = True,
+             **overrides):
+    """`num_envs` envs of `task` in the paper's training setting (action repeat ACTION_REPEAT,
+    FRAME_STACK stacked 84x84 frames for pixels, the task's horizon in env steps: its registry
+    entry's, 125, 150 or 175), auto-reset. frame_stack only applies to pixels. Resets are computed
     only on steps where an env finished, under a `jax.vmap` of the VecEnv (runs, seeds) where
     an env of any copy did; lazy_reset=False computes them every step. Vmapped over R copies
     on Warp, pass `max_worlds=R * num_envs` (Warp's buffers are sized for that many worlds)."""
@@ -89,6 +91,6 @@ def brax_env(task: str, action_repeat: int = 1, **make_kwargs):
 
 __all__ = ["TASKS", "PAPER_TASKS", "MT10", "MT10_EXTRA", "TASK_IDS", "TASK_SETS", "expand_tasks",
            "OBS_TYPES", "IMPLS", "task_id", "task_entry", "REGISTRY", "TaskEntry", "env_class",
-           "OBS_SIZE", "ACTION_SIZE",
+           "OBS_SIZE", "ACTION_SIZE", "ACTION_REPEAT", "FRAME_STACK",
            "make", "make_vec", "brax_env", "State", "TaskSpec", "FrankaTaskEnv", "VecEnv",
            "BatchedEnv", "episode_steps", "canonical_task", "check_choice", "default_impl"]

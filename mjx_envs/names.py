@@ -27,6 +27,9 @@ OBS_TYPES = ("state", "pixels")
 # "cpu": MuJoCo's C engine (mjx_envs.cpu); "jax", "warp": MJX's backends
 IMPLS = ("cpu", "jax", "warp")
 ACTION_SIZE = 4
+# the paper's training setting: each action held for 2 env steps; 3 stacked frames (pixels)
+ACTION_REPEAT = 2
+FRAME_STACK = 3
 DEFAULT_TASK = "drawer-close"  # every command's and config's default task
 OBS_SIZE = 39
 

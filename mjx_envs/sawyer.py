@@ -44,6 +44,7 @@ from jax.experimental import io_callback
 
 from mjx_envs.base import DIVERGENCE_QVEL, METRIC_KEYS, OBS_SIZE, State
 from mjx_envs.batched import EpisodeSizes
+from mjx_envs.names import ACTION_REPEAT, FRAME_STACK
 from mjx_envs.vec import check_step_inputs
 from mjx_envs.wrappers import episode_stats
 
@@ -301,8 +302,9 @@ class SawyerVecEnv(EpisodeSizes):
         self._host.close()
 
 
-def make_sawyer_vec(task: str, num_envs: int, *, action_repeat: int = 2, horizon: int | None = None,
-                  seed: int = 0, obs_type: str = "state", frame_stack: int = 3) -> SawyerVecEnv:
+def make_sawyer_vec(task: str, num_envs: int, *, action_repeat: int = ACTION_REPEAT,
+                    horizon: int | None = None, seed: int = 0, obs_type: str = "state",
+                    frame_stack: int = FRAME_STACK) -> SawyerVecEnv:
     """`num_envs` original Meta-World Sawyer envs of `task` ("drawer-close" or
     "drawer-close-v3"), VecEnv-compatible and callable inside jit / lax.scan (not vmap).
     `horizon`: env steps per episode (default: the task's, as `make_vec`); `seed`: mixed into

@@ -14,10 +14,10 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+# the paper's training setting, fac_jax.TrainConfig's default: a prior's rate is measured as
+# training acts
+from mjx_envs.names import ACTION_REPEAT
 from priors.rollouts import prior_rollout
-
-# fac_jax.TrainConfig's default: a prior's rate is measured as training acts (a test pins it)
-ACTION_REPEAT = 2
 
 
 def wilson_interval(successes: float, n: int, z: float = 1.96) -> tuple[float, float]:

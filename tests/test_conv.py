@@ -12,6 +12,7 @@ from jax import lax
 from fac_jax.conv import (EVERYWHERE, GPU_FORMS, _grads_canonical, _grads_patches, _space_to_depth,
                           conv_general_dilated, make_conv)
 from fac_jax.networks import Encoder
+from mjx_envs.names import ACTION_SIZE
 
 NHWC = ("NHWC", "HWIO", "NHWC")
 
@@ -140,7 +141,8 @@ def test_agent_networks_batch_vmapped_runs_with_im2col_and_loop_them_otherwise()
 
     images = jax.random.randint(jax.random.key(5), (2, 3, 20, 20, 9), 0, 255,
                                 dtype=jnp.int32).astype(jnp.uint8)
-    nets = {f: Networks(AgentConfig(encoder_conv=f), pixels=True, vmapped_runs=True)
+    nets = {f: Networks(AgentConfig(encoder_conv=f), pixels=True, action_dim=ACTION_SIZE,
+                          vmapped_runs=True)
             for f in ("autodiff", "im2col")}
     params = jax.vmap(lambda k: nets["im2col"].encoder.init(k, images[0]))(
         jax.random.split(jax.random.key(6), 2))

@@ -17,6 +17,7 @@ import pytest
 from fac_jax import AgentConfig, TrainConfig, make_train, preset
 from fac_jax import config as C
 from fac_jax import runner
+from mjx_envs.names import ACTION_SIZE
 
 TINY = TrainConfig(task="drawer-open", num_envs=2, seed_frames=8, replay_size=400,
                    eval_episodes=2, success_buffer_episodes=4, frames=48, eval_every_frames=24,
@@ -211,7 +212,7 @@ def test_warmup_pretrains_the_actor_on_successful_prior_demos():
 
     cfg = train_config("drqv2-warmup")
     assert cfg.agent.pretrain_demos == 10 and cfg.agent.beta == 0.0
-    nets = Networks(TINY.agent, pixels=False)
+    nets = Networks(TINY.agent, pixels=False, action_dim=ACTION_SIZE)
     agent = nets.init(jax.random.key(0), jax.numpy.zeros(39), HParams.from_config(TINY.agent))
     rng = np.random.default_rng(0)
     obs = jax.numpy.asarray(rng.uniform(-1, 1, (6 * 10, 39)), jax.numpy.float32)

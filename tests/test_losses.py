@@ -15,6 +15,7 @@ from fac_jax import losses
 from fac_jax.agent import HParams, Networks, update
 from fac_jax.config import AgentConfig
 from fac_jax.networks import random_shift
+from mjx_envs.names import ACTION_SIZE
 
 # ---- the equations ----
 
@@ -133,7 +134,7 @@ STD = 0.4
 def _setup(pixels):
     """Tiny agent (pixels: 16x16x9, a 32-feature encoder) with plain SGD, so a step is
     -lr * gradient; its target critic differs from its critic."""
-    nets = Networks(CFG, pixels)
+    nets = Networks(CFG, pixels, ACTION_SIZE)
     nets.optimizer = optax.inject_hyperparams(optax.sgd)(learning_rate=1e-2)
     hp = HParams.from_config(CFG).replace(lr=jnp.float32(1e-2))
     ex = jnp.zeros((16, 16, 9), jnp.uint8) if pixels else jnp.zeros(39)
@@ -248,7 +249,7 @@ def test_target_std_sets_the_td_target_noise_and_zero_bootstraps_at_the_mean_act
     h_next = batch["next_obs"]  # state obs: the encoder is the identity
 
     def target_mean(target_std, key):
-        n = Networks(dataclasses.replace(CFG, target_std=target_std), False)
+        n = Networks(dataclasses.replace(CFG, target_std=target_std), False, ACTION_SIZE)
         n.optimizer = nets.optimizer
         _, m = jax.jit(lambda k: update(n, agent, hp, batch, succ, k, STD, 1.0))(key)
         return float(m["target_q"])

@@ -7,6 +7,7 @@ import pytest
 
 from fac_jax.agent import HParams, Networks
 from fac_jax.config import AgentConfig
+from mjx_envs.names import ACTION_SIZE
 
 
 def _gain(w):
@@ -20,7 +21,7 @@ def _gain(w):
                                                          ("relu_gain", 2 ** 0.5, False)])
 def test_initialisation_is_drqv2s_weight_init(init, hidden, trunk_orthogonal):
     cfg = AgentConfig(hidden_dim=64, feature_dim=16, init=init)
-    nets = Networks(cfg, pixels=True)
+    nets = Networks(cfg, pixels=True, action_dim=ACTION_SIZE)
     agent = nets.init(jax.random.key(0), jnp.zeros((84, 84, 9), jnp.uint8),
                       HParams.from_config(cfg))
     for i in range(4):  # convs: orthogonal, the ReLU gain, zero biases (both settings)

@@ -1,4 +1,7 @@
-"""fac_jax.settings: one spelling of config fields for every entry point (no JAX needed)."""
+"""fac_jax.settings: one spelling of config fields for every entry point (no JAX needed); the
+values are checked where the config is used."""
+
+import dataclasses
 
 import pytest
 
@@ -21,14 +24,28 @@ def test_disagreeing_or_bad_settings_fail_before_anything_runs():
         settle(TrainConfig(), ["--agent.hidden-dim", "256"], ["agent.hidden_dim=512"], "t")
     with pytest.raises(ValueError, match="unknown config field"):
         settle(TrainConfig(), [], ["agent.no_such=1"], "t")
-    with pytest.raises(ValueError, match="unknown task"):
-        settle(TrainConfig(), ["--task", "nope"], [], "t")
     with pytest.raises(SystemExit):  # tyro: an unknown flag
         settle(TrainConfig(), ["--agent.no-such", "1"], [], "t")
     with pytest.raises(ValueError, match="--obs is now --obs-type"):  # a renamed field
         settle(TrainConfig(), ["--obs", "pixels"], [], "t")
     with pytest.raises(ValueError, match="'obs'; it is now 'obs_type'"):
         settle(TrainConfig(), [], ["obs=pixels"], "t")
+
+
+def test_settle_sets_values_and_their_use_checks_them(tmp_path, capsys):
+    """settle applies a value as given; `fac train` checks it (make_train, first) before
+    anything is built or compiled, and before the run's folder is made."""
+    from fac_jax import cli
+    from fac_jax.train import make_train
+
+    assert settle(TrainConfig(), ["--task", "nope"], [], "t").task == "nope"
+    out = tmp_path / "run"
+    assert cli.main(["train", "--task", "nope", "--no-video", "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("fac train: error: unknown task 'nope'") and "\n" not in err, err
+    assert not out.exists()
+    with pytest.raises(TypeError, match="make_train takes a fac_jax.config.TrainConfig"):
+        make_train(dataclasses.asdict(TrainConfig()))
 
 
 @pytest.mark.parametrize("script", ["eval_probe", "lazy_reset_bench", "determinism"])

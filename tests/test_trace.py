@@ -7,6 +7,7 @@ import jax
 
 from fac_jax.agent import HParams, Networks, update
 from fac_jax.trace import hlo_op_names, scope_part, summarize_trace
+from mjx_envs.names import ACTION_SIZE
 
 from tests.test_update import CFG, _batch
 
@@ -23,7 +24,7 @@ def test_scope_part_takes_the_innermost_scope_and_the_backward_pass():
 def _update_hlo():
     hp = HParams.from_config(CFG)
     batch, succ = _batch(jax.random.key(1))
-    nets = Networks(CFG, pixels=True)
+    nets = Networks(CFG, pixels=True, action_dim=ACTION_SIZE)
     agent = nets.init(jax.random.key(0), batch["obs"][0], hp)
     f = jax.jit(lambda ag, bt, sc, k: update(nets, ag, hp, bt, sc, k, 0.2, 1.0))
     return f.lower(agent, batch, succ, jax.random.key(2)).compile().as_text()

@@ -9,6 +9,7 @@ import numpy as np
 from fac_jax.agent import HParams, Networks, update
 from fac_jax.config import AgentConfig
 from fac_jax.networks import random_shift
+from mjx_envs.names import ACTION_SIZE
 
 CFG = AgentConfig(hidden_dim=32, feature_dim=8, batch_size=4)
 
@@ -27,8 +28,9 @@ def _batch(key, b=4):
 def test_bfloat16_encoder_keeps_float32_params_and_close_features():
     hp = HParams.from_config(CFG)
     batch, succ = _batch(jax.random.key(1))
-    f32 = Networks(CFG, pixels=True)
-    b16 = Networks(dataclasses.replace(CFG, encoder_dtype="bfloat16"), pixels=True)
+    f32 = Networks(CFG, pixels=True, action_dim=ACTION_SIZE)
+    b16 = Networks(dataclasses.replace(CFG, encoder_dtype="bfloat16"), pixels=True,
+                   action_dim=ACTION_SIZE)
     agent = f32.init(jax.random.key(0), batch["obs"][0], hp)
     h32 = f32.features(agent, batch["obs"])
     h16 = b16.features(agent, batch["obs"])  # same float32 parameters, bf16 convolutions
@@ -67,7 +69,7 @@ def test_the_shifted_pixel_batches_are_materialized_before_the_encoder():
     hp = HParams.from_config(CFG)
     batch, succ = _batch(jax.random.key(1))
     for pixels in (True, False):
-        nets = Networks(CFG, pixels=pixels)
+        nets = Networks(CFG, pixels=pixels, action_dim=ACTION_SIZE)
         if not pixels:
             batch = {**batch, "obs": jnp.zeros((4, 39)), "next_obs": jnp.zeros((4, 39))}
             succ = {**succ, "obs": jnp.zeros((4, 39))}

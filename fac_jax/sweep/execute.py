@@ -26,8 +26,8 @@ from fac_jax.sweep.programs import Program, Run
 from fac_jax import loop, run_files
 from fac_jax import methods as M
 from fac_jax.agent import HParams
+from fac_jax.config import TrainConfig
 from fac_jax.progress import Progress, sub_chunk
-from fac_jax.config import resolve
 from fac_jax.train import make_train, run_memory_bytes
 
 AXIS = "runs"
@@ -84,11 +84,10 @@ def device_memory_bytes(device) -> int:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
-def runs_that_fit(cfg, mesh: Mesh, fraction: float = 0.8) -> int:
+def runs_that_fit(cfg: TrainConfig, mesh: Mesh, fraction: float = 0.8) -> int:
     """How many runs of `cfg` the mesh's devices hold together, from `run_memory_bytes` and
     `fraction` of each device's memory; a run that fits no device alone is a clear error."""
-    res = resolve(cfg)
-    cfg, need = res.cfg, run_memory_bytes(res)
+    need = run_memory_bytes(cfg)
     have = fraction * device_memory_bytes(mesh.devices.flat[0])
     per_device = int(have // need["total_bytes"])
     if per_device < 1:
@@ -104,7 +103,7 @@ def runs_that_fit(cfg, mesh: Mesh, fraction: float = 0.8) -> int:
 def run_prior_params(run: Run) -> dict:
     """This run's prior params (its rates, scale, weights), for a program built from another
     run's config with the same `prior_signature`."""
-    return {k: p.params for k, p in run.resolved.priors.items()}
+    return {k: p.params for k, p in run.priors.items()}
 
 
 def _finite(tree) -> np.ndarray:
@@ -196,7 +195,7 @@ def train_program(prog: Program, out: str, mesh: Mesh, *, progress: bool = True,
 
 def _programs(run0, mesh, local, padded, put, evaluate_only):
     """-> (init, `loop.Chunks`), each sharded over the mesh (`evaluate_only`: no chunks)."""
-    trainer = make_train(run0.resolved, runs=local)
+    trainer = make_train(run0.cfg, runs=local)
     per_iter = trainer.frames_per_iteration
     chunk, total = run_files.eval_schedule(run0.cfg, per_iter)
     if evaluate_only:

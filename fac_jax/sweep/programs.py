@@ -35,8 +35,9 @@ class Run:
     seed: int
     cfg: C.TrainConfig
     own: Any = None  # an own-folder method's own config (Brax's: fac_jax.brax_train.BraxConfig)
-    # cfg resolved once (fac_jax.config.resolve: backend, built priors), for every later step
-    resolved: Any = dataclasses.field(default=None, compare=False, repr=False)
+    # cfg's priors, built once (fac_jax.config.resolve): {"policy", "value", "success"}; their
+    # `prior_signature` groups runs, their params go to the program of another run's cfg
+    priors: dict | None = dataclasses.field(default=None, compare=False, repr=False)
 
 
 @dataclass(frozen=True)
@@ -101,7 +102,7 @@ def _variant_runs(grid: Grid, v: Variant, method: M.Method, task: str, frames: i
     over = {**grid.base, **v.overrides, **v.by_obs.get(obs, {}), **extra,
             "task": task, "frames": frames}
     cfg = C.replace_paths(base, {k: x for k, x in over.items() if k not in own})
-    res = C.resolve(cfg)
+    built = C.resolve(cfg)
     if cfg.obs_type not in method.obs_types:
         return []
     runs = []
@@ -109,7 +110,7 @@ def _variant_runs(grid: Grid, v: Variant, method: M.Method, task: str, frames: i
         c = dataclasses.replace(cfg, seed=cfg.seed + s)
         mine = M.entry(method.own_config)(c, own) if method.own_config else None
         runs.append(Run(f"{task}--{_slug(v.name)}--s{c.seed}", task, v.name, method.name,
-                        c.seed, c, mine, dataclasses.replace(res, cfg=c)))
+                        c.seed, c, mine, built))
     return runs
 
 
@@ -134,7 +135,7 @@ def structure(run: Run) -> str:
     numbers inside prior specs (see `prior_signature`)."""
     d = dataclasses.asdict(run.cfg)
     d.pop("seed")
-    d["prior"] = prior_signature(run.resolved.priors)
+    d["prior"] = prior_signature(run.priors)
     static_lr = run.cfg.agent.pretrain_demos > 0  # BC pre-training reads lr statically
     for f in HPARAM_FIELDS:
         if not (f == "lr" and static_lr):
@@ -144,7 +145,7 @@ def structure(run: Run) -> str:
 
 def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
           ) -> list[Program]:
-    """Programs of at most max_runs runs each, in first-seen order. `runs_that_fit(resolved)`, if
+    """Programs of at most max_runs runs each, in first-seen order. `runs_that_fit(cfg)`, if
     given, caps a structure's programs at the runs its devices hold in memory (all
     `devices` together)."""
     if max_runs < 1:
@@ -157,7 +158,7 @@ def group(runs: list[Run], max_runs: int, devices: int = 1, runs_that_fit=None
         if M.get(rs[0].method).runs == M.OWN_FOLDER:
             cap = 1  # its own trainer runs one run
         else:
-            cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].resolved))
+            cap = max_runs if runs_that_fit is None else min(max_runs, runs_that_fit(rs[0].cfg))
         for i in range(0, len(rs), cap):
             part = tuple(rs[i:i + cap])
             programs.append(renamed(Program("", part[0].method, part)))
