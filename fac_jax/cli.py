@@ -15,7 +15,7 @@ import json
 import os
 import sys
 
-from fac_jax.config import TrainConfig
+from fac_jax import config as C
 from fac_jax.progress import format_summary, json_output
 from fac_jax.settings import FIELDS_HELP
 from mjx_envs.names import DEFAULT_TASK
@@ -53,7 +53,6 @@ def _bench_env(args) -> int:
 
 
 def _bench_train(args) -> int:
-    from fac_jax import config as C
     from fac_jax import methods as M
     from fac_jax.settings import overrides
 
@@ -124,7 +123,7 @@ def _sweep(args) -> int:
     try:
         grid = load_grid(args.grid)
         expand_tasks(args.tasks or ())  # set names expand; unknown names fail here
-        over = overrides(args.rest, args.set, TrainConfig(), "fac sweep")
+        over = overrides(args.rest, args.set, C.TrainConfig(), "fac sweep")
         check_fixed(grid, args.frames, over)
         select = program_range(args.program)
         quiet_warp(args)
@@ -225,7 +224,7 @@ def _add_bench(sub) -> None:
     bt.add_argument("--obs-type", choices=("state", "pixels"), default=None,
                     help="default: the method's (state)")
     bt.add_argument("--num-envs", type=int, default=None,
-                    help=f"default {TrainConfig.num_envs}")
+                    help=f"default {C.TrainConfig.num_envs}")
     bt.add_argument("--impl", choices=IMPLS, default=None,
                     help="physics backend (default: mjx_envs.default_impl())")
     bt.add_argument("--runs", type=int, nargs="*", default=[1],
@@ -248,7 +247,6 @@ def _add_demo(sub) -> None:
 
 
 def _train(argv: list[str], verbose: bool) -> int:
-    from fac_jax import config as C
     from fac_jax import methods as M
     from fac_jax import settings as S
 
@@ -285,7 +283,6 @@ def _train(argv: list[str], verbose: bool) -> int:
 def train_run(method, known, rest: list[str]) -> int:
     """`fac train [--method NAME] [--preset NAME] [config flags]`: one run of a method that
     trains a TrainConfig (FAC, DrQ-v2), into its folder; resumable."""
-    from fac_jax import config as C
     from fac_jax import methods as M
     from fac_jax import settings as S
 

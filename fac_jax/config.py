@@ -93,11 +93,12 @@ ENCODER_CONVS = ("autodiff", "s2d", "patches", "im2col")
 class RunConfig:
     """What every trainer's run states (FAC's `TrainConfig`, Brax's `BraxConfig` inherit it):
     the task, the physics backend (None: `mjx_envs.default_impl()`), the action repeat, the
-    frame budget and the evaluation schedule, the seed."""
+    frame budget (100k frames: DrQ-v2's and the paper's) and the evaluation schedule, the
+    seed."""
     task: str = DEFAULT_TASK
     impl: str | None = None
     action_repeat: int = ACTION_REPEAT
-    frames: int = 100_000  # env steps (agent steps x action repeat), as DrQ-v2 and the paper
+    frames: int = 100_000  # env steps (agent steps x action repeat)
     eval_every_frames: int = 10_000
     eval_episodes: int = 10
     seed: int = 1

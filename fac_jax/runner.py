@@ -43,10 +43,8 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
                          "from a checkpoint")
     if wandb:
         check_wandb()
-    # one run's unbatched program: on a 2-core CPU it compiles ~12 s sooner than the same run
-    # vmapped as a sweep runs it (`make_train(cfg, runs=1)`), and computes the same up to
-    # float rounding; the host loop's rows get a runs axis of one. Built before `out` is
-    # touched: a bad config is an error with no folder written
+    # one run's unbatched program (it compiles sooner than `make_train(cfg, runs=1)` and
+    # computes the same up to float rounding), made before `out` is: a bad config writes nothing
     trainer = make_train(cfg, envs=envs)
     ckpt = _prepare_out(cfg, out, resume)
     per_iter = trainer.frames_per_iteration
