@@ -70,8 +70,8 @@ class BraxConfig(RunConfig):
     sac: SACConfig = field(default_factory=SACConfig)
 
 
-# `fac train --method brax-ppo|brax-sac`'s budget where no flag sets it (in a sweep a Brax run
-# takes its TrainConfig's: `from_train_config`): PPO wants more frames than FAC's default
+# `fac train --method brax-ppo|brax-sac`'s frames and evaluation interval where no flag sets
+# them (a sweep's Brax runs take their TrainConfig's: `from_train_config`)
 STANDALONE_BUDGET = {"frames": 1_000_000, "eval_every_frames": 50_000}
 
 

@@ -222,7 +222,7 @@ def _add_bench(sub) -> None:
     bt.add_argument("--preset", default="fac", help="FAC's config preset")
     bt.add_argument("--task", default=None, help=f"default {DEFAULT_TASK}")
     bt.add_argument("--obs-type", choices=("state", "pixels"), default=None,
-                    help="default: the method's (state)")
+                    help=f"default: the method's ({C.TrainConfig.obs_type})")
     bt.add_argument("--num-envs", type=int, default=None,
                     help=f"default {C.TrainConfig.num_envs}")
     bt.add_argument("--impl", choices=IMPLS, default=None,

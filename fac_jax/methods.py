@@ -36,8 +36,9 @@ class Method:
     # sweeps only
     cli: str | None = None
     # own-folder methods: fn(cfg, overrides) -> the run's own config (from its TrainConfig's
-    # task, frames, seed, evaluation), and fn(own) -> its config.json text; `own_fields` are
-    # the heads of the dotted overrides that set the own config ("ppo" for "ppo.num_envs")
+    # RunConfig fields: task, frames, seed, evaluation, ...), and fn(own) -> its config.json
+    # text; `own_fields` are the heads of the dotted overrides that set the own config ("ppo"
+    # for "ppo.num_envs")
     own_config: str | None = None
     config_json: str | None = None
     own_fields: tuple[str, ...] = ()

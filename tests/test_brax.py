@@ -71,6 +71,26 @@ def test_brax_config_errors_name_the_field():
     assert cli.main(["train", "--method", "brax-ppo", "--task", "hammer-time"]) == 2
 
 
+def test_a_brax_run_takes_its_train_configs_run_fields(capsys):
+    """A sweep's Brax run: every RunConfig field from the run's TrainConfig; `fac train
+    --method brax-*` alone: Brax's own budget where no flag sets it."""
+    import dataclasses
+
+    from fac_jax.brax_train import STANDALONE_BUDGET, from_train_config
+    from fac_jax.config import RunConfig, TrainConfig
+
+    cfg = TrainConfig(task="door-open", impl="cpu", action_repeat=1, frames=512,
+                      eval_every_frames=256, eval_episodes=2, seed=7)
+    b = from_train_config(cfg, "sac", {"sac.num_envs": 4})
+    for f in dataclasses.fields(RunConfig):
+        assert getattr(b, f.name) == getattr(cfg, f.name), f.name
+    assert (b.algo, b.sac.num_envs) == ("sac", 4)
+    with pytest.raises(SystemExit):
+        cli.main(["train", "--method", "brax-ppo", "--help"])
+    shown = " ".join(capsys.readouterr().out.replace("│", " ").split())  # tyro's boxes unwrapped
+    assert all(f"(default: {n})" in shown for n in STANDALONE_BUDGET.values()), shown
+
+
 TINY_PPO = {"ppo.num_envs": 8, "ppo.batch_size": 8, "ppo.num_minibatches": 2,
             "ppo.unroll_length": 4, "ppo.policy_hidden": (16,), "ppo.value_hidden": (16,)}
 TINY_SAC = {"sac.num_envs": 4, "sac.batch_size": 16, "sac.grad_updates_per_step": 2,
