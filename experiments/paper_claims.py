@@ -91,6 +91,8 @@ BASELINES = Source(("baselines-state/summary-fac-drqv2-drawer-close.csv",
 CPU_NOISE = Source(("cpu/policy-noise",), "summary", "e686b23", "2026-12-14T19:21", hidden=256)
 CPU_NOISE_DOOR = Source(("cpu/door-open/policy-noise",), "summary", "1ad5db0",
                         "2026-12-14T22:23", hidden=256)
+STATE_MAIN = Source(("gpu/h100-2026-12-24/state/main",), "summary", "bee0816",
+                    "2026-12-24T19:50", policy="weak", value="VIP (state)")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -105,8 +107,10 @@ MAIN = (
               Evidence(STABILITY, "solves", (FAC,), STAB),
               Evidence(HAMMER, "solves", ("FAC",), ("hammer",)),
               Evidence(PIXELS, "solves", ("FAC",), ("drawer-close", "door-open")),
+              Evidence(STATE_MAIN, "solves", ("FAC",), ("drawer-open",),
+                       note="the state `main` grid's first task"),
               Evidence(None, setting="pixels, `weak` policy prior (alone: the table below), "
-                       "oracle value (no pixel VIP here), ground-truth success, 3 seeds",
+                       "pixel VIP value, ground-truth success, 3 seeds",
                        command="fac sweep main --set obs_type=pixels")), tasks=SEVEN),
     Claim("fac-1h", "FAC's 100k frames take about an hour of training (1h11m17s on average)",
           "Sec. 1, App. A.4; pixels, one RTX 3090", (
@@ -121,6 +125,7 @@ MAIN = (
           "slower than FAC", "Sec. 4.2, Fig. 6; pixels, 1M frames", (
               Evidence(BASELINES, "slower", ("FAC (expert)", "DrQ-v2"),
                        ("drawer-close", "door-open")),
+              Evidence(STATE_MAIN, "slower", ("FAC", "DrQ-v2"), ("drawer-open",)),
               Evidence(None, command="fac sweep main")), priors_matter=False),
     Claim("drqv2-warmup", "DrQ-v2 warmed up with 10 prior demos improves on DrQ-v2 but stays "
           "behind FAC", "Sec. 4.2, Fig. 7; pixels", (

@@ -2,7 +2,7 @@
 ("expert+invert(0.2)", "oracle(0.5)", "noisy(0.017,0.099)", "learned:PATH") into a prior;
 `register_policy/register_value/register_success` add names. The shipped weights
 (`priors/weights/`) go by name: the `distilled` policy, the `learned` success classifier, the
-`vip-state` value (and `vip`, on pixels, once `vip.msgpack` is there), the `weak` policy's
+`vip-state` and `vip` (pixels) values, the `weak` policy's
 calibration."""
 
 from __future__ import annotations

@@ -379,22 +379,28 @@ def test_shipped_weights_go_by_name():
     assert door.reads == "state"  # experiments/grids/prior_ablation_vip.py's, door-open only
     with pytest.raises(ValueError, match="no goal for drawer-close"):
         make_value("vip:" + weights_path("vip-state-door-open.msgpack"), "drawer-close")
-    if not os.path.isfile(weights_path("vip.msgpack")):
-        with pytest.raises(ValueError, match="no shipped 'vip' weights.*priors.vip --obs-type "
-                           "pixels --out PATH. and pass vip:PATH"):
-            make_value("vip", "drawer-close")
+    pix = make_value("vip", "drawer-close")  # the shipped pixel VIP: the paper's 8 tasks
+    assert pix.reads == "pixels"
+    with pytest.raises(ValueError, match="no goal for reach"):
+        make_value("vip", "reach")
+
+
+def test_a_missing_shipped_weights_file_names_its_training_command(tmp_path, monkeypatch):
+    import priors
+
+    monkeypatch.setattr(priors, "WEIGHTS", str(tmp_path))  # a checkout without the weights
+    with pytest.raises(ValueError, match="no shipped 'vip' weights.*priors.vip --obs-type "
+                       "pixels --out PATH. and pass vip:PATH"):
+        priors.make_value("vip", "drawer-close")
 
 
 def test_fac_train_without_the_pixel_vip_weights_fails_in_one_line(tmp_path, monkeypatch, capsys):
-    """`fac train --prior.value vip` without priors/weights/vip.msgpack: exit 2 and one line
-    naming the training command, when the config is resolved (no env, no compile)."""
-    import os
-
+    """`fac train --prior.value vip` where priors/weights/vip.msgpack is missing: exit 2 and one
+    line naming the training command, when the config is resolved (no env, no compile)."""
+    import priors
     from fac_jax import cli
-    from priors import weights_path
 
-    if os.path.isfile(weights_path("vip.msgpack")):
-        pytest.skip("the pixel vip ships")
+    monkeypatch.setattr(priors, "WEIGHTS", str(tmp_path / "weights"))  # none shipped
     monkeypatch.chdir(tmp_path)
     assert cli.main(["train", "--prior.value", "vip", "--frames", "1000"]) == 2
     err = capsys.readouterr().err.strip()

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The VIP value prior trained on prior rollouts of the paper's eight tasks, for any machine with
-# an NVIDIA GPU (a CPU runs it too, the pixel fit slowly):
+# an NVIDIA GPU or a CPU (the shipped pixel fit: 12 minutes on 2 cores, docs/results.md):
 #
 #   bash experiments/gpu/vip.sh RESULTS_DIR
 #
