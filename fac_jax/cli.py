@@ -98,27 +98,6 @@ def _demo(args) -> int:
     return 0
 
 
-def program_selection(text: str | None) -> tuple[int, ...] | None:
-    """`--program K` -> (K,); `A:B` -> programs A..B-1; items joined by commas ("0:5,11,5:11")
-    -> their programs in the order given."""
-    if text is None:
-        return None
-    picked: list[int] = []
-    for item in text.split(","):
-        parts = item.split(":")
-        try:
-            start, stop = (int(parts[0]), int(parts[0]) + 1) if len(parts) == 1 else map(int, parts)
-        except ValueError:
-            raise ValueError(f"--program takes K, A:B (programs A..B-1) or a comma list of them, "
-                             f"got {text!r}") from None
-        if start < 0 or stop <= start:
-            raise ValueError(f"--program takes K >= 0 or A:B with 0 <= A < B, got {item!r}")
-        picked += range(start, stop)
-    if len(set(picked)) < len(picked):
-        raise ValueError(f"--program names a program twice: {text!r}")
-    return tuple(picked)
-
-
 def _sweep(args) -> int:
     from fac_jax import gpu_capture
     from fac_jax.settings import overrides
@@ -132,11 +111,11 @@ def _sweep(args) -> int:
         expand_tasks(args.tasks or ())  # set names expand; unknown names fail here
         over = overrides(args.rest, args.set, C.TrainConfig(), "fac sweep")
         check_fixed(grid, args.frames, over)
-        select = program_selection(args.program)
         quiet_warp(args)
         from fac_jax.sweep import processes, run_grid
-        from fac_jax.sweep.run import list_programs
+        from fac_jax.sweep.run import list_programs, program_selection
 
+        select = program_selection(args.program)
         processes.initialize(args.coordinator, args.num_processes, args.process_id,
                              auto=args.distributed)
         out_dir = args.out or os.path.join("sweeps", os.path.basename(args.grid))

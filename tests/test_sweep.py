@@ -340,7 +340,7 @@ def test_main_grids_fac_values_with_vip_on_what_it_sees_and_drqv2_keeps_its_mlps
 
 
 def test_program_selection_keeps_the_order_given_and_checks_every_index():
-    from fac_jax.cli import program_selection
+    from fac_jax.sweep.run import program_selection
     from fac_jax.sweep.run import check_select
 
     assert program_selection(None) is None

@@ -126,6 +126,27 @@ def pending(prog: Program, out: str) -> Program | None:
     return renamed(Program(prog.id, prog.method, left)) if left else None
 
 
+def program_selection(text: str | None) -> tuple[int, ...] | None:
+    """`--program K` -> (K,); `A:B` -> programs A..B-1; items joined by commas ("0:5,11,5:11")
+    -> their programs in the order given."""
+    if text is None:
+        return None
+    picked: list[int] = []
+    for item in text.split(","):
+        parts = item.split(":")
+        try:
+            start, stop = (int(parts[0]), int(parts[0]) + 1) if len(parts) == 1 else map(int, parts)
+        except ValueError:
+            raise ValueError(f"--program takes K, A:B (programs A..B-1) or a comma list of them, "
+                             f"got {text!r}") from None
+        if start < 0 or stop <= start:
+            raise ValueError(f"--program takes K >= 0 or A:B with 0 <= A < B, got {item!r}")
+        picked += range(start, stop)
+    if len(set(picked)) < len(picked):
+        raise ValueError(f"--program names a program twice: {text!r}")
+    return tuple(picked)
+
+
 def check_select(select: tuple[int, ...] | None, n: int) -> tuple[int, ...]:
     """The indices of the programs to run (all n without `select`); an index outside 0..n-1
     is a clear error."""
