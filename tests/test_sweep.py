@@ -350,3 +350,27 @@ def test_program_selection_keeps_the_order_given_and_checks_every_index():
     assert check_select((2, 0), 3) == (2, 0)
     with pytest.raises(ValueError, match="--program 3: this sweep has 3 programs"):
         check_select((0, 3), 3)
+
+
+def test_a_sweeps_memory_estimates_are_kept_so_later_processes_plan_alike(tmp_path, monkeypatch):
+    """The first process of a sweep keeps its per-structure memory estimates in the sweep's
+    folder; a later one (a `--program K` process) plans the same programs from them without
+    tracing `init` again, and a config it has not seen is estimated."""
+    from fac_jax.sweep import execute
+    from fac_jax.sweep.execute import MEMORY_FILE, make_mesh
+    from fac_jax.sweep.run import plan
+
+    runs, mesh = expand(load_grid(GRID)), make_mesh(None)
+    first = plan(runs, mesh, 64, str(tmp_path), write=True)
+    kept = json.loads((tmp_path / MEMORY_FILE).read_text())
+    assert len(kept) == 2 and all(v["total_bytes"] > 0 for v in kept.values())
+
+    def traced(cfg):
+        raise AssertionError("traced init again")
+
+    monkeypatch.setattr(execute, "run_memory_bytes", traced)
+    again = plan(runs, mesh, 64, str(tmp_path))
+    assert [(p.id, [r.name for r in p.runs]) for p in again] == \
+        [(p.id, [r.name for r in p.runs]) for p in first]
+    with pytest.raises(AssertionError, match="traced init again"):
+        plan(runs, mesh, 64, str(tmp_path / "other"))  # nothing kept there

@@ -11,6 +11,7 @@ program on its local devices (`fac_jax.sweep.processes`), so every array stays a
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import sys
@@ -84,10 +85,40 @@ def device_memory_bytes(device) -> int:
     return os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
 
 
-def runs_that_fit(cfg: TrainConfig, mesh: Mesh, fraction: float = 0.8) -> int:
-    """How many runs of `cfg` the mesh's devices hold together, from `run_memory_bytes` and
-    `fraction` of each device's memory; a run that fits no device alone is a clear error."""
-    need = run_memory_bytes(cfg)
+MEMORY_FILE = "run-memory.json"  # in a sweep's folder: run_memory_bytes by config
+
+
+def memory_estimates(out: str | None, write: bool = False):
+    """`run_memory_bytes`, remembered by config in out/MEMORY_FILE (`write`: add the new ones):
+    every later process of the same sweep reads them instead of tracing `init` again (seconds
+    per structure, paid by each one-program process), and so plans the same programs."""
+    path = os.path.join(out, MEMORY_FILE) if out else None
+    known = {}
+    if path and os.path.isfile(path):
+        with open(path) as f:
+            known = json.load(f)
+
+    def memory(cfg: TrainConfig) -> dict:
+        # the backend too: env states differ in size between the C engine and Warp
+        text = run_files.config_json(cfg) + jax.default_backend()
+        key = hashlib.sha1(text.encode()).hexdigest()
+        if key not in known:
+            known[key] = run_memory_bytes(cfg)
+            if path and write:
+                with open(path + ".tmp", "w") as f:
+                    json.dump(known, f, indent=1, sort_keys=True)
+                os.replace(path + ".tmp", path)
+        return known[key]
+
+    return memory
+
+
+def runs_that_fit(cfg: TrainConfig, mesh: Mesh, fraction: float = 0.8,
+                  memory=run_memory_bytes) -> int:
+    """How many runs of `cfg` the mesh's devices hold together, from `memory(cfg)`
+    (`run_memory_bytes` or its `memory_estimates`) and `fraction` of each device's memory; a
+    run that fits no device alone is a clear error."""
+    need = memory(cfg)
     have = fraction * device_memory_bytes(mesh.devices.flat[0])
     per_device = int(have // need["total_bytes"])
     if per_device < 1:

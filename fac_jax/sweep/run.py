@@ -12,8 +12,8 @@ import jax
 
 from fac_jax.progress import format_sweep_done, format_sweep_plan, json_output
 from fac_jax.sweep import processes
-from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, plot_runs, run_program,
-                                   runs_that_fit)
+from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, memory_estimates,
+                                   plot_runs, run_program, runs_that_fit)
 from fac_jax.sweep.grids import Grid, load_grid
 from fac_jax.sweep.programs import Program, Run, expand, group, renamed, share
 from fac_jax.sweep.report import collect, plot, write_report, write_summary
@@ -48,7 +48,7 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     processes.check_shared_out(out)
     check_run_dirs(out, runs)
     mesh = make_mesh(devices)
-    every = plan(runs, mesh, max_runs_per_program)
+    every = plan(runs, mesh, max_runs_per_program, out, write=index == 0)
     chosen = check_select(select, len(every))
     programs = [p for p in (pending(every[k], out) for k in chosen) if p is not None]
     todo = [r for p in programs for r in p.runs]
@@ -107,14 +107,17 @@ def program_label(prog: Program, k: int, n: int) -> str:
     return f"program {k + 1}/{n}, {len(prog.runs)} runs"
 
 
-def plan(runs: list[Run], mesh, max_runs_per_program: int) -> list[Program]:
+def plan(runs: list[Run], mesh, max_runs_per_program: int, out: str | None = None,
+         write: bool = False) -> list[Program]:
     """Every program of the grid's runs, finished or not, in a fixed order: an index names
-    the same program in every later call on the same `--out` (`select`, `--program K`)."""
+    the same program in every later call on the same `--out` (`select`, `--program K`).
+    Memory estimates are read from `out` and, with `write`, kept there (`memory_estimates`)."""
     count = jax.process_count()
+    memory = memory_estimates(out, write)
     # max_runs is per process; each process takes its share of every program
     # programs no larger than the devices hold (estimated per structure, before any compile)
     return group(runs, max_runs_per_program * count, devices=mesh.devices.size * count,
-                 runs_that_fit=lambda cfg: runs_that_fit(cfg, mesh) * count)
+                 runs_that_fit=lambda cfg: runs_that_fit(cfg, mesh, memory=memory) * count)
 
 
 def pending(prog: Program, out: str) -> Program | None:
@@ -167,7 +170,7 @@ def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None =
     g = load_grid(grid) if isinstance(grid, str) else grid
     runs = expand(g, tasks, seeds, frames, overrides)
     check_run_dirs(out, runs)
-    every = plan(runs, make_mesh(devices), max_runs_per_program)
+    every = plan(runs, make_mesh(devices), max_runs_per_program, out)
     rows = [{"index": i, "id": p.id, "method": p.method, "runs": len(p.runs),
              "missing": sum(not is_done(out, r) for r in p.runs)} for i, p in enumerate(every)]
     return {"sweep": g.name, "programs": len(rows),
