@@ -43,10 +43,11 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
                          "from a checkpoint")
     if wandb:
         check_wandb()
+    ckpt = _check_out(cfg, out, resume)  # before any env is built
     # one run's unbatched program (it compiles sooner than `make_train(cfg, runs=1)` and
     # computes the same up to float rounding), made before `out` is: a bad config writes nothing
     trainer = make_train(cfg, envs=envs)
-    ckpt = _prepare_out(cfg, out, resume)
+    _write_config(cfg, out)
     per_iter = trainer.frames_per_iteration
     chunk, total = eval_schedule(cfg, per_iter)
     sub = sub_chunk(chunk)  # progress between evaluations, one compiled program
@@ -88,24 +89,24 @@ def train_to_dir(cfg: TrainConfig, out: str, *, resume: bool = False, video: boo
     return rows
 
 
-def _prepare_out(cfg: TrainConfig, out: str, resume: bool) -> str:
-    """Creates `out` with config.json, after checking it against a run already there
-    (--resume needs the same config and a checkpoint; without it, no run may be there).
-    -> the checkpoint's path."""
-    os.makedirs(out, exist_ok=True)
-    cfg_path = os.path.join(out, "config.json")
-    cfg_json = config_json(cfg)
+def _check_out(cfg: TrainConfig, out: str, resume: bool) -> str:
+    """Checks `out` against a run already there (--resume needs the same config and a
+    checkpoint; without it, no run may be there); writes nothing. -> the checkpoint's path."""
     ckpt = os.path.join(out, "checkpoint.npz")
     if resume:
         if not os.path.exists(ckpt):
             raise FileNotFoundError(f"--resume: no checkpoint in {out}")
-        if not same_config(cfg_path, cfg_json):
-            raise ValueError(f"--resume: {cfg_path} differs from this config")
+        if not same_config(os.path.join(out, "config.json"), config_json(cfg)):
+            raise ValueError(f"--resume: {out}/config.json differs from this config")
     elif os.path.exists(ckpt):
         raise FileExistsError(f"{out} holds a run; pass --resume or choose another --out")
-    with open(cfg_path, "w") as f:
-        f.write(cfg_json)
     return ckpt
+
+
+def _write_config(cfg: TrainConfig, out: str) -> None:
+    os.makedirs(out, exist_ok=True)
+    with open(os.path.join(out, "config.json"), "w") as f:
+        f.write(config_json(cfg))
 
 
 def summary(rows: list[dict], out: str) -> dict:

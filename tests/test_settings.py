@@ -79,3 +79,21 @@ def test_a_run_config_written_by_older_code_still_matches(tmp_path):
     path.write_text(other)
     assert same_config(str(path), other)
     assert not same_config(str(path), json.dumps({"algo": "ppo", "num_timesteps": 200}))
+
+
+def test_an_occupied_out_or_a_resume_without_checkpoint_fails_before_any_env(tmp_path,
+                                                                            monkeypatch):
+    """`fac train` into a folder that holds a run (or --resume of one without a checkpoint)
+    is refused before `make_train` builds envs, and leaves the folder as it was."""
+    from fac_jax import runner
+
+    def built(*a, **k):
+        raise AssertionError("make_train ran")
+
+    monkeypatch.setattr(runner, "make_train", built)
+    (tmp_path / "checkpoint.npz").write_bytes(b"x")
+    with pytest.raises(FileExistsError, match="holds a run; pass --resume"):
+        runner.train_to_dir(TrainConfig(), str(tmp_path))
+    with pytest.raises(FileNotFoundError, match="--resume: no checkpoint"):
+        runner.train_to_dir(TrainConfig(), str(tmp_path / "new"), resume=True)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.npz"]
