@@ -23,6 +23,8 @@ import jax
 import jax.numpy as jnp
 from jax import lax
 
+from priors.learned import blocks
+
 _NHWC = ("NHWC", "HWIO", "NHWC")
 
 
@@ -57,16 +59,14 @@ def _space_to_depth(x, w, strides):
     """A 3x3 stride-2 VALID convolution as a 2x2 stride-1 one on 2x2 blocks of pixels (4x the
     channels) with the kernel zero-padded to 4x4: the same sums, a form cuDNN runs with its
     stride-1 kernels. Other shapes go to `_forward`."""
-    (kh, kw), (n, h, wd, c) = w.shape[:2], x.shape
+    (kh, kw), (h, wd, c) = w.shape[:2], x.shape[1:]
     if strides != (2, 2) or (kh, kw) != (3, 3):
         return _forward(x, w, strides)
     ho, wo = (h - kh) // 2 + 1, (wd - kw) // 2 + 1
     he, we = 2 * ho + 2, 2 * wo + 2  # the last row / column read only zero taps
     x = jnp.pad(x[:, :he, :we], ((0, 0), (0, he - min(h, he)), (0, we - min(wd, we)), (0, 0)))
-    xs = x.reshape(n, he // 2, 2, we // 2, 2, c).transpose(0, 1, 3, 2, 4, 5)
     ws = jnp.pad(w, ((0, 1), (0, 1), (0, 0), (0, 0))).reshape(2, 2, 2, 2, c, -1)
-    return _forward(xs.reshape(n, he // 2, we // 2, 4 * c),
-                    ws.transpose(0, 2, 1, 3, 4, 5).reshape(2, 2, 4 * c, -1), (1, 1))
+    return _forward(blocks(x, 2), ws.transpose(0, 2, 1, 3, 4, 5).reshape(2, 2, 4 * c, -1), (1, 1))
 
 
 def _grads_patches(strides, x, w, g):

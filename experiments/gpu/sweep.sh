@@ -4,8 +4,8 @@
 #   bash experiments/gpu/sweep.sh RESULTS_DIR GRID [fac sweep args...]
 #
 # Runs `fac sweep GRID` into SWEEP_DIR (default RESULTS_DIR/sweeps/GRID) one program per process
-# (`--program K`, the paper's methods first; finished programs are skipped; ONE_PROCESS=1: all
-# in one process, below): in one process a pixel sweep died at its fourth program's compile on an H200 (CUDA graph capture,
+# (`--program K`, the paper's methods first; finished programs are skipped): in one process a
+# pixel sweep died at its fourth program's compile on an H200 (CUDA graph capture,
 # docs/limits.md), and a fresh process ran that program. TIME_LIMIT (seconds, default none)
 # bounds the whole loop: each process gets the time left and stops at a checkpoint; running
 # the same command again resumes. Each process writes summary.csv, the figure and report.md of
@@ -38,13 +38,6 @@ todo = [p for p in json.loads(sys.argv[1])["list"] if p["missing"]]
 print(*(p["index"] for p in sorted(todo, key=lambda p: p["method"].startswith("brax"))))' "$plan") || {
   echo "sweep $name: no program list (see $log) $(date -u +%FT%T)" | tee -a "$log"; exit 2; }
 echo "sweep $name: programs to run: ${todo:-none} $(date -u +%FT%T)" | tee -a "$log"
-# ONE_PROCESS=1: every program in one process, in the order above, with fac_jax.gpu_capture's
-# fix on (FAC_GPU_CAPTURE_FIX=1 unless set): a process's start and Warp's module loads are paid
-# once instead of per program
-if [[ ${ONE_PROCESS:-} == 1 && -n $todo ]]; then
-  export FAC_GPU_CAPTURE_FIX=${FAC_GPU_CAPTURE_FIX:-1}
-  todo=$(echo "$todo" | tr ' ' ',')
-fi
 rc=0
 for k in ${todo:-all}; do  # "all": nothing missing; one call (no compile) writes the outputs
   limit=()
