@@ -115,7 +115,9 @@ def _sweep(args) -> int:
         from fac_jax.sweep import processes, run_grid
         from fac_jax.sweep.run import list_programs, program_selection
 
-        select = program_selection(args.program)
+        if args.outputs_only and (args.program or args.list_programs):
+            raise ValueError("--outputs-only runs no program: drop --program/--list-programs")
+        select = () if args.outputs_only else program_selection(args.program)
         processes.initialize(args.coordinator, args.num_processes, args.process_id,
                              auto=args.distributed)
         out_dir = args.out or os.path.join("sweeps", os.path.basename(args.grid))
@@ -176,6 +178,9 @@ def _add_sweep(sub) -> None:
     sw.add_argument("--list-programs", action="store_true",
                     help="print the grid's programs (index, id, runs, missing) as one JSON "
                          "line and exit; compiles nothing")
+    sw.add_argument("--outputs-only", action="store_true",
+                    help="write summary.csv, the figure and report.md of the runs finished "
+                         "so far and exit; runs and compiles nothing")
     mh = sw.add_argument_group("multi-process (jax.distributed; --out on a shared filesystem)")
     mh.add_argument("--coordinator", default=None, metavar="HOST:PORT",
                     help="process 0's address, the same on every process")

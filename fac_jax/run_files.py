@@ -27,6 +27,16 @@ CSV_FIELDS = ("frames", "eval_success_rate", "eval_return", "wall_time_s", "trai
               "prior_success", "std", "success_buffer", "success_buffer_fill", "diverged")
 
 
+def replace_file(path: str, write, mode: str = "w", **open_kw) -> None:
+    """Writes through `write(f)` into a temporary file of this process, then moves it onto
+    `path`: a reader, or another process writing the same file at once (a sweep's programs
+    run side by side), never sees it half written."""
+    tmp = f"{path}.{os.getpid()}.tmp"
+    with open(tmp, mode, **open_kw) as f:
+        write(f)
+    os.replace(tmp, path)
+
+
 def save_checkpoint(path: str, ts, iteration: int, wall: float) -> None:
     """Writes beside the previous checkpoint, then replaces it (a kill mid-save keeps the
     previous one), unless the disk cannot hold both: then the previous one goes first."""
@@ -139,13 +149,13 @@ def _number(v: str):
 
 
 def write_rows(path, rows):
-    tmp = path + ".tmp"
-    with open(tmp, "w", newline="") as f:
+    def write(f):
         w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
         w.writeheader()
         for r in rows:
             w.writerow({k: r.get(k) for k in CSV_FIELDS})
-    os.replace(tmp, path)
+
+    replace_file(path, write, newline="")
 
 
 def _figure(**kw):

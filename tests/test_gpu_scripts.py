@@ -1,8 +1,10 @@
-"""experiments/gpu/paper.sh: the queue of the paper's sweeps, checked without a GPU."""
+"""experiments/gpu/paper.sh (the queue of the paper's sweeps) and sweep.sh (its programs, one
+process each, PARALLEL at once), checked without a GPU."""
 
 import os
 import shlex
 import subprocess
+import sys
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SCRIPT = os.path.join(ROOT, "experiments", "gpu", "paper.sh")
@@ -51,3 +53,59 @@ def test_every_state_sweep_of_the_paper_queue_expands_to_valid_configs(tmp_path)
         runs = expand(BUILTIN[grid], tasks=tasks, frames=frames)
         assert {r.task for r in runs} == set(tasks), name
         assert all(r.cfg.frames == (frames or 100_000) for r in runs), name
+
+
+# stands in for `python -m fac_jax.cli sweep` in sweep.sh: lists three programs (the second a
+# Brax baseline), logs each program's start and end, exits with FAKE_RC_<K> (default 0)
+FAKE = r"""#!/usr/bin/env bash
+[[ $1 == -m ]] || exec "$REAL_PYTHON" "$@"
+args=" $* "
+if [[ $args == *" --list-programs "* ]]; then
+  echo '{"list": [{"index": 0, "method": "fac", "missing": 1},
+    {"index": 1, "method": "brax-ppo", "missing": 1}, {"index": 2, "method": "drqv2",
+    "missing": 1}, {"index": 3, "method": "fac", "missing": 0}]}' | tr -d '\n'; echo; exit 0
+fi
+if [[ $args == *" --outputs-only "* ]]; then echo "outputs" >> "$FAKE_LOG"; exit 0; fi
+k=${args##* --program }; k=${k%% *}
+echo "start $k ${XLA_PYTHON_CLIENT_MEM_FRACTION:-none}" >> "$FAKE_LOG"
+sleep "${FAKE_SLEEP:-1}"; echo "end $k" >> "$FAKE_LOG"
+rc=FAKE_RC_$k; exit "${!rc:-0}"
+"""
+
+
+def _pool(tmp_path, **env):
+    bin_ = tmp_path / "bin"
+    bin_.mkdir(exist_ok=True)
+    (bin_ / "python").write_text(FAKE)
+    (bin_ / "python").chmod(0o755)
+    log = tmp_path / "fake.log"
+    log.write_text("")
+    r = subprocess.run(["bash", os.path.join(ROOT, "experiments", "gpu", "sweep.sh"),
+                        str(tmp_path / "res"), "main", "--tasks", "drawer-open"],
+                       capture_output=True, text=True,
+                       env=os.environ | {"PATH": f"{bin_}:{os.environ['PATH']}",
+                                         "REAL_PYTHON": sys.executable,
+                                         "FAKE_LOG": str(log)} | env)
+    return r, log.read_text().splitlines()
+
+
+def test_sweep_runs_parallel_programs_brax_last_then_the_outputs_once(tmp_path):
+    r, log = _pool(tmp_path, PARALLEL="2")
+    assert r.returncode == 0, r.stderr
+    # 0 and 2 (the paper's methods) start side by side, each with its share of the memory;
+    # the Brax program (1) starts when one of them ends
+    assert sorted(log[:2]) == ["start 0 0.45", "start 2 0.45"], log
+    assert log.index("start 1 0.45") > min(log.index("end 0"), log.index("end 2"))
+    assert log[-1] == "outputs" and log.count("outputs") == 1
+    assert "programs to run: 0 2 1" in r.stdout
+
+
+def test_sweep_stops_at_a_time_limit_and_goes_on_after_a_crash(tmp_path):
+    r, log = _pool(tmp_path, FAKE_RC_0="3")  # one at a time: program 0 stops at its limit
+    assert r.returncode == 3 and log == ["start 0 none", "end 0"], log
+    r, log = _pool(tmp_path, FAKE_RC_0="1")  # a crash: the next programs still run
+    assert r.returncode == 1 and [x for x in log if x.startswith("start")] == [
+        "start 0 none", "start 2 none", "start 1 none"], log
+    assert "outputs" not in log  # one process at a time writes its outputs itself
+    r, log = _pool(tmp_path, PARALLEL="0")
+    assert r.returncode == 2 and "PARALLEL takes a count >= 1" in r.stderr and log == []

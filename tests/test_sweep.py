@@ -304,6 +304,27 @@ def test_one_process_per_program_gives_the_one_sweep_runs(tiny_sweep, tmp_path):
                                        rtol=1e-4, atol=1e-6, err_msg=name)
 
 
+def test_outputs_only_rewrites_the_outputs_of_finished_runs_and_runs_nothing(tiny_sweep,
+                                                                            tmp_path, capsys):
+    import shutil
+
+    out = str(tmp_path / "copy")
+    shutil.copytree(tiny_sweep, out)
+    want = _summary(tiny_sweep)
+    for name in ("summary.csv", "report.md", "tiny.png"):
+        os.remove(os.path.join(out, name))
+    runs = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*/*")}
+    assert cli.main(["sweep", GRID, "--out", out, "--outputs-only"]) == 0
+    assert _summary(out) == want
+    assert os.path.exists(os.path.join(out, "tiny.png"))
+    assert "Runs finished: 10 of 10" in open(os.path.join(out, "report.md")).read()
+    assert {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*/*")} == runs
+    assert not glob.glob(f"{out}/*.tmp") and not glob.glob(f"{out}/runs/*/*.tmp")
+    capsys.readouterr()
+    assert cli.main(["sweep", GRID, "--out", out, "--outputs-only", "--program", "0"]) == 2
+    assert "--outputs-only runs no program" in capsys.readouterr().err
+
+
 @pytest.mark.parametrize("bad, says", [("2", "this sweep has 2 programs"),
                                        ("0:3", "this sweep has 2 programs"),
                                        ("1:1", "0 <= A < B"), ("-1", "K >= 0"),

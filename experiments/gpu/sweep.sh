@@ -15,6 +15,10 @@
 # FROM: an earlier sweep folder of the same grid and settings (e.g. one under
 # results/), copied into SWEEP_DIR first when SWEEP_DIR does not exist yet, so
 # its finished runs are skipped and the rest run.
+# PARALLEL=N (default 1): N program processes at once on the same machine, each allowed 0.9/N
+# of a GPU's memory (XLA_PYTHON_CLIENT_MEM_FRACTION, taken as needed); once all are done one `--outputs-only` call
+# writes the outputs of every finished run. Each report's cost section then counts every
+# process's wall time as device time, an upper bound; the log's times give the real rate.
 #   e.g. TIME_LIMIT=540 bash experiments/gpu/sweep.sh gpu-results prior-ablation --seeds 3
 set -u -o pipefail
 results=${1:?usage: sweep.sh RESULTS_DIR GRID [fac sweep args...]}; grid=${2:?grid}; shift 2
@@ -29,6 +33,13 @@ fi
 name=$(basename "$grid" .py)
 log=$results/sweep-$name.log
 end=$(( $(date +%s) + ${TIME_LIMIT:-0} ))
+parallel=${PARALLEL:-1}
+[[ $parallel =~ ^[1-9][0-9]*$ ]] || { echo "PARALLEL takes a count >= 1, got $parallel" >&2; exit 2; }
+if (( parallel > 1 )); then  # the plan below sees the same memory as each program's process
+  export XLA_PYTHON_CLIENT_PREALLOCATE=${XLA_PYTHON_CLIENT_PREALLOCATE:-false}
+  export XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-$(python -c \
+    "print(round(0.9 / $parallel, 3))")}
+fi
 sweep() { (cd "$here" && python -m fac_jax.cli sweep "$grid" --out "$dir" "$@"); }
 plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
 # the programs with missing runs, the paper's methods first and the Brax baselines (not in the
@@ -38,23 +49,47 @@ todo = [p for p in json.loads(sys.argv[1])["list"] if p["missing"]]
 print(*(p["index"] for p in sorted(todo, key=lambda p: p["method"].startswith("brax"))))' "$plan") || {
   echo "sweep $name: no program list (see $log) $(date -u +%FT%T)" | tee -a "$log"; exit 2; }
 echo "sweep $name: programs to run: ${todo:-none} $(date -u +%FT%T)" | tee -a "$log"
-rc=0
+# PARALLEL programs at once, each in its own process (one GPU runs several small programs side by
+# side: each alone leaves it idle between its launches); each takes 0.9/PARALLEL of its memory
+run_one() {  # program K -> its exit status in $status_dir/K
+  local k=$1 left=$2 pick=() limit=(); shift 2
+  [[ $k != all ]] && pick=(--program "$k")
+  [[ -n ${TIME_LIMIT:-} ]] && limit=(--time-limit "$left")
+  sweep "${limit[@]}" --checkpoint-every 60 "${pick[@]}" "$@" 2>>"$log" \
+    | grep --line-buffered '^{' | tee -a "$results/sweep-$name.jsonl"
+  local r=${PIPESTATUS[0]}
+  echo "sweep $name program $k rc=$r $(date -u +%FT%T)" | tee -a "$log"
+  echo "$r" > "$status_dir/$k"
+}
+status_dir=$(mktemp -d)
+rc=0 running=0
+worst() {  # the sweep's exit status from the programs' ones so far: 2 (bad input), 3 (time
+  # limit: rerun resumes), else the first crash's (the next program still runs, in a fresh
+  # process)
+  local f r
+  for f in "$status_dir"/*; do
+    [[ -f $f ]] || continue; r=$(<"$f")
+    if (( r == 2 || r == 3 )); then (( rc == 2 )) || rc=$r
+    elif (( r != 0 && rc == 0 )); then rc=$r; fi
+  done
+}
 for k in ${todo:-all}; do  # "all": nothing missing; one call (no compile) writes the outputs
-  limit=()
+  while (( running >= $parallel )); do wait -n; running=$((running - 1)); done
+  worst; (( rc == 2 || rc == 3 )) && break
+  left=0
   if [[ -n ${TIME_LIMIT:-} ]]; then
     left=$(( end - $(date +%s) - 30 ))
     if (( left < 60 )); then echo "sweep $name: time limit before program $k" | tee -a "$log"
       rc=3; break; fi
-    limit=(--time-limit "$left")
   fi
-  pick=(); [[ $k != all ]] && pick=(--program "$k")
-  sweep "${limit[@]}" --checkpoint-every 60 "${pick[@]}" "$@" 2>>"$log" \
-    | grep --line-buffered '^{' | tee -a "$results/sweep-$name.jsonl"
-  r=${PIPESTATUS[0]}
-  echo "sweep $name program $k rc=$r $(date -u +%FT%T)" | tee -a "$log"
-  (( r == 3 || r == 2 )) && { rc=$r; break; }  # time limit (rerun resumes) / bad input
-  (( r != 0 && rc == 0 )) && rc=$r  # a crash: the next program still runs, in a fresh process
+  run_one "$k" "$left" "$@" &
+  running=$((running + 1))
 done
+wait; worst; rm -rf "$status_dir"
+if (( $parallel > 1 )) && [[ -n $todo ]]; then  # the outputs of every finished run, once
+  sweep --outputs-only "$@" 2>>"$log" | grep --line-buffered '^{' \
+    | tee -a "$results/sweep-$name.jsonl"
+fi
 echo "sweep $name rc=$rc $(date -u +%FT%T)" | tee -a "$log"
 tar -C "$dir" --exclude=programs --exclude=checkpoint.npz -czf "$results/$name.tgz" .
 exit "$rc"

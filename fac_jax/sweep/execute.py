@@ -105,9 +105,8 @@ def memory_estimates(out: str | None, write: bool = False):
         if key not in known:
             known[key] = run_memory_bytes(cfg)
             if path and write:
-                with open(path + ".tmp", "w") as f:
-                    json.dump(known, f, indent=1, sort_keys=True)
-                os.replace(path + ".tmp", path)
+                run_files.replace_file(path, lambda f: json.dump(known, f, indent=1,
+                                                                 sort_keys=True))
         return known[key]
 
     return memory
@@ -269,10 +268,8 @@ def finish(prog: Program, out: str, runs: list[Run], rows: dict, ok, wall: float
                   "process": jax.process_index(), "processes": jax.process_count()}
         if not ok[i]:
             status["why"] = "non-finite agent parameters (diverged)"
-        tmp = os.path.join(run_dir(out, r), "status.json.tmp")
-        with open(tmp, "w") as f:
-            json.dump(status, f, indent=2)
-        os.replace(tmp, os.path.join(run_dir(out, r), "status.json"))
+        run_files.replace_file(os.path.join(run_dir(out, r), "status.json"),
+                               lambda f, s=status: json.dump(s, f, indent=2))
 
 
 def prior_program(prog: Program, out: str, mesh: Mesh, **_) -> bool:

@@ -39,11 +39,13 @@ def collect(out: str, runs: list[Run]) -> list[dict]:
 
 def write_summary(out: str, rows: list[dict]) -> str:
     path = os.path.join(out, "summary.csv")
-    with open(path + ".tmp", "w", newline="") as f:
+
+    def write(f):
         w = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS, extrasaction="ignore")
         w.writeheader()
         w.writerows(rows)
-    os.replace(path + ".tmp", path)
+
+    run_files.replace_file(path, write, newline="")
     return path
 
 
@@ -95,7 +97,8 @@ def plot(out: str, rows: list[dict], name: str, tasks, variants) -> str:
                    ncol=min(len(labels), 2 * cols), fontsize=7, frameon=False)
     fig.tight_layout()
     path = os.path.join(out, f"{name}.png")
-    fig.savefig(path, bbox_inches="tight")
+    run_files.replace_file(path, lambda f: fig.savefig(f, format="png", bbox_inches="tight"),
+                           "wb")
     plt.close(fig)
     return path
 
@@ -146,6 +149,5 @@ def write_report(out: str, rows: list[dict], name: str, description: str, tasks,
                   f"- runs per device-hour: {len(walls) / (device_s / 3600):.1f}",
                   f"- total device time: {device_s / 3600:.2f} device-hours"]
     path = os.path.join(out, "report.md")
-    with open(path, "w") as f:
-        f.write("\n".join(lines) + "\n")
+    run_files.replace_file(path, lambda f: f.write("\n".join(lines) + "\n"))
     return path

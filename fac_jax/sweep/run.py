@@ -10,6 +10,7 @@ from concurrent.futures import ThreadPoolExecutor
 
 import jax
 
+from fac_jax import run_files
 from fac_jax.progress import format_sweep_done, format_sweep_plan, json_output
 from fac_jax.sweep import processes
 from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, memory_estimates,
@@ -178,10 +179,10 @@ def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None =
 
 
 def _write_plan(out, g, runs, count, mesh) -> None:
-    with open(os.path.join(out, "sweep.json"), "w") as f:
-        json.dump({"grid": g.name, "tasks": sorted({r.task for r in runs}), "runs": len(runs),
-                   "processes": count, "devices": [str(d) for d in mesh.devices.flat]}, f,
-                  indent=2)
+    plan_ = {"grid": g.name, "tasks": sorted({r.task for r in runs}), "runs": len(runs),
+             "processes": count, "devices": [str(d) for d in mesh.devices.flat]}
+    run_files.replace_file(os.path.join(out, "sweep.json"),
+                           lambda f: json.dump(plan_, f, indent=2))
 
 
 def _write_outputs(out: str, g: Grid, runs: list[Run]) -> dict:
