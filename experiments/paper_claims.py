@@ -13,6 +13,7 @@ EIGHT = ("drawer-open", "drawer-close", "button-press-topdown", "window-close", 
          "door-unlock", "bin-picking", "hammer")
 SEVEN = tuple(t for t in EIGHT if t != "bin-picking")  # the paper's 100k-frame tasks
 SIX = tuple(t for t in SEVEN if t != "hammer")  # the H100 prior-ablation grid's finished tasks
+FIVE = tuple(t for t in SIX if t != "door-unlock")  # the state main grid's DrQ-v2 warm-up ones
 STAB = ("drawer-close", "door-open", "window-close")
 # App. A.5, Tab. 6: the distilled prior policy's own success per task
 PAPER_PRIOR = {"bin-picking": 0.0, "button-press-topdown": 0.45, "door-open": 0.0,
@@ -91,8 +92,9 @@ BASELINES = Source(("baselines-state/summary-fac-drqv2-drawer-close.csv",
 CPU_NOISE = Source(("cpu/policy-noise",), "summary", "e686b23", "2026-12-14T19:21", hidden=256)
 CPU_NOISE_DOOR = Source(("cpu/door-open/policy-noise",), "summary", "1ad5db0",
                         "2026-12-14T22:23", hidden=256)
-STATE_MAIN = Source(("gpu/h100-2026-12-24/state/main",), "summary", "bee0816",
+STATE_MAIN = Source(("gpu/h100-2026-12-24/state/main",), "summary", "bee0816/5361c60",
                     "2026-12-24T19:50", policy="weak", value="VIP (state)")
+PIXEL_MAIN_CMD = "fac sweep main --set obs_type=pixels"
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -107,11 +109,11 @@ MAIN = (
               Evidence(STABILITY, "solves", (FAC,), STAB),
               Evidence(HAMMER, "solves", ("FAC",), ("hammer",)),
               Evidence(PIXELS, "solves", ("FAC",), ("drawer-close", "door-open")),
-              Evidence(STATE_MAIN, "solves", ("FAC",), ("drawer-open",),
-                       note="the state `main` grid's first task"),
+              Evidence(STATE_MAIN, "solves", ("FAC",), SIX,
+                       note="the state `main` grid; hammer not run yet"),
               Evidence(None, setting="pixels, `weak` policy prior (alone: the table below), "
                        "pixel VIP value, ground-truth success, 3 seeds",
-                       command="fac sweep main --set obs_type=pixels")), tasks=SEVEN),
+                       command=PIXEL_MAIN_CMD)), tasks=SEVEN),
     Claim("fac-1h", "FAC's 100k frames take about an hour of training (1h11m17s on average)",
           "Sec. 1, App. A.4; pixels, one RTX 3090", (
               Evidence(PIXELS, "wall_under", ("FAC",), ("drawer-close", "door-open"),
@@ -125,11 +127,15 @@ MAIN = (
           "slower than FAC", "Sec. 4.2, Fig. 6; pixels, 1M frames", (
               Evidence(BASELINES, "slower", ("FAC (expert)", "DrQ-v2"),
                        ("drawer-close", "door-open")),
-              Evidence(STATE_MAIN, "slower", ("FAC", "DrQ-v2"), ("drawer-open",)),
-              Evidence(None, command="fac sweep main")), priors_matter=False),
+              Evidence(STATE_MAIN, "slower", ("FAC", "DrQ-v2"), SIX),
+              Evidence(None, command=PIXEL_MAIN_CMD)), priors_matter=False),
     Claim("drqv2-warmup", "DrQ-v2 warmed up with 10 prior demos improves on DrQ-v2 but stays "
           "behind FAC", "Sec. 4.2, Fig. 7; pixels", (
-              Evidence(None, command="fac sweep main"),)),
+              Evidence(STATE_MAIN, "below", ("DrQ-v2 warm-up", "DrQ-v2"), FIVE, need="most",
+                       note="DrQ-v2 warm-up vs DrQ-v2, mean success over the run"),
+              Evidence(STATE_MAIN, "below", ("FAC", "DrQ-v2 warm-up"), FIVE,
+                       note="FAC vs DrQ-v2 warm-up, mean success over the run"),
+              Evidence(None, command=PIXEL_MAIN_CMD))),
     Claim("r3m-vip", "DrQ-v2 with R3M or VIP backbones does worse than DrQ-v2",
           "Sec. 4.2, Fig. 6; pixels, dense reward", (
               Evidence(None, note="no R3M or VIP encoder in fac-jax",
@@ -138,9 +144,8 @@ MAIN = (
           "Sec. 4.2, Fig. 6; the prior 0-45% alone (Tab. 6)", (
               Evidence(STABILITY_NOISY, "far_below", (NOISY,), STAB,
                        prior_alone="expert+discretize+uniform(0.5)"),
-              Evidence(None, setting="state, `weak` policy prior (alone: the table below), "
-                       "oracle value, ground-truth success, 3 seeds",
-                       command="fac sweep main")), tasks=EIGHT),
+              Evidence(STATE_MAIN, "far_below", ("FAC",), SIX, prior_alone="weak"),
+              Evidence(None, command=PIXEL_MAIN_CMD)), tasks=EIGHT),
     Claim("unipi-distilled", "UniPi outperforms the distilled prior on most tasks",
           "Sec. 4.2, Fig. 6; both without interaction", (
               Evidence(None, note="no UniPi here; our distilled prior is fitted to "
@@ -212,7 +217,9 @@ APPENDIX = (
                        command="fac sweep success-only --seeds 3"),)),
     Claim("bc", "BC on 100 prior demos is no better than the prior itself",
           "App. A.5, Tab. 6; the prior 0-45% alone", (
-              Evidence(None, command="fac sweep main"),)),
+              Evidence(STATE_MAIN, "no_better", ("prior policy", "BC (prior demos)"), SIX,
+                       need="most", note="BC vs the prior alone, mean success over the run"),
+              Evidence(None, command=PIXEL_MAIN_CMD)), budget=0),
 )
 SECTIONS = (("Sec. 4.2, Manipulation tasks in Simulations (Fig. 6-7)", MAIN),
             ("Sec. 4.3, Ablation Study in Simulations (Fig. 8)", ABLATIONS),

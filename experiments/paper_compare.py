@@ -84,12 +84,23 @@ def t_highest(stats, ev, rates):
     return _first_against_rest(stats, ev, lambda x, rest: x >= max(rest))
 
 
-def t_similar(stats, ev, rates):
-    """The two variants' mean success over the run within 0.1."""
+def _pair(stats, ev, holds):
+    """Per task, `holds(first variant's mean success over the run, the second's)`; the line
+    gives the second's before the first's."""
     a, b = ev.variants
     cells = [(t, _c(stats, a, t)["auc"], _c(stats, b, t)["auc"]) for t in ev.tasks]
-    return ([abs(x - y) <= 0.1 for _, x, y in cells],
+    return ([holds(x, y) for _, x, y in cells],
             "; ".join(f"{t} {y:.2f} vs {x:.2f}" for t, x, y in cells))
+
+
+def t_similar(stats, ev, rates):
+    """The two variants' mean success over the run within 0.1."""
+    return _pair(stats, ev, lambda x, y: abs(x - y) <= 0.1)
+
+
+def t_no_better(stats, ev, rates):
+    """The second variant's mean success over the run at most 0.1 above the first's."""
+    return _pair(stats, ev, lambda x, y: y <= x + 0.1)
 
 
 def t_noisy_solves(stats, ev, rates):
@@ -168,5 +179,5 @@ def t_wall_under(stats, ev, rates):
 
 
 TESTS = {f.__name__[2:]: f for f in (t_solves, t_below, t_lowest, t_highest, t_similar,
-                                     t_noisy_solves, t_invert, t_slower, t_few_solved,
-                                     t_far_below, t_wall_ratio, t_wall_under)}
+                                     t_no_better, t_noisy_solves, t_invert, t_slower,
+                                     t_few_solved, t_far_below, t_wall_ratio, t_wall_under)}

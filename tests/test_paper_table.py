@@ -158,3 +158,12 @@ def test_probe_and_curve_files_become_runs():
     runs = pt.to_runs(curve, "curve", task="door-open")
     assert [(r["variant"], r["seed"], r["curve"][0][0]) for r in runs] == [
         ("clean", 1, 10016), ("invert(0.5)", 1, 10016)]
+
+
+def test_no_better_allows_the_second_variant_at_most_0_1_above_the_first():
+    from experiments.paper_compare import TESTS
+
+    stats = {("prior", "a"): {"auc": 0.3}, ("BC", "a"): {"auc": 0.35},
+             ("prior", "b"): {"auc": 0.3}, ("BC", "b"): {"auc": 0.45}}
+    ev = pc.Evidence(None, "no_better", ("prior", "BC"), ("a", "b"))
+    assert TESTS["no_better"](stats, ev, {}) == ([True, False], "a 0.35 vs 0.30; b 0.45 vs 0.30")

@@ -8,7 +8,9 @@
 # (one process per program) into RESULTS_DIR/ENTRY/ (its sweep folder: RESULTS_DIR/ENTRY/sweeps/,
 # archived as RESULTS_DIR/ENTRY/GRID.tgz). TIME_LIMIT (seconds) bounds the whole call: each
 # entry gets the time left and stops at a checkpoint; the same command again resumes where it
-# stopped. A finished entry leaves RESULTS_DIR/ENTRY/complete and is skipped after. With
+# stopped. PARALLEL=N runs N of an entry's programs side by side (sweep.sh; on one H100 4-5
+# made 202 state runs of 100k frames per hour of sweep time). A finished entry leaves
+# RESULTS_DIR/ENTRY/complete and is skipped after. With
 # DRY_RUN=1 it prints the sweeps it would run and runs nothing.
 # The queue: the five state grids on the seven tasks other than bin-picking at 100k frames, then
 # bin-picking at 1M frames (the paper's budget for it) on state, then the pixel `main` grid on
