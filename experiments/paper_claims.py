@@ -209,7 +209,8 @@ APPENDIX = (
           priors_matter=False),
     Claim("drqv2-2-of-8", "DrQ-v2 solves only 2 of 8 tasks within 200k frames",
           "App. A.4; pixels, dense reward", (
-              Evidence(BASELINES, "few_solved", ("DrQ-v2",), ("drawer-close", "door-open")),),
+              Evidence(BASELINES, "few_solved", ("DrQ-v2",), ("drawer-close", "door-open")),
+              Evidence(STATE_MAIN, "few_solved", ("DrQ-v2",), SIX)),
           budget=200_000, priors_matter=False),
     Claim("success-only", "on the 0/1 success reward alone DrQ-v2*, ALIX* and TACO* fail on "
           "bin-picking and door-open; FAC solves all", "App. A.5, Fig. 13; pixels", (
