@@ -24,7 +24,8 @@ def test_paper_queue_lists_its_sweeps_in_order_skips_finished_and_refuses_unknow
     names = [x.split(":")[0] for x in lines]
     assert names[:5] == ["state-main", "state-prior-ablation", "state-policy-noise",
                          "state-success-noise", "state-success-only"]
-    assert names[-1] == "pixels-main" and len(names) == 11
+    assert names[10:] == ["pixels-main", "pixels-door-open-swaps", "pixels-prior-ablation",
+                          "pixels-policy-noise", "pixels-success-noise"]
     assert all("bin-picking" not in x for x in lines[:5])
     assert all("--tasks bin-picking --frames 1000000" in x for x in lines[5:10])
     os.makedirs(tmp_path / "state-main")
@@ -34,25 +35,29 @@ def test_paper_queue_lists_its_sweeps_in_order_skips_finished_and_refuses_unknow
     assert bad.returncode == 2 and "unknown entry nope" in bad.stderr
 
 
-def test_every_state_sweep_of_the_paper_queue_expands_to_valid_configs(tmp_path):
-    """Each queued state sweep's grid, tasks and frames give valid configs (the priors load)
-    before any GPU time is spent on them."""
-    from fac_jax.sweep import BUILTIN, expand
+def test_every_sweep_of_the_paper_queue_expands_to_valid_configs(tmp_path):
+    """Each queued sweep's grid, tasks, frames and --set give valid configs (the priors load,
+    pixel ones included) before any GPU time is spent on them."""
+    from fac_jax.config import parse_sets
+    from fac_jax.sweep import expand, load_grid
 
     for line in _dry(tmp_path).stdout.splitlines():
         name, cmd = line.split(": ", 1)
-        if not name.startswith("state-"):
-            continue
         args = shlex.split(cmd)[2:]  # fac sweep GRID ...
-        grid, rest = args[0], args[1:]
-        tasks = rest[rest.index("--tasks") + 1:]
+        grid, rest = load_grid(os.path.join(ROOT, args[0]) if args[0].endswith(".py")
+                               else args[0]), args[1:]
+        sets = rest[rest.index("--set") + 1:] if "--set" in rest else []
+        rest = rest[:rest.index("--set")] if "--set" in rest else rest
+        tasks = rest[rest.index("--tasks") + 1:] if "--tasks" in rest else None
         frames = None
-        if "--frames" in tasks:
+        if tasks and "--frames" in tasks:
             frames = int(tasks[tasks.index("--frames") + 1])
             tasks = tasks[:tasks.index("--frames")]
-        runs = expand(BUILTIN[grid], tasks=tasks, frames=frames)
-        assert {r.task for r in runs} == set(tasks), name
-        assert all(r.cfg.frames == (frames or 100_000) for r in runs), name
+        runs = expand(grid, tasks=tasks, frames=frames, extra=parse_sets(sets))
+        assert {r.task for r in runs} == set(tasks or grid.tasks), name
+        assert all(r.cfg.frames == (frames or grid.frames) for r in runs), name
+        if name.startswith("pixels-") and name != "pixels-door-open-swaps":
+            assert {r.cfg.obs_type for r in runs} == {"pixels"}, name
 
 
 # stands in for `python -m fac_jax.cli sweep` in sweep.sh: lists three programs (the second a

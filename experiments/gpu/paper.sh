@@ -14,7 +14,9 @@
 # DRY_RUN=1 it prints the sweeps it would run and runs nothing.
 # The queue: the five state grids on the seven tasks other than bin-picking at 100k frames, then
 # bin-picking at 1M frames (the paper's budget for it) on state, then the pixel `main` grid on
-# the seven. An entry refused as bad input (rc 2, e.g. weights it needs are not shipped) is
+# the seven, door-open's one-at-a-time swaps (experiments/grids/door_open_swaps.py), and the
+# pixel prior-ablation (door-open, window-close), policy-noise and success-noise (drawer-close,
+# door-open) grids. An entry refused as bad input (rc 2, e.g. weights it needs are not shipped) is
 # passed over; any other failure stops the call, and the next call retries that entry.
 set -u -o pipefail
 results=${1:?usage: paper.sh RESULTS_DIR [ENTRY...]}; shift
@@ -35,6 +37,10 @@ add state-policy-noise-bin-picking policy-noise "$bin"
 add state-success-noise-bin-picking success-noise "$bin"
 add state-success-only-bin-picking success-only "$bin"
 add pixels-main main "--tasks $seven --set obs_type=pixels"
+add pixels-door-open-swaps experiments/grids/door_open_swaps.py ""
+add pixels-prior-ablation prior-ablation "--tasks door-open window-close --set obs_type=pixels"
+add pixels-policy-noise policy-noise "--tasks drawer-close door-open --set obs_type=pixels"
+add pixels-success-noise success-noise "--tasks drawer-close door-open --set obs_type=pixels"
 entries=("$@"); (( ${#entries[@]} )) || entries=("${order[@]}")
 for e in "${entries[@]}"; do
   [[ -n ${GRID[$e]:-} ]] || { echo "paper.sh: unknown entry $e; known: ${order[*]}" >&2; exit 2; }
