@@ -108,15 +108,19 @@ def _warm(compiled, ts, cfg: C.TrainConfig):
 
 
 def bench_train(cfg: C.TrainConfig, runs: int = 1, iterations: int = 50,
-                lazy_resets: bool = True) -> dict:
+                lazy_resets: bool = True, before_timing=None) -> dict:
     """Times `iterations` iterations of all envs (after the seed frames, so every iteration
     does its gradient updates) for `runs` runs of one program (`lazy_resets` False: their envs
-    reset on every step)."""
+    reset on every step). `before_timing()`, if given, is called once compiled and warm (e.g.
+    to start processes' timed calls together)."""
     if runs < 1 or iterations < 1:
         raise ValueError(f"runs and iterations must be >= 1, got {runs}, {iterations}")
     cfg = _steady(cfg)
     trainer, compiled, ts, compile_s = _compiled(cfg, runs, iterations, lazy_resets)
     ts = _warm(compiled, ts, cfg)
+    if before_timing is not None:
+        before_timing()
+    start = time.time()
     t0 = time.perf_counter()
     ts, m = compiled(ts)
     jax.block_until_ready(m)
@@ -131,6 +135,7 @@ def bench_train(cfg: C.TrainConfig, runs: int = 1, iterations: int = 50,
             "frames_per_s": frames / run_s, "updates_per_s": updates / run_s,
             "runs_of_100k_frames_per_hour": 3600 * per_run_fps * runs / 100_000,
             "compile_s": compile_s, "timed_iterations": iterations, "timed_updates": updates,
+            "timed_frames": frames, "timed_start_unix": start, "timed_end_unix": start + run_s,
             "resets": "lazy" if lazy_resets or runs == 1 else "every step",
             "device": str(jax.devices()[0].device_kind), "backend": jax.default_backend()}
 

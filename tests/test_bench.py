@@ -55,3 +55,40 @@ def test_bench_train_rejects_bad_input_before_compiling(tmp_path):
     assert cli.main(["bench", "train", "--profile", str(tmp_path), "--profile-runs", "0"]) == 2
     assert not any(tmp_path.iterdir())  # refused before anything was written
     assert cli.main(["bench", "train", "--runs", "1", "0"]) == 2
+
+
+def test_parallel_bench_counts_every_process_over_the_shared_window():
+    from experiments.parallel_bench import aggregate
+
+    a = {"timed_frames": 100, "timed_start_unix": 10.0, "timed_end_unix": 11.0,
+         "frames_per_s": 100.0}
+    b = {"timed_frames": 100, "timed_start_unix": 10.5, "timed_end_unix": 12.0,
+         "frames_per_s": 200 / 3}
+    out = aggregate([a, b])
+    assert out["frames_per_s_total"] == 100.0 and out["window_s"] == 2.0  # 200 frames in 2 s
+    assert out["windows_overlap"] and out["processes"] == 2
+    late = dict(b, timed_start_unix=11.5)  # started after a ended: not side by side
+    assert not aggregate([a, late])["windows_overlap"]
+
+
+def test_parallel_bench_refuses_bad_input_before_any_worker(capsys):
+    from experiments.parallel_bench import main
+
+    assert main(["--processes", "0"]) == 2
+    assert main(["--set", "agent.hidden_dimm=3"]) == 2
+    err = capsys.readouterr().err
+    assert "counts >= 1" in err and "hidden_dimm" in err
+
+
+@pytest.mark.slow
+def test_parallel_bench_times_two_processes_together(capsys):
+    from experiments.parallel_bench import main
+
+    tiny = ["num_envs=2", "eval_episodes=2", "success_buffer_episodes=2", "agent.hidden_dim=16",
+            "agent.feature_dim=8", "agent.batch_size=8"]
+    assert main(["--processes", "2", "--iterations", "3", "--set", *tiny]) == 0
+    import json
+
+    (line,) = [json.loads(x) for x in capsys.readouterr().out.splitlines() if x.startswith("{")]
+    assert line["processes"] == 2 and line["windows_overlap"]
+    assert line["frames_per_s_total"] > 0 and len(line["frames_per_s_each"]) == 2

@@ -26,6 +26,9 @@
 #            without gradient, as in an update) with each of fac_jax.conv's GPU forms, float32
 #            and bf16; then our whole pixel update (drqv2_update_bench.py) with each form, 1 and
 #            16 runs (needs no MuJoCo or Warp)
+#   par      experiments/parallel_bench.py: 1 and PAR (default 4) processes of one pixel run
+#            each, side by side on the GPU, timed together (the sweep's PARALLEL); parS the
+#            same with state runs (16 vmapped in each process)
 #   prec     our pixel update alone (1 run, float32) under jax_default_matmul_precision
 #            default / tensorfloat32 / highest: is TF32 on, and what it is worth
 # Results: RESULTS_DIR/bench.jsonl (one JSON line per measurement, with "step", "commit", "date"),
@@ -37,7 +40,7 @@
 # commit measured, where this is no git checkout).
 set -u -o pipefail
 results=${1:?usage: bench.sh RESULTS_DIR [STEP...]}; shift
-steps=${*:-warmup lazy pix1 pixR drqv2 state pix1bf pixRbf prof profR official determinism prec conv}
+steps=${*:-warmup lazy pix1 pixR drqv2 state pix1bf pixRbf prof profR official determinism prec conv par parS}
 here=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$results"; results=$(cd "$results" && pwd)
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
@@ -98,6 +101,10 @@ for s in $steps; do case $s in
           done
           run 360 conv-update python experiments/drqv2_update_bench.py --runs 1 16 --repeats 2 \
             --encoder-conv autodiff s2d patches im2col ;;
+  par)    run 420 par python experiments/parallel_bench.py --processes 1 ${PAR:-4} --runs 1 \
+            --iterations 100 --set obs_type=pixels ${BENCH_SET:-} ;;
+  parS)   run 300 parS python experiments/parallel_bench.py --processes 1 ${PAR:-4} --runs 16 \
+            --iterations 100 --set obs_type=state ${BENCH_SET:-} ;;
   state)  run 240 state $(fac bench train --task drawer-close --obs-type state --runs 1 16 64 \
             --iterations 100 --set ${BENCH_SET:-}) ;;
   drqv2)  if [[ -f $drqv2/drqv2.py ]]; then d="--drqv2-dir $drqv2"
@@ -108,7 +115,7 @@ for s in $steps; do case $s in
   official) export DRQV2_COMMIT=$(cat "$drqv2/COMMIT" 2>/dev/null)
           run 150 official python experiments/drqv2_update_bench.py --drqv2-dir "$drqv2" \
             --runs 1 --official-only ;;
-  *) echo "unknown step $s (known: warmup lazy pix1 pixR pix1bf pixRbf prof profR state drqv2 official determinism prec conv)" >&2
+  *) echo "unknown step $s (known: warmup lazy pix1 pixR pix1bf pixRbf prof profR state drqv2 official determinism prec conv par parS)" >&2
      exit 2 ;;
 esac; done
 ls -la "$results" >> "$results/log.txt"
