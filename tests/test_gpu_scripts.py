@@ -114,3 +114,47 @@ def test_sweep_stops_at_a_time_limit_and_goes_on_after_a_crash(tmp_path):
     assert "outputs" not in log  # one process at a time writes its outputs itself
     r, log = _pool(tmp_path, PARALLEL="0")
     assert r.returncode == 2 and "PARALLEL takes a count >= 1" in r.stderr and log == []
+
+
+# stands in for the rates test's `python -m experiments.prior_rates` in many_programs.sh: logs
+# the capture settings it got; with both captures on, fails at the sixth task as a GPU once did
+FAKE_RATES = r"""#!/usr/bin/env bash
+[[ $1 == -m ]] || exec "$REAL_PYTHON" "$@"
+echo "${XLA_FLAGS:-none}|${FAC_WARP_GRAPH_MODE:-default}" >> "$FAKE_LOG"
+for i in 1 2 3 4 5 6 7 8; do
+  if (( i == 6 )) && [[ ${FAC_WARP_GRAPH_MODE:-} != NONE && ${XLA_FLAGS:-} != *command_buffer=* ]]
+  then echo "RuntimeError: Warp error: unknown stream" >&2; exit 1; fi
+  echo "{\"task\": \"t$i\", \"rate\": 0.1}"
+done
+"""
+
+
+def test_many_programs_modes_set_each_capture_and_count_what_finished(tmp_path):
+    bin_ = tmp_path / "bin"
+    bin_.mkdir()
+    (bin_ / "python").write_text(FAKE_RATES)
+    (bin_ / "python").chmod(0o755)
+    log = tmp_path / "fake.log"
+    env = os.environ | {"PATH": f"{bin_}:{os.environ['PATH']}", "REAL_PYTHON": sys.executable,
+                        "FAKE_LOG": str(log), "TEST": "rates", "MODES": "nofix fix xla warp"}
+    env.pop("XLA_FLAGS", None)
+    script = os.path.join(ROOT, "experiments", "gpu", "many_programs.sh")
+    r = subprocess.run(["bash", script, str(tmp_path / "res")], capture_output=True, text=True,
+                       env=env)
+    assert r.returncode == 0, r.stderr
+    off = " --xla_gpu_enable_command_buffer="
+    assert log.read_text().splitlines() == [
+        "none|default", f"{off}|NONE", f"{off}|default", "none|NONE"]
+    import json
+
+    ends = {x["mode"]: x for x in map(json.loads,
+                                      (tmp_path / "res" / "many_programs.jsonl").read_text()
+                                      .splitlines()) if "rc" in x}
+    assert (ends["nofix"]["rc"], ends["nofix"]["done"], ends["nofix"]["capture_errors"]) == (
+        1, 5, 1)
+    for mode in ("fix", "xla", "warp"):
+        assert (ends[mode]["rc"], ends[mode]["done"], ends[mode]["of"]) == (0, 8, 8), mode
+    bad = subprocess.run(["bash", script, str(tmp_path / "res2")], capture_output=True,
+                         text=True, env=env | {"MODES": "nofix nope"})
+    assert bad.returncode == 2 and "unknown mode nope" in bad.stderr
+    assert not (tmp_path / "res2").exists()
