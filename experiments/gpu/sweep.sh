@@ -17,8 +17,8 @@
 # its finished runs are skipped and the rest run.
 # PARALLEL=N (default 1): N program processes at once on the same machine, each allowed 0.9/N
 # of a GPU's memory (XLA_PYTHON_CLIENT_MEM_FRACTION, taken as needed); once all are done one `--outputs-only` call
-# writes the outputs of every finished run. Each report's cost section then counts every
-# process's wall time as device time, an upper bound; the log's times give the real rate.
+# writes the outputs of every finished run (the report's device time counts programs that ran
+# side by side once, from the times each run's status.json gives).
 #   e.g. TIME_LIMIT=540 bash experiments/gpu/sweep.sh gpu-results prior-ablation --seeds 3
 set -u -o pipefail
 results=${1:?usage: sweep.sh RESULTS_DIR GRID [fac sweep args...]}; grid=${2:?grid}; shift 2

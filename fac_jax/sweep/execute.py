@@ -260,9 +260,12 @@ def finish(prog: Program, out: str, runs: list[Run], rows: dict, ok, wall: float
            mesh: Mesh) -> None:
     """Each run's status.json (done or failed, after `ok[i]`; `wall` seconds for all);
     `plot_runs` draws their plots."""
+    end = time.time()
     for i, r in enumerate(runs):
         status = {"status": "done" if ok[i] else "failed", "program": prog.id,
                   "runs_in_program": len(runs), "program_wall_time_s": wall,
+                  # when it ran: the report's device time counts programs side by side once
+                  "program_end_unix": end, "program_start_unix": end - wall,
                   "wall_time_s_per_run": wall / len(runs), "devices": mesh.devices.size,
                   "device": str(mesh.devices.flat[0].device_kind),
                   "process": jax.process_index(), "processes": jax.process_count()}

@@ -33,7 +33,9 @@ def collect(out: str, runs: list[Run]) -> list[dict]:
                          "run": r.name, "status": status["status"],
                          "program": status["program"], **m,
                          "_wall_per_run": status["wall_time_s_per_run"],
-                         "_device": status["device"], "_devices": status["devices"]})
+                         "_device": status["device"], "_devices": status["devices"],
+                         "_span": (status.get("program_start_unix"),
+                                   status.get("program_end_unix"))})
     return rows
 
 
@@ -108,6 +110,21 @@ def _fmt(xs):
     return "-" if xs.size == 0 else f"{xs.mean():.2f} ± {xs.std():.2f}"
 
 
+def device_seconds(runs: list[tuple]) -> float:
+    """Device time of runs given as (wall per run, devices, (program start, end)): when every
+    run says when its program ran, the time during which any program ran times its devices
+    (programs side by side on the same devices count once); else (older status files) each
+    run's wall time times its devices, summed."""
+    if any(start is None for _, _, (start, _) in runs):
+        return sum(w * n for w, n, _ in runs)
+    total, reach = 0.0, -np.inf
+    for start, end, n in sorted({(s, e, n) for _, n, (s, e) in runs}):
+        if end > reach:
+            total += (end - max(start, reach)) * n
+            reach = end
+    return total
+
+
 def write_report(out: str, rows: list[dict], name: str, description: str, tasks, variants,
                  figure: str, total_runs: int) -> str:
     lines = [f"# Sweep `{name}`", "", description, "",
@@ -139,15 +156,16 @@ def write_report(out: str, rows: list[dict], name: str, description: str, tasks,
             cells.append(f"{int(np.median(hit))} ({len(hit)}/{len(curves)})" if hit else
                          f"- (0/{len(curves)})")
         lines.append(f"| {v} | " + " | ".join(cells) + " |")
-    walls = {r["run"]: (r["_wall_per_run"], r["_devices"]) for r in rows}
+    walls = {r["run"]: (r["_wall_per_run"], r["_devices"], r["_span"]) for r in rows}
     if walls:
-        per_run = np.array([w for w, _ in walls.values()])
-        device_s = sum(w * n for w, n in walls.values())
+        per_run = np.array([w for w, _, _ in walls.values()])
+        device_s = device_seconds(list(walls.values()))
         lines += ["", "## Cost", "",
                   f"- wall time per run (its program's wall time / runs in it): "
                   f"{per_run.mean():.1f} s mean",
                   f"- runs per device-hour: {len(walls) / (device_s / 3600):.1f}",
-                  f"- total device time: {device_s / 3600:.2f} device-hours"]
+                  f"- total device time: {device_s / 3600:.2f} device-hours (programs side "
+                  "by side counted once where their status files say when they ran)"]
     path = os.path.join(out, "report.md")
     run_files.replace_file(path, lambda f: f.write("\n".join(lines) + "\n"))
     return path
