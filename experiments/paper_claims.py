@@ -95,6 +95,8 @@ CPU_NOISE_DOOR = Source(("cpu/door-open/policy-noise",), "summary", "1ad5db0",
 STATE_MAIN = Source(("gpu/h100-2026-12-24/state/main",), "summary", "bee0816/5361c60",
                     "2026-12-24T19:50", policy="weak", value="VIP (state)")
 PIXEL_MAIN_CMD = "fac sweep main --set obs_type=pixels"
+CPU_HAMMER_MAIN = Source(("cpu/state-main-hammer",), "summary", "eecea39", "2026-12-24T23:16",
+                         policy="weak", value="VIP (state)", card="2-core CPU, C engine")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -109,8 +111,9 @@ MAIN = (
               Evidence(STABILITY, "solves", (FAC,), STAB),
               Evidence(HAMMER, "solves", ("FAC",), ("hammer",)),
               Evidence(PIXELS, "solves", ("FAC",), ("drawer-close", "door-open")),
-              Evidence(STATE_MAIN, "solves", ("FAC",), SIX,
-                       note="the state `main` grid; hammer not run yet"),
+              Evidence(STATE_MAIN, "solves", ("FAC",), SIX, note="the state `main` grid"),
+              Evidence(CPU_HAMMER_MAIN, "solves", ("FAC",), ("hammer",),
+                       note="the same grid's hammer FAC program"),
               Evidence(None, setting="pixels, `weak` policy prior (alone: the table below), "
                        "pixel VIP value, ground-truth success, 3 seeds",
                        command=PIXEL_MAIN_CMD)), tasks=SEVEN),
