@@ -101,7 +101,7 @@ def _demo(args) -> int:
 def _sweep(args) -> int:
     from fac_jax import gpu_capture
     from fac_jax.settings import overrides
-    from fac_jax.sweep import load_grid
+    from fac_jax.sweep import default_sweep_dir, load_grid
     from fac_jax.sweep.grids import check_fixed
     from mjx_envs.names import expand_tasks
 
@@ -120,7 +120,7 @@ def _sweep(args) -> int:
         select = () if args.outputs_only else program_selection(args.program)
         processes.initialize(args.coordinator, args.num_processes, args.process_id,
                              auto=args.distributed)
-        out_dir = args.out or os.path.join("sweeps", os.path.basename(args.grid))
+        out_dir = args.out or default_sweep_dir(args.grid)
         common = dict(tasks=args.tasks, seeds=args.seeds, frames=args.frames, overrides=over,
                       max_runs_per_program=args.max_runs_per_program)
         if args.list_programs:
@@ -157,7 +157,7 @@ def _add_sweep(sub) -> None:
     sw.add_argument("--seeds", type=int, default=None, help="seeds per variant (default 3)")
     sw.add_argument("--frames", type=int, default=None,
                     help="frames per run (default: the grid's, 100k); as --set frames=N")
-    sw.add_argument("--out", default=None, help="default: sweeps/GRID")
+    sw.add_argument("--out", default=None, help="default: sweeps/NAME, the grid's name (a file's without .py)")
     sw.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE",
                     help="config overrides for every run, e.g. num_envs=32 "
                          "agent.hidden_dim=256; " + FIELDS_HELP + "; a grid's own setting "

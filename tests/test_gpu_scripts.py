@@ -61,11 +61,13 @@ def test_every_sweep_of_the_paper_queue_expands_to_valid_configs(tmp_path):
 
 
 # stands in for `python -m fac_jax.cli sweep` in sweep.sh: lists three programs (the second a
-# Brax baseline), logs each program's start and end, exits with FAKE_RC_<K> (default 0)
+# Brax baseline; the grid and --out it got in FAKE_LOG.plan), logs each program's start and
+# end, exits with FAKE_RC_<K> (default 0)
 FAKE = r"""#!/usr/bin/env bash
 [[ $1 == -m ]] || exec "$REAL_PYTHON" "$@"
 args=" $* "
 if [[ $args == *" --list-programs "* ]]; then
+  echo "$4 $6" >> "$FAKE_LOG.plan"
   echo '{"list": [{"index": 0, "method": "fac", "missing": 1},
     {"index": 1, "method": "brax-ppo", "missing": 1}, {"index": 2, "method": "drqv2",
     "missing": 1}, {"index": 3, "method": "fac", "missing": 0}]}' | tr -d '\n'; echo; exit 0
@@ -78,7 +80,7 @@ rc=FAKE_RC_$k; exit "${!rc:-0}"
 """
 
 
-def _pool(tmp_path, **env):
+def _pool(tmp_path, grid="main", **env):
     bin_ = tmp_path / "bin"
     bin_.mkdir(exist_ok=True)
     (bin_ / "python").write_text(FAKE)
@@ -86,7 +88,7 @@ def _pool(tmp_path, **env):
     log = tmp_path / "fake.log"
     log.write_text("")
     r = subprocess.run(["bash", os.path.join(ROOT, "experiments", "gpu", "sweep.sh"),
-                        str(tmp_path / "res"), "main", "--tasks", "drawer-open"],
+                        str(tmp_path / "res"), grid, "--tasks", "drawer-open"],
                        capture_output=True, text=True,
                        env=os.environ | {"PATH": f"{bin_}:{os.environ['PATH']}",
                                          "REAL_PYTHON": sys.executable,
@@ -114,6 +116,16 @@ def test_sweep_stops_at_a_time_limit_and_goes_on_after_a_crash(tmp_path):
     assert "outputs" not in log  # one process at a time writes its outputs itself
     r, log = _pool(tmp_path, PARALLEL="0")
     assert r.returncode == 2 and "PARALLEL takes a count >= 1" in r.stderr and log == []
+
+
+def test_sweep_of_a_grid_file_takes_its_name_wherever_the_file_is(tmp_path):
+    grid = os.path.join(ROOT, "experiments", "grids", "stability.py")
+    r, log = _pool(tmp_path, grid=grid)
+    assert r.returncode == 0, r.stderr
+    res = tmp_path / "res"
+    assert (tmp_path / "fake.log.plan").read_text().split() == [grid, str(res / "sweeps" /
+                                                                          "stability")]
+    assert (res / "stability.tgz").is_file() and (res / "sweep-stability.log").is_file()
 
 
 # stands in for the rates test's `python -m experiments.prior_rates` in many_programs.sh: logs

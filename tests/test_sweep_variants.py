@@ -3,13 +3,14 @@ test workers share the compile-heavy sweeps evenly): the prior alone and BC eval
 sweep, and the batched ablations computing what the presets do."""
 
 import glob
+import os
 
 import numpy as np
 import pytest
 from test_sweep import GRID, _by_run, _summary  # the tests folder is on sys.path (no package)
 
 from fac_jax.config import PRESETS
-from fac_jax.sweep import BUILTIN, expand, group, load_grid, run_grid
+from fac_jax.sweep import BUILTIN, default_sweep_dir, expand, group, load_grid, run_grid
 from fac_jax.sweep.programs import _slug
 
 
@@ -101,3 +102,9 @@ def test_batched_ablations_compute_what_the_presets_do(tmp_path):
         np.testing.assert_allclose([[float(r[k]) for k in same] for r in rv],
                                    [[float(r[k]) for k in same] for r in rp],
                                    rtol=1e-3, atol=1e-5, err_msg=p)
+
+
+def test_a_sweep_folder_is_named_after_its_grid_not_its_path():
+    assert default_sweep_dir("main") == os.path.join("sweeps", "main")
+    for spec in ("experiments/grids/door_open_swaps.py", "/elsewhere/grids/door_open_swaps.py"):
+        assert default_sweep_dir(spec) == os.path.join("sweeps", "door_open_swaps")

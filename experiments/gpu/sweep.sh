@@ -3,7 +3,8 @@
 #
 #   bash experiments/gpu/sweep.sh RESULTS_DIR GRID [fac sweep args...]
 #
-# Runs `fac sweep GRID` into SWEEP_DIR (default RESULTS_DIR/sweeps/GRID) one program per process
+# Runs `fac sweep GRID` into SWEEP_DIR (default RESULTS_DIR/sweeps/NAME, NAME the grid's or its
+# file's name without .py) one program per process
 # (`--program K`, the paper's methods first; finished programs are skipped): in one process a
 # pixel sweep died at its fourth program's compile on an H200 (CUDA graph capture,
 # docs/limits.md), and a fresh process ran that program. TIME_LIMIT (seconds, default none)
@@ -24,13 +25,13 @@ set -u -o pipefail
 results=${1:?usage: sweep.sh RESULTS_DIR GRID [fac sweep args...]}; grid=${2:?grid}; shift 2
 here=$(cd "$(dirname "$0")/../.." && pwd)
 mkdir -p "$results"; results=$(cd "$results" && pwd)
-dir=${SWEEP_DIR:-$results/sweeps/$grid}
+name=$(basename "$grid" .py)  # a grid file's sweep folder and logs take its name, not its path
+dir=${SWEEP_DIR:-$results/sweeps/$name}
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
 if [[ -n ${FROM:-} && ! -e $dir ]]; then
   [[ -f $FROM/sweep.json ]] || { echo "FROM=$FROM holds no sweep.json" >&2; exit 2; }
   mkdir -p "$(dirname "$dir")" && cp -r "$FROM" "$dir"
 fi
-name=$(basename "$grid" .py)
 log=$results/sweep-$name.log
 end=$(( $(date +%s) + ${TIME_LIMIT:-0} ))
 parallel=${PARALLEL:-1}

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import importlib
 
-from fac_jax.sweep.grids import BUILTIN, Grid, Variant, load_grid
+from fac_jax.sweep.grids import BUILTIN, Grid, Variant, default_sweep_dir, load_grid
 
 # Loaded on first use: `fac sweep` finds a grid (and reports a bad one) before loading JAX.
 _LAZY = {"run_grid": "fac_jax.sweep.run", "Program": "fac_jax.sweep.programs",
@@ -27,5 +27,5 @@ def __getattr__(name: str):
     raise AttributeError(f"module 'fac_jax.sweep' has no attribute {name!r}")
 
 
-__all__ = ["BUILTIN", "Grid", "Program", "Run", "Variant", "expand", "group", "load_grid",
-           "run_grid"]
+__all__ = ["BUILTIN", "Grid", "Program", "Run", "Variant", "default_sweep_dir", "expand", "group",
+           "load_grid", "run_grid"]

@@ -145,6 +145,12 @@ def check_fixed(grid: Grid, frames: int | None, extra: dict | None) -> tuple[int
     return (grid.frames if frames is None else frames), extra
 
 
+def default_sweep_dir(spec: str) -> str:
+    """`fac sweep`'s folder without --out: sweeps/NAME, NAME a built-in grid's name or a grid
+    file's name without .py (sweeps/door_open_swaps, wherever the file is)."""
+    return os.path.join("sweeps", os.path.splitext(os.path.basename(spec))[0])
+
+
 def load_grid(spec: str) -> Grid:
     """A built-in name or a Python file defining GRID."""
     if spec in BUILTIN:
