@@ -148,14 +148,20 @@ def _number(v: str):
         return float(v)
 
 
-def write_rows(path, rows):
+def write_csv(path: str, fields, rows) -> None:
+    """`rows` (dicts) as a CSV of `fields` (a missing key: empty; others: left out), replaced
+    whole (`replace_file`)."""
     def write(f):
-        w = csv.DictWriter(f, fieldnames=CSV_FIELDS)
+        w = csv.DictWriter(f, fieldnames=fields, extrasaction="ignore")
         w.writeheader()
-        for r in rows:
-            w.writerow({k: r.get(k) for k in CSV_FIELDS})
+        w.writerows(rows)
 
     replace_file(path, write, newline="")
+
+
+def write_rows(path, rows):
+    """A run's metrics.csv (`CSV_FIELDS`)."""
+    write_csv(path, CSV_FIELDS, rows)
 
 
 def _figure(**kw):

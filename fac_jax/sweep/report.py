@@ -5,7 +5,6 @@ device-hour)."""
 
 from __future__ import annotations
 
-import csv
 import json
 import os
 
@@ -41,13 +40,7 @@ def collect(out: str, runs: list[Run]) -> list[dict]:
 
 def write_summary(out: str, rows: list[dict]) -> str:
     path = os.path.join(out, "summary.csv")
-
-    def write(f):
-        w = csv.DictWriter(f, fieldnames=SUMMARY_FIELDS, extrasaction="ignore")
-        w.writeheader()
-        w.writerows(rows)
-
-    run_files.replace_file(path, write, newline="")
+    run_files.write_csv(path, SUMMARY_FIELDS, rows)
     return path
 
 
