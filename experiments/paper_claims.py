@@ -97,6 +97,11 @@ STATE_MAIN = Source(("gpu/h100-2026-12-24/state/main",), "summary", "bee0816/536
 PIXEL_MAIN_CMD = "fac sweep main --set obs_type=pixels"
 CPU_HAMMER_MAIN = Source(("cpu/state-main-hammer",), "summary", "eecea39", "2026-12-24T23:16",
                          policy="weak", value="VIP (state)", card="2-core CPU, C engine")
+# the state `main` grid on its seven 100k-frame tasks: six on the H100, hammer on the CPU
+STATE_MAIN_7 = Source(STATE_MAIN.paths + CPU_HAMMER_MAIN.paths, "summary",
+                      "bee0816/5361c60 (hammer: eecea39/9d6704b)", STATE_MAIN.code_date,
+                      policy="weak", value="VIP (state)",
+                      card="1 x NVIDIA H100 80GB HBM3 (hammer: 2-core CPU, C engine)")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -111,9 +116,7 @@ MAIN = (
               Evidence(STABILITY, "solves", (FAC,), STAB),
               Evidence(HAMMER, "solves", ("FAC",), ("hammer",)),
               Evidence(PIXELS, "solves", ("FAC",), ("drawer-close", "door-open")),
-              Evidence(STATE_MAIN, "solves", ("FAC",), SIX, note="the state `main` grid"),
-              Evidence(CPU_HAMMER_MAIN, "solves", ("FAC",), ("hammer",),
-                       note="the same grid's hammer FAC program"),
+              Evidence(STATE_MAIN_7, "solves", ("FAC",), SEVEN, note="the state `main` grid"),
               Evidence(None, setting="pixels, `weak` policy prior (alone: the table below), "
                        "pixel VIP value, ground-truth success, 3 seeds",
                        command=PIXEL_MAIN_CMD)), tasks=SEVEN),
@@ -130,7 +133,7 @@ MAIN = (
           "slower than FAC", "Sec. 4.2, Fig. 6; pixels, 1M frames", (
               Evidence(BASELINES, "slower", ("FAC (expert)", "DrQ-v2"),
                        ("drawer-close", "door-open")),
-              Evidence(STATE_MAIN, "slower", ("FAC", "DrQ-v2"), SIX),
+              Evidence(STATE_MAIN_7, "slower", ("FAC", "DrQ-v2"), SEVEN),
               Evidence(None, command=PIXEL_MAIN_CMD)), priors_matter=False),
     Claim("drqv2-warmup", "DrQ-v2 warmed up with 10 prior demos improves on DrQ-v2 but stays "
           "behind FAC", "Sec. 4.2, Fig. 7; pixels", (
@@ -147,7 +150,7 @@ MAIN = (
           "Sec. 4.2, Fig. 6; the prior 0-45% alone (Tab. 6)", (
               Evidence(STABILITY_NOISY, "far_below", (NOISY,), STAB,
                        prior_alone="expert+discretize+uniform(0.5)"),
-              Evidence(STATE_MAIN, "far_below", ("FAC",), SIX, prior_alone="weak"),
+              Evidence(STATE_MAIN_7, "far_below", ("FAC",), SEVEN, prior_alone="weak"),
               Evidence(None, command=PIXEL_MAIN_CMD)), tasks=EIGHT),
     Claim("unipi-distilled", "UniPi outperforms the distilled prior on most tasks",
           "Sec. 4.2, Fig. 6; both without interaction", (
@@ -213,7 +216,7 @@ APPENDIX = (
     Claim("drqv2-2-of-8", "DrQ-v2 solves only 2 of 8 tasks within 200k frames",
           "App. A.4; pixels, dense reward", (
               Evidence(BASELINES, "few_solved", ("DrQ-v2",), ("drawer-close", "door-open")),
-              Evidence(STATE_MAIN, "few_solved", ("DrQ-v2",), SIX)),
+              Evidence(STATE_MAIN_7, "few_solved", ("DrQ-v2",), SEVEN)),
           budget=200_000, priors_matter=False),
     Claim("success-only", "on the 0/1 success reward alone DrQ-v2*, ALIX* and TACO* fail on "
           "bin-picking and door-open; FAC solves all", "App. A.5, Fig. 13; pixels", (
@@ -221,7 +224,7 @@ APPENDIX = (
                        command="fac sweep success-only --seeds 3"),)),
     Claim("bc", "BC on 100 prior demos is no better than the prior itself",
           "App. A.5, Tab. 6; the prior 0-45% alone", (
-              Evidence(STATE_MAIN, "no_better", ("prior policy", "BC (prior demos)"), SIX,
+              Evidence(STATE_MAIN_7, "no_better", ("prior policy", "BC (prior demos)"), SEVEN,
                        need="most", note="BC vs the prior alone, mean success over the run"),
               Evidence(None, command=PIXEL_MAIN_CMD)), budget=0),
 )
