@@ -13,7 +13,8 @@ EIGHT = ("drawer-open", "drawer-close", "button-press-topdown", "window-close", 
          "door-unlock", "bin-picking", "hammer")
 SEVEN = tuple(t for t in EIGHT if t != "bin-picking")  # the paper's 100k-frame tasks
 SIX = tuple(t for t in SEVEN if t != "hammer")  # the H100 prior-ablation grid's finished tasks
-FIVE = tuple(t for t in SIX if t != "door-unlock")  # the state main grid's DrQ-v2 warm-up ones
+FIVE = tuple(t for t in SIX if t != "door-unlock")
+WARMUP = FIVE + ("hammer",)  # the state main grid's DrQ-v2 warm-up tasks
 STAB = ("drawer-close", "door-open", "window-close")
 # App. A.5, Tab. 6: the distilled prior policy's own success per task
 PAPER_PRIOR = {"bin-picking": 0.0, "button-press-topdown": 0.45, "door-open": 0.0,
@@ -137,9 +138,9 @@ MAIN = (
               Evidence(None, command=PIXEL_MAIN_CMD)), priors_matter=False),
     Claim("drqv2-warmup", "DrQ-v2 warmed up with 10 prior demos improves on DrQ-v2 but stays "
           "behind FAC", "Sec. 4.2, Fig. 7; pixels", (
-              Evidence(STATE_MAIN, "below", ("DrQ-v2 warm-up", "DrQ-v2"), FIVE, need="most",
+              Evidence(STATE_MAIN_7, "below", ("DrQ-v2 warm-up", "DrQ-v2"), WARMUP, need="most",
                        note="DrQ-v2 warm-up vs DrQ-v2, mean success over the run"),
-              Evidence(STATE_MAIN, "below", ("FAC", "DrQ-v2 warm-up"), FIVE,
+              Evidence(STATE_MAIN_7, "below", ("FAC", "DrQ-v2 warm-up"), WARMUP,
                        note="FAC vs DrQ-v2 warm-up, mean success over the run"),
               Evidence(None, command=PIXEL_MAIN_CMD))),
     Claim("r3m-vip", "DrQ-v2 with R3M or VIP backbones does worse than DrQ-v2",
