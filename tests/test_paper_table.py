@@ -1,6 +1,7 @@
 """docs/paper.md's tables: the reducers, the verdict rule and the page check."""
 
 import csv
+import re
 import shutil
 import subprocess
 
@@ -128,20 +129,30 @@ def test_sources_code_dates_are_their_commits():
         assert out.stdout.strip() == src.code_date, commit
 
 
+def _nearest_notes(rel: str) -> str:
+    """The NOTES.md / README.md text nearest a result path (its folder or the first above)."""
+    folder = pt.results_path(rel)
+    folder = folder if folder.is_dir() else folder.parent
+    while folder != pt.results_path("").parent:
+        notes = [folder / n for n in ("NOTES.md", "README.md") if (folder / n).exists()]
+        if notes:
+            return " ".join(n.read_text() for n in notes)
+        folder = folder.parent
+    return ""
+
+
 def test_sources_commits_are_the_ones_their_notes_name():
-    """A source's commit appears in the NOTES.md / README.md nearest its files."""
+    """Each commit a source names appears in the NOTES.md / README.md nearest its files (a
+    source of two folders: in one of theirs)."""
     checked = 0
     for src in sources():
-        folder = pt.results_path(src.paths[0])
-        folder = folder if folder.is_dir() else folder.parent
-        while folder != pt.results_path("").parent:
-            notes = [folder / n for n in ("NOTES.md", "README.md") if (folder / n).exists()]
-            if notes:
-                text = " ".join(n.read_text() for n in notes)
-                assert all(c in text for c in src.commit.split("/")), (src.paths, src.commit)
-                checked += 1
-                break
-            folder = folder.parent
+        text = " ".join(_nearest_notes(rel) for rel in src.paths)
+        commits = re.findall(r"\b[0-9a-f]{7,40}\b", src.commit)
+        assert commits, (src.paths, src.commit)
+        if text:
+            missing = [c for c in commits if c not in text]
+            assert not missing, (src.paths, src.commit, missing)
+            checked += 1
     assert checked >= 6
 
 
