@@ -7,14 +7,13 @@ Results", Fig. 13, Tab. 6). Source paths are relative to `paper_table.RESULTS`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 EIGHT = ("drawer-open", "drawer-close", "button-press-topdown", "window-close", "door-open",
          "door-unlock", "bin-picking", "hammer")
 SEVEN = tuple(t for t in EIGHT if t != "bin-picking")  # the paper's 100k-frame tasks
 SIX = tuple(t for t in SEVEN if t != "hammer")  # the H100 prior-ablation grid's finished tasks
-FIVE = tuple(t for t in SIX if t != "door-unlock")
-WARMUP = FIVE + ("hammer",)  # the state main grid's DrQ-v2 warm-up tasks
+WARMUP = tuple(t for t in SEVEN if t != "door-unlock")  # the state main grid's DrQ-v2 warm-up ones
 STAB = ("drawer-close", "door-open", "window-close")
 # App. A.5, Tab. 6: the distilled prior policy's own success per task
 PAPER_PRIOR = {"bin-picking": 0.0, "button-press-topdown": 0.45, "door-open": 0.0,
@@ -96,13 +95,10 @@ CPU_NOISE_DOOR = Source(("cpu/door-open/policy-noise",), "summary", "1ad5db0",
 STATE_MAIN = Source(("gpu/h100-2026-12-24/state/main",), "summary", "bee0816/5361c60",
                     "2026-12-24T19:50", policy="weak", value="VIP (state)")
 PIXEL_MAIN_CMD = "fac sweep main --set obs_type=pixels"
-CPU_HAMMER_MAIN = Source(("cpu/state-main-hammer",), "summary", "eecea39", "2026-12-24T23:16",
-                         policy="weak", value="VIP (state)", card="2-core CPU, C engine")
 # the state `main` grid on its seven 100k-frame tasks: six on the H100, hammer on the CPU
-STATE_MAIN_7 = Source(STATE_MAIN.paths + CPU_HAMMER_MAIN.paths, "summary",
-                      "bee0816/5361c60 (hammer: eecea39/9d6704b)", STATE_MAIN.code_date,
-                      policy="weak", value="VIP (state)",
-                      card="1 x NVIDIA H100 80GB HBM3 (hammer: 2-core CPU, C engine)")
+STATE_MAIN_7 = replace(STATE_MAIN, paths=STATE_MAIN.paths + ("cpu/state-main-hammer",),
+                       commit="bee0816/5361c60 (hammer: eecea39/9d6704b)",
+                       card="1 x NVIDIA H100 80GB HBM3 (hammer: 2-core CPU, C engine)")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 

@@ -157,7 +157,8 @@ def _add_sweep(sub) -> None:
     sw.add_argument("--seeds", type=int, default=None, help="seeds per variant (default 3)")
     sw.add_argument("--frames", type=int, default=None,
                     help="frames per run (default: the grid's, 100k); as --set frames=N")
-    sw.add_argument("--out", default=None, help="default: sweeps/NAME, the grid's name (a file's without .py)")
+    sw.add_argument("--out", default=None,
+                    help="default: sweeps/NAME, the grid's name (a file's without .py)")
     sw.add_argument("--set", nargs="*", default=[], metavar="PATH=VALUE",
                     help="config overrides for every run, e.g. num_envs=32 "
                          "agent.hidden_dim=256; " + FIELDS_HELP + "; a grid's own setting "

@@ -395,4 +395,3 @@ def test_a_sweeps_memory_estimates_are_kept_so_later_processes_plan_alike(tmp_pa
         [(p.id, [r.name for r in p.runs]) for p in first]
     with pytest.raises(AssertionError, match="traced init again"):
         plan(runs, mesh, 64, str(tmp_path / "other"))  # nothing kept there
-

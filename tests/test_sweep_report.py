@@ -2,6 +2,7 @@
 
 import pytest
 
+
 def test_device_time_counts_programs_side_by_side_once():
     from fac_jax.sweep.report import device_seconds
 
