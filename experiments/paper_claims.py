@@ -12,8 +12,7 @@ from dataclasses import dataclass, replace
 EIGHT = ("drawer-open", "drawer-close", "button-press-topdown", "window-close", "door-open",
          "door-unlock", "bin-picking", "hammer")
 SEVEN = tuple(t for t in EIGHT if t != "bin-picking")  # the paper's 100k-frame tasks
-SIX = tuple(t for t in SEVEN if t != "hammer")  # the H100 prior-ablation grid's finished tasks
-WARMUP = tuple(t for t in SEVEN if t != "door-unlock")  # the state main grid's DrQ-v2 warm-up ones
+SIX = tuple(t for t in SEVEN if t != "hammer")  # the prior-ablation grids' finished tasks
 STAB = ("drawer-close", "door-open", "window-close")
 # App. A.5, Tab. 6: the distilled prior policy's own success per task
 PAPER_PRIOR = {"bin-picking": 0.0, "button-press-topdown": 0.45, "door-open": 0.0,
@@ -95,10 +94,16 @@ CPU_NOISE_DOOR = Source(("cpu/door-open/policy-noise",), "summary", "1ad5db0",
 STATE_MAIN = Source(("gpu/h100-2026-12-24/state/main",), "summary", "bee0816/5361c60",
                     "2026-12-24T19:50", policy="weak", value="VIP (state)")
 PIXEL_MAIN_CMD = "fac sweep main --set obs_type=pixels"
-# the state `main` grid on its seven 100k-frame tasks: six on the H100, hammer on the CPU
-STATE_MAIN_7 = replace(STATE_MAIN, paths=STATE_MAIN.paths + ("cpu/state-main-hammer",),
-                       commit="bee0816/5361c60 (hammer: eecea39/9d6704b)",
-                       card="1 x NVIDIA H100 80GB HBM3 (hammer: 2-core CPU, C engine)")
+# the state `main` grid on its seven 100k-frame tasks: six on the H100, hammer on the CPU,
+# door-unlock's DrQ-v2 warm-up on an H200
+STATE_MAIN_7 = replace(STATE_MAIN, paths=STATE_MAIN.paths + (
+    "cpu/state-main-hammer", "gpu/h200-2026-12-25/state/main-door-unlock-warmup"),
+    commit="bee0816/5361c60 (hammer: eecea39/9d6704b; door-unlock warm-up: e4f6b98)",
+    card="1 x NVIDIA H100 80GB HBM3 (hammer: 2-core CPU, C engine; door-unlock's DrQ-v2 "
+    "warm-up: 1 x NVIDIA H200)")
+# the prior-ablation grid with the paper-like priors (the H100's ABLATION had expert + oracle)
+STATE_ABLATION = Source(("gpu/h200-2026-12-25/state/prior-ablation",), "summary", "e4f6b98",
+                        "2026-12-25T03:13", policy="weak", value="VIP (state)")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -109,6 +114,7 @@ PIXELS_SETTING = "pixels, VIP value, distilled prior (0-45% alone), ground-truth
 MAIN = (
     Claim("fac-100k", "FAC reaches 100% on 7 of the 8 tasks within 100k frames",
           f"Sec. 4.2, Fig. 6; {PIXELS_SETTING}, 3 seeds", (
+              Evidence(STATE_ABLATION, "solves", ("FAC",), SIX, note="the state prior-ablation grid"),
               Evidence(ABLATION, "solves", ("FAC",), SIX),
               Evidence(STABILITY, "solves", (FAC,), STAB),
               Evidence(HAMMER, "solves", ("FAC",), ("hammer",)),
@@ -134,9 +140,9 @@ MAIN = (
               Evidence(None, command=PIXEL_MAIN_CMD)), priors_matter=False),
     Claim("drqv2-warmup", "DrQ-v2 warmed up with 10 prior demos improves on DrQ-v2 but stays "
           "behind FAC", "Sec. 4.2, Fig. 7; pixels", (
-              Evidence(STATE_MAIN_7, "below", ("DrQ-v2 warm-up", "DrQ-v2"), WARMUP, need="most",
+              Evidence(STATE_MAIN_7, "below", ("DrQ-v2 warm-up", "DrQ-v2"), SEVEN, need="most",
                        note="DrQ-v2 warm-up vs DrQ-v2, mean success over the run"),
-              Evidence(STATE_MAIN_7, "below", ("FAC", "DrQ-v2 warm-up"), WARMUP,
+              Evidence(STATE_MAIN_7, "below", ("FAC", "DrQ-v2 warm-up"), SEVEN,
                        note="FAC vs DrQ-v2 warm-up, mean success over the run"),
               Evidence(None, command=PIXEL_MAIN_CMD))),
     Claim("r3m-vip", "DrQ-v2 with R3M or VIP backbones does worse than DrQ-v2",
@@ -159,6 +165,9 @@ MAIN = (
 ABLATIONS = (
     Claim("no-success-prior", "removing the success prior hurts most (drops or fails)",
           f"Sec. 4.3, Fig. 8a; {PIXELS_SETTING}", (
+              Evidence(STATE_ABLATION, "lowest", ("w/o success prior",) + tuple(
+                  v for v in ABL if v != "w/o success prior"), SIX, need="most",
+                  note="mean success over the run"),
               Evidence(ABLATION, "lowest", ("w/o success prior",) + tuple(
                   v for v in ABL if v != "w/o success prior"), SIX, need="most",
                   note="mean success over the run"),
@@ -167,17 +176,25 @@ ABLATIONS = (
                   note="mean success over the run")), tasks=SEVEN),
     Claim("no-policy-prior", "without the policy prior learning is slower on most tasks",
           "Sec. 4.3, Fig. 8a; as above", (
+              Evidence(STATE_ABLATION, "below", ("FAC", "w/o policy prior"), SIX,
+                       need="most", note="FAC vs w/o policy prior, mean success over the run"),
               Evidence(ABLATION, "below", ("FAC", "w/o policy prior"), SIX, need="most",
-                       note="FAC vs w/o policy prior, mean success over the run"),),
+                       note="FAC vs w/o policy prior, mean success over the run")),
           tasks=SEVEN),
     Claim("no-value-prior-buffer", "removing the value prior or the success buffer lowers "
           "sample efficiency", "Sec. 4.3, Fig. 8a; as above", (
+              Evidence(STATE_ABLATION, "below", ("FAC", "w/o value prior",
+                                                 "w/o success buffer"), SIX, need="most",
+                       note="FAC vs w/o value prior / w/o success buffer, mean success over "
+                       "the run"),
               Evidence(ABLATION, "below", ("FAC", "w/o value prior", "w/o success buffer"), SIX,
                        need="most", note="FAC vs w/o value prior / w/o success buffer, mean "
-                       "success over the run"),), tasks=SEVEN),
+                       "success over the run")), tasks=SEVEN),
     Claim("all-priors-best", "all priors together are best", "Sec. 4.3, Fig. 8a; as above", (
+        Evidence(STATE_ABLATION, "highest", ABL, SIX, need="most",
+                 note="FAC's mean success over the run"),
         Evidence(ABLATION, "highest", ABL, SIX, need="most",
-                 note="FAC's mean success over the run"),), tasks=SEVEN),
+                 note="FAC's mean success over the run")), tasks=SEVEN),
     Claim("discretized", "a discretized prior does about as well as the original one",
           "Sec. 4.3, Fig. 8b1; the distilled prior discretized", (
               Evidence(CPU_NOISE, "similar", ("clean", "discretized"), ("drawer-close",),

@@ -314,7 +314,10 @@ def test_outputs_only_rewrites_the_outputs_of_finished_runs_and_runs_nothing(tin
     for name in ("summary.csv", "report.md", "tiny.png"):
         os.remove(os.path.join(out, name))
     runs = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*/*")}
+    plan = os.path.join(out, "sweep.json")  # as a GPU that ran the runs wrote it
+    json.dump(json.load(open(plan)) | {"devices": ["cuda:0"]}, open(plan, "w"))
     assert cli.main(["sweep", GRID, "--out", out, "--outputs-only"]) == 0
+    assert json.load(open(plan))["devices"] == ["cuda:0"]
     assert _summary(out) == want
     assert os.path.exists(os.path.join(out, "tiny.png"))
     assert "Runs finished: 10 of 10" in open(os.path.join(out, "report.md")).read()

@@ -55,7 +55,9 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
     todo = [r for p in programs for r in p.runs]
     processes.check_same_todo([r.name for r in todo])
     processes.barrier("fac-sweep-todo")  # nobody writes a status before everyone has read them
-    if index == 0:
+    # sweep.json names the devices that ran the sweep: a call that runs nothing (outputs
+    # only, or all finished) keeps the one there, so another machine can rewrite the outputs
+    if index == 0 and (todo or not os.path.exists(os.path.join(out, "sweep.json"))):
         _write_plan(out, g, runs, count, mesh)
     as_json = json_output() if json_lines is None else json_lines
     if progress:
