@@ -61,16 +61,17 @@ def test_every_sweep_of_the_paper_queue_expands_to_valid_configs(tmp_path):
 
 
 # stands in for `python -m fac_jax.cli sweep` in sweep.sh: lists three programs (the second a
-# Brax baseline; the grid and --out it got in FAKE_LOG.plan), logs each program's start and
-# end, exits with FAKE_RC_<K> (default 0)
+# Brax baseline; expected to take 100 s, unknown and 5.4 s; the grid and --out it got in
+# FAKE_LOG.plan), logs each program's start and end, exits with FAKE_RC_<K> (default 0)
 FAKE = r"""#!/usr/bin/env bash
 [[ $1 == -m ]] || exec "$REAL_PYTHON" "$@"
 args=" $* "
 if [[ $args == *" --list-programs "* ]]; then
   echo "$4 $6" >> "$FAKE_LOG.plan"
-  echo '{"list": [{"index": 0, "method": "fac", "missing": 1},
-    {"index": 1, "method": "brax-ppo", "missing": 1}, {"index": 2, "method": "drqv2",
-    "missing": 1}, {"index": 3, "method": "fac", "missing": 0}]}' | tr -d '\n'; echo; exit 0
+  echo '{"list": [{"index": 0, "method": "fac", "missing": 1, "expected_s": 100},
+    {"index": 1, "method": "brax-ppo", "missing": 1, "expected_s": null}, {"index": 2,
+    "method": "drqv2", "missing": 1, "expected_s": 5.4}, {"index": 3, "method": "fac",
+    "missing": 0, "expected_s": 100}]}' | tr -d '\n'; echo; exit 0
 fi
 if [[ $args == *" --outputs-only "* ]]; then echo "outputs" >> "$FAKE_LOG"; exit 0; fi
 k=${args##* --program }; k=${k%% *}
@@ -116,6 +117,17 @@ def test_sweep_stops_at_a_time_limit_and_goes_on_after_a_crash(tmp_path):
     assert "outputs" not in log  # one process at a time writes its outputs itself
     r, log = _pool(tmp_path, PARALLEL="0")
     assert r.returncode == 2 and "PARALLEL takes a count >= 1" in r.stderr and log == []
+
+
+def test_sweep_fit_passes_over_a_program_expected_to_outlast_the_time_left(tmp_path):
+    # 95 s less the 30 s kept for the outputs: 65 s, too short for program 0's 100 s
+    r, log = _pool(tmp_path, TIME_LIMIT="95", FIT="1", FAKE_SLEEP="0.1")
+    assert r.returncode == 3, r.stderr  # time limit: the same command runs program 0 later
+    assert [x for x in log if x.startswith("start")] == ["start 2 none", "start 1 none"], log
+    assert "program 0 expected to take 100 s" in r.stdout
+    r, log = _pool(tmp_path, TIME_LIMIT="95", FAKE_SLEEP="0.1")  # without FIT every one starts
+    assert r.returncode == 0 and [x for x in log if x.startswith("start")] == [
+        "start 0 none", "start 2 none", "start 1 none"], log
 
 
 def test_sweep_of_a_grid_file_takes_its_name_wherever_the_file_is(tmp_path):

@@ -288,7 +288,13 @@ def test_one_process_per_program_gives_the_one_sweep_runs(tiny_sweep, tmp_path):
     names = {r.name for r in expand(load_grid(GRID))}
     second = {n for n in names if "invert" in n}  # the prior program's runs
     assert _finished(out) == second
-    assert [p["missing"] for p in list_programs(GRID, out)["list"]] == [6, 0]
+    after = list_programs(GRID, out)["list"]
+    assert [p["missing"] for p in after] == [6, 0]
+    wall = json.load(open(glob.glob(f"{out}/runs/*invert*/status.json")[0]))
+    # expected wall time: known for the finished program's method and size only
+    assert [p["expected_s"] for p in listing["list"]] == [None, None]
+    assert after[1]["expected_s"] == round(wall["program_wall_time_s"], 1)
+    assert after[0]["expected_s"] is None  # a 6-run program: none of that size has finished
     kept = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*invert*/metrics.csv")}
     for k in range(listing["programs"]):
         assert cli.main(["sweep", GRID, "--out", out, "--program", str(k)]) == 0

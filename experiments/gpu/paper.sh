@@ -10,7 +10,8 @@
 # entry gets the time left and stops at a checkpoint; the same command again resumes where it
 # stopped. PARALLEL=N runs N of an entry's programs side by side (sweep.sh; on one H100 4-5
 # made 202 state runs of 100k frames per hour of sweep time). A finished entry leaves
-# RESULTS_DIR/ENTRY/complete and is skipped after. With
+# RESULTS_DIR/ENTRY/complete and is skipped after. FIT=1 starts only programs expected to end
+# inside the time left (sweep.sh), for a call after which the machine goes back. With
 # DRY_RUN=1 it prints the sweeps it would run and runs nothing.
 # The queue: the five state grids on the seven tasks other than bin-picking at 100k frames, then
 # bin-picking at 1M frames (the paper's budget for it) on state, then the pixel `main` grid on

@@ -20,6 +20,10 @@
 # of a GPU's memory (XLA_PYTHON_CLIENT_MEM_FRACTION, taken as needed); once all are done one `--outputs-only` call
 # writes the outputs of every finished run (the report's device time counts programs that ran
 # side by side once, from the times each run's status.json gives).
+# FIT=1 (with TIME_LIMIT): start a program only if it is expected to end in the time left (the
+# median wall time of this sweep's finished programs of its method and size; one of a size
+# none has finished always starts), else pass over it to the next, so a call's last minutes go
+# to programs that finish rather than to checkpoints lost when the machine goes back.
 #   e.g. TIME_LIMIT=540 bash experiments/gpu/sweep.sh gpu-results prior-ablation --seeds 3
 set -u -o pipefail
 results=${1:?usage: sweep.sh RESULTS_DIR GRID [fac sweep args...]}; grid=${2:?grid}; shift 2
@@ -45,10 +49,15 @@ sweep() { (cd "$here" && python -m fac_jax.cli sweep "$grid" --out "$dir" "$@");
 plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
 # the programs with missing runs, the paper's methods first and the Brax baselines (not in the
 # paper) last, so that a time-boxed call spends its minutes on the paper's comparison
+# (K=S: program K and its expected wall time in seconds, 0 where unknown)
 todo=$(python -c 'import json, sys
 todo = [p for p in json.loads(sys.argv[1])["list"] if p["missing"]]
-print(*(p["index"] for p in sorted(todo, key=lambda p: p["method"].startswith("brax"))))' "$plan") || {
+todo.sort(key=lambda p: p["method"].startswith("brax"))
+print(*("%d=%d" % (p["index"], round(p.get("expected_s") or 0)) for p in todo))' "$plan") || {
   echo "sweep $name: no program list (see $log) $(date -u +%FT%T)" | tee -a "$log"; exit 2; }
+declare -A expect
+for kv in $todo; do expect[${kv%=*}]=${kv#*=}; done
+todo=$(for kv in $todo; do printf '%s ' "${kv%=*}"; done); todo=${todo% }
 echo "sweep $name: programs to run: ${todo:-none} $(date -u +%FT%T)" | tee -a "$log"
 # PARALLEL programs at once, each in its own process (one GPU runs several small programs side by
 # side: each alone leaves it idle between its launches); each takes 0.9/PARALLEL of its memory
@@ -63,7 +72,7 @@ run_one() {  # program K -> its exit status in $status_dir/K
   echo "$r" > "$status_dir/$k"
 }
 status_dir=$(mktemp -d)
-rc=0 running=0
+rc=0 running=0 passed=0
 worst() {  # the sweep's exit status from the programs' ones so far: 2 (bad input), 3 (time
   # limit: rerun resumes), else the first crash's (the next program still runs, in a fresh
   # process)
@@ -82,11 +91,16 @@ for k in ${todo:-all}; do  # "all": nothing missing; one call (no compile) write
     left=$(( end - $(date +%s) - 30 ))
     if (( left < 60 )); then echo "sweep $name: time limit before program $k" | tee -a "$log"
       rc=3; break; fi
+    if [[ -n ${FIT:-} ]] && (( ${expect[$k]:-0} > left )); then
+      echo "sweep $name: program $k expected to take ${expect[$k]} s, $left s left: passed over" \
+        | tee -a "$log"; passed=1; continue
+    fi
   fi
   run_one "$k" "$left" "$@" &
   running=$((running + 1))
 done
 wait; worst; rm -rf "$status_dir"
+(( passed && rc == 0 )) && rc=3  # programs passed over: the same command runs them later
 if (( $parallel > 1 )) && [[ -n $todo ]]; then  # the outputs of every finished run, once
   sweep --outputs-only "$@" 2>>"$log" | grep --line-buffered '^{' \
     | tee -a "$results/sweep-$name.jsonl"

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import statistics
 import time
 from concurrent.futures import ThreadPoolExecutor
 
@@ -14,7 +15,7 @@ from fac_jax import run_files
 from fac_jax.progress import format_sweep_done, format_sweep_plan, json_output
 from fac_jax.sweep import processes
 from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, memory_estimates,
-                                   plot_runs, run_program, runs_that_fit)
+                                   plot_runs, run_dir, run_program, runs_that_fit)
 from fac_jax.sweep.grids import Grid, load_grid
 from fac_jax.sweep.programs import Program, Run, expand, group, renamed, share
 from fac_jax.sweep.report import collect, plot, write_report, write_summary
@@ -174,10 +175,26 @@ def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None =
     runs = expand(g, tasks, seeds, frames, overrides)
     check_run_dirs(out, runs)
     every = plan(runs, make_mesh(devices), max_runs_per_program, out)
+    expected = expected_seconds(out, every)
     rows = [{"index": i, "id": p.id, "method": p.method, "runs": len(p.runs),
-             "missing": sum(not is_done(out, r) for r in p.runs)} for i, p in enumerate(every)]
+             "missing": sum(not is_done(out, r) for r in p.runs),
+             "expected_s": expected.get((p.method, len(p.runs)))} for i, p in enumerate(every)]
     return {"sweep": g.name, "programs": len(rows),
             "missing": sum(1 for r in rows if r["missing"]), "list": rows}
+
+
+def expected_seconds(out: str, programs: list[Program]) -> dict:
+    """(method, runs per program) -> the median wall time of the finished programs of that
+    method and size in `out` (their status.json); sizes none has finished are absent."""
+    times: dict = {}
+    for p in programs:
+        path = os.path.join(run_dir(out, p.runs[0]), "status.json")
+        if all(is_done(out, r) for r in p.runs):
+            with open(path) as f:
+                wall = json.load(f).get("program_wall_time_s")
+            if wall is not None:
+                times.setdefault((p.method, len(p.runs)), []).append(wall)
+    return {k: round(statistics.median(v), 1) for k, v in times.items()}
 
 
 def _write_plan(out, g, runs, count, mesh) -> None:
