@@ -81,6 +81,8 @@ def format_sweep_done(d: dict) -> str:
     parts += [f"{k} {d[k]}" for k in ("summary", "figure", "report") if d.get(k)]
     if not d["complete"]:
         parts.append("rerun the same command to resume")
+    elif d.get("runs_missing"):
+        parts.append(f"{d['runs_missing']} of the grid's runs not run yet")
     return "; ".join(parts)
 
 

@@ -134,6 +134,9 @@ def test_sweep_plan_and_end_lines_for_people():
         "o/tiny.png; report o/report.md; rerun the same command to resume")
     assert format_sweep_done(end | {"programs_run": 2, "complete": True}).startswith(
         "done: 2 of 2 programs in 1 min 15 s; summary o/summary.csv;")
+    # one program of a larger grid: done, and the grid's runs still to run said
+    assert format_sweep_done(end | {"programs_run": 2, "complete": True, "runs_missing": 15}
+                             ).endswith("report o/report.md; 15 of the grid's runs not run yet")
 
 
 def test_train_ends_with_a_summary_of_its_rows_and_logs_to_wandb(tmp_path, monkeypatch,

@@ -275,7 +275,7 @@ def _finished(out):
     return {os.path.basename(os.path.dirname(p)) for p in glob.glob(f"{out}/runs/*/status.json")}
 
 
-def test_one_process_per_program_gives_the_one_sweep_runs(tiny_sweep, tmp_path):
+def test_one_process_per_program_gives_the_one_sweep_runs(tiny_sweep, tmp_path, capsys):
     """`fac sweep --program K`, K over --list-programs' list, finishes the runs one sweep does
     (program K's only per call; a finished program is skipped, nothing retrained)."""
     from fac_jax.sweep.run import list_programs
@@ -284,7 +284,10 @@ def test_one_process_per_program_gives_the_one_sweep_runs(tiny_sweep, tmp_path):
     listing = list_programs(GRID, out)
     assert [(p["index"], p["runs"], p["missing"]) for p in listing["list"]] == [(0, 6, 6),
                                                                                 (1, 4, 4)]
+    capsys.readouterr()
     assert cli.main(["sweep", GRID, "--out", out, "--program", "1"]) == 0
+    end = json.loads(capsys.readouterr().out.strip().splitlines()[-1])
+    assert end["complete"] and end["runs_missing"] == 6  # program 0's runs
     names = {r.name for r in expand(load_grid(GRID))}
     second = {n for n in names if "invert" in n}  # the prior program's runs
     assert _finished(out) == second

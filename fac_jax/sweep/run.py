@@ -74,8 +74,10 @@ def run_grid(grid: str | Grid, out: str, *, tasks=None, seeds: int | None = None
                              deadline=deadline, stop_after_chunks=stop_after_chunks,
                              checkpoint_every_s=checkpoint_every_s, json_lines=as_json)
     processes.barrier("fac-sweep-done")
+    # complete: this call's programs all ran; runs_missing: the grid's runs still to run
     outputs = {"programs_run": finished, "programs": len(programs),
-               "complete": finished == len(programs), "wall_time_s": time.perf_counter() - t0}
+               "complete": finished == len(programs), "wall_time_s": time.perf_counter() - t0,
+               "runs_missing": sum(not is_done(out, r) for r in runs)}
     if index != 0:  # process 0 writes the sweep's outputs
         return outputs
     outputs |= _write_outputs(out, g, runs)
