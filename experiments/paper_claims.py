@@ -224,6 +224,10 @@ APPENDIX = (
               Evidence(BASELINES, "wall_ratio", ("FAC (expert)", "DrQ-v2"),
                        ("drawer-close", "door-open"), note="whole runs, compiles included, "
                        "the CPU shared"),
+              Evidence(STATE_MAIN_7, "wall_ratio", ("FAC", "DrQ-v2"), SEVEN,
+                       note="a program's wall time (its 3 runs vmapped), compiles "
+                       "included; on the GPU 4-5 programs side by side, hammer one at a time "
+                       "on the CPU"),
               Evidence(None, setting="pixels, paper sizes, 3 seeds, FAC beside DrQ-v2",
                        command="fac sweep main --set obs_type=pixels")),
           priors_matter=False),
