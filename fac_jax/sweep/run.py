@@ -190,9 +190,8 @@ def expected_seconds(out: str, programs: list[Program]) -> dict:
     method and size in `out` (their status.json); sizes none has finished are absent."""
     times: dict = {}
     for p in programs:
-        path = os.path.join(run_dir(out, p.runs[0]), "status.json")
         if all(is_done(out, r) for r in p.runs):
-            with open(path) as f:
+            with open(os.path.join(run_dir(out, p.runs[0]), "status.json")) as f:
                 wall = json.load(f).get("program_wall_time_s")
             if wall is not None:
                 times.setdefault((p.method, len(p.runs)), []).append(wall)
