@@ -61,17 +61,19 @@ def test_every_sweep_of_the_paper_queue_expands_to_valid_configs(tmp_path):
 
 
 # stands in for `python -m fac_jax.cli sweep` in sweep.sh: lists three programs (the second a
-# Brax baseline; expected to take 100 s, unknown and 5.4 s; the grid and --out it got in
-# FAKE_LOG.plan), logs each program's start and end, exits with FAKE_RC_<K> (default 0)
+# Brax baseline; expected to take 100 s, unknown and 5.4 s) and a finished fourth
+# (FAKE_MISSING_3=1: unfinished); the grid and --out it got in FAKE_LOG.plan; logs each
+# program's start and end, exits with FAKE_RC_<K> (default 0)
 FAKE = r"""#!/usr/bin/env bash
 [[ $1 == -m ]] || exec "$REAL_PYTHON" "$@"
 args=" $* "
 if [[ $args == *" --list-programs "* ]]; then
   echo "$4 $6" >> "$FAKE_LOG.plan"
-  echo '{"list": [{"index": 0, "method": "fac", "missing": 1, "expected_s": 100},
-    {"index": 1, "method": "brax-ppo", "missing": 1, "expected_s": null}, {"index": 2,
-    "method": "drqv2", "missing": 1, "expected_s": 5.4}, {"index": 3, "method": "fac",
-    "missing": 0, "expected_s": 100}]}' | tr -d '\n'; echo; exit 0
+  echo '{"list": [{"index": 0, "method": "fac", "runs": 1, "missing": 1, "expected_s": 100},
+    {"index": 1, "method": "brax-ppo", "runs": 1, "missing": 1, "expected_s": null},
+    {"index": 2, "method": "drqv2", "runs": 1, "missing": 1, "expected_s": 5.4},
+    {"index": 3, "method": "fac", "runs": 1, "missing": '"${FAKE_MISSING_3:-0}"',
+    "expected_s": 100}]}' | tr -d '\n'; echo; exit 0
 fi
 if [[ $args == *" --outputs-only "* ]]; then echo "outputs" >> "$FAKE_LOG"; exit 0; fi
 k=${args##* --program }; k=${k%% *}
@@ -128,6 +130,21 @@ def test_sweep_fit_passes_over_a_program_expected_to_outlast_the_time_left(tmp_p
     r, log = _pool(tmp_path, TIME_LIMIT="95", FAKE_SLEEP="0.1")  # without FIT every one starts
     assert r.returncode == 0 and [x for x in log if x.startswith("start")] == [
         "start 0 none", "start 2 none", "start 1 none"], log
+
+
+def test_sweep_uses_a_from_folder_only_where_it_holds_finished_runs(tmp_path):
+    src = tmp_path / "from"
+    src.mkdir()
+    (src / "sweep.json").write_text("{}")
+    (src / "mark").touch()
+    dest = tmp_path / "res" / "sweeps" / "main"
+    r, log = _pool(tmp_path, FROM=str(src))  # program 3's run is finished there
+    assert r.returncode == 0 and (dest / "mark").exists(), r.stdout
+    (tmp_path / "b").mkdir()
+    r, log = _pool(tmp_path / "b", FROM=str(src), FAKE_MISSING_3="1")  # none of its runs is
+    dest = tmp_path / "b" / "res" / "sweeps" / "main"
+    assert "holds no finished run of this sweep: not used" in r.stdout
+    assert not (dest / "mark").exists() and "start 0 none" in log
 
 
 def test_sweep_of_a_grid_file_takes_its_name_wherever_the_file_is(tmp_path):

@@ -15,7 +15,9 @@
 # figure) and logs to RESULTS_DIR/sweep-GRID.log (JSON lines: RESULTS_DIR/sweep-GRID.jsonl).
 # FROM: an earlier sweep folder of the same grid and settings (e.g. one under
 # results/), copied into SWEEP_DIR first when SWEEP_DIR does not exist yet, so
-# its finished runs are skipped and the rest run.
+# its finished runs are skipped and the rest run. A FROM that holds no finished run of this
+# sweep (another grid, task or setting) is not used: the copy is removed and said so, so one
+# FROM serves the entry it belongs to in a paper.sh call of several.
 # PARALLEL=N (default 1): N program processes at once on the same machine, each allowed 0.9/N
 # of a GPU's memory (XLA_PYTHON_CLIENT_MEM_FRACTION, taken as needed); once all are done one `--outputs-only` call
 # writes the outputs of every finished run (the report's device time counts programs that ran
@@ -32,9 +34,10 @@ mkdir -p "$results"; results=$(cd "$results" && pwd)
 name=$(basename "$grid" .py)  # a grid file's sweep folder and logs take its name, not its path
 dir=${SWEEP_DIR:-$results/sweeps/$name}
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
+copied=
 if [[ -n ${FROM:-} && ! -e $dir ]]; then
   [[ -f $FROM/sweep.json ]] || { echo "FROM=$FROM holds no sweep.json" >&2; exit 2; }
-  mkdir -p "$(dirname "$dir")" && cp -r "$FROM" "$dir"
+  mkdir -p "$(dirname "$dir")" && cp -r "$FROM" "$dir" && copied=1
 fi
 log=$results/sweep-$name.log
 end=$(( $(date +%s) + ${TIME_LIMIT:-0} ))
@@ -47,6 +50,13 @@ if (( parallel > 1 )); then  # the plan below sees the same memory as each progr
 fi
 sweep() { (cd "$here" && python -m fac_jax.cli sweep "$grid" --out "$dir" "$@"); }
 plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
+if [[ -n $copied ]] && ! python -c 'import json, sys
+sys.exit(not any(p["missing"] < p["runs"] for p in json.loads(sys.argv[1])["list"]))' \
+    "$plan" 2>/dev/null; then  # no run of FROM is one of this sweep's (or their configs differ)
+  rm -rf "$dir"
+  echo "sweep $name: FROM=$FROM holds no finished run of this sweep: not used" | tee -a "$log"
+  plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
+fi
 # the programs with missing runs, the paper's methods first and the Brax baselines (not in the
 # paper) last, so that a time-boxed call spends its minutes on the paper's comparison
 # (K=S: program K and its expected wall time in seconds, 0 where unknown)
