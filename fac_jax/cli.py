@@ -177,8 +177,9 @@ def _add_sweep(sub) -> None:
                          "order given) of the grid's programs, indexed as --list-programs "
                          "prints; finished runs are skipped")
     sw.add_argument("--list-programs", action="store_true",
-                    help="print the grid's programs (index, id, runs, missing) as one JSON "
-                         "line and exit; compiles nothing")
+                    help="print the grid's programs (index, id, runs, missing, expected_s: "
+                         "the median wall time of finished programs of its method and size) "
+                         "as one JSON line and exit; compiles nothing")
     sw.add_argument("--outputs-only", action="store_true",
                     help="write summary.csv, the figure and report.md of the runs finished "
                          "so far and exit; runs and compiles nothing")
