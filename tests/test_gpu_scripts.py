@@ -145,6 +145,16 @@ def test_sweep_uses_a_from_folder_only_where_it_holds_finished_runs(tmp_path):
     dest = tmp_path / "b" / "res" / "sweeps" / "main"
     assert "holds no finished run of this sweep: not used" in r.stdout
     assert not (dest / "mark").exists() and "start 0 none" in log
+    # several folders: the first one whole, the runs of the others added
+    other = tmp_path / "other"
+    (other / "runs" / "cell-s1").mkdir(parents=True)
+    (other / "sweep.json").write_text("{}")
+    (src / "runs" / "main-s1").mkdir(parents=True)
+    (tmp_path / "c").mkdir()
+    r, log = _pool(tmp_path / "c", FROM=f"{src}:{other}")
+    dest = tmp_path / "c" / "res" / "sweeps" / "main"
+    assert r.returncode == 0, r.stderr
+    assert sorted(os.listdir(dest / "runs")) == ["cell-s1", "main-s1"] and (dest / "mark").exists()
 
 
 def test_sweep_of_a_grid_file_takes_its_name_wherever_the_file_is(tmp_path):

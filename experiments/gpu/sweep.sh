@@ -15,7 +15,8 @@
 # figure) and logs to RESULTS_DIR/sweep-GRID.log (JSON lines: RESULTS_DIR/sweep-GRID.jsonl).
 # FROM: an earlier sweep folder of the same grid and settings (e.g. one under
 # results/), copied into SWEEP_DIR first when SWEEP_DIR does not exist yet, so
-# its finished runs are skipped and the rest run. A FROM that holds no finished run of this
+# its finished runs are skipped and the rest run; FROM=A:B:... adds the runs of B, ... (a run
+# in several: the first one's), for a grid whose cells were made on different machines. A FROM that holds no finished run of this
 # sweep (another grid, task or setting) is not used: the copy is removed and said so, so one
 # FROM serves the entry it belongs to in a paper.sh call of several.
 # PARALLEL=N (default 1): N program processes at once on the same machine, each allowed 0.9/N
@@ -36,8 +37,14 @@ dir=${SWEEP_DIR:-$results/sweeps/$name}
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
 copied=
 if [[ -n ${FROM:-} && ! -e $dir ]]; then
-  [[ -f $FROM/sweep.json ]] || { echo "FROM=$FROM holds no sweep.json" >&2; exit 2; }
-  mkdir -p "$(dirname "$dir")" && cp -r "$FROM" "$dir" && copied=1
+  IFS=: read -ra froms <<< "$FROM"
+  for f in "${froms[@]}"; do
+    [[ -f $f/sweep.json ]] || { echo "FROM folder $f holds no sweep.json" >&2; exit 2; }
+  done
+  mkdir -p "$(dirname "$dir")" && cp -r "${froms[0]}" "$dir" && copied=1
+  for f in "${froms[@]:1}"; do
+    [[ -d $f/runs ]] && mkdir -p "$dir/runs" && cp -rn "$f/runs/." "$dir/runs/"
+  done
 fi
 log=$results/sweep-$name.log
 end=$(( $(date +%s) + ${TIME_LIMIT:-0} ))
