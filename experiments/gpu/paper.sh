@@ -11,8 +11,8 @@
 # stopped. PARALLEL=N runs N of an entry's programs side by side (sweep.sh; on one H100 4-5
 # made 202 state runs of 100k frames per hour of sweep time). A finished entry leaves
 # RESULTS_DIR/ENTRY/complete and is skipped after. FIT=1 starts only programs expected to end
-# inside the time left (sweep.sh), for a call after which the machine goes back. FROM=FOLDER (a
-# committed sweep folder) seeds the entry whose finished runs it holds (sweep.sh). With
+# inside the time left (sweep.sh), for a call after which the machine goes back. FROM=FOLDER[:FOLDER...]
+# (committed sweep folders) seeds the entry whose finished runs they hold (sweep.sh). With
 # DRY_RUN=1 it prints the sweeps it would run and runs nothing.
 # The queue: the five state grids on the seven tasks other than bin-picking at 100k frames, then
 # bin-picking at 1M frames (the paper's budget for it) on state, then the pixel `main` grid on
