@@ -11,9 +11,9 @@
 # stopped. PARALLEL=N runs N of an entry's programs side by side (sweep.sh; on one H100 4-5
 # made 202 state runs of 100k frames per hour of sweep time). A finished entry leaves
 # RESULTS_DIR/ENTRY/complete and is skipped after. FIT=1 starts only programs expected to end
-# inside the time left (sweep.sh), for a call after which the machine goes back. FROM=FOLDER[:FOLDER...]
-# (committed sweep folders) seeds the entry whose finished runs they hold (sweep.sh). With
-# DRY_RUN=1 it prints the sweeps it would run and runs nothing.
+# inside the time left (sweep.sh), for a call after which the machine goes back.
+# FROM=FOLDER[:FOLDER...] (committed sweep folders) seeds the entry whose finished runs they
+# hold (sweep.sh). With DRY_RUN=1 it prints the sweeps it would run and runs nothing.
 # The queue: the five state grids on the seven tasks other than bin-picking at 100k frames, then
 # bin-picking at 1M frames (the paper's budget for it) on state, then the pixel `main` grid on
 # the seven, door-open's one-at-a-time swaps (experiments/grids/door_open_swaps.py), and the
