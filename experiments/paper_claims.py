@@ -114,7 +114,8 @@ PIXELS_SETTING = "pixels, VIP value, distilled prior (0-45% alone), ground-truth
 MAIN = (
     Claim("fac-100k", "FAC reaches 100% on 7 of the 8 tasks within 100k frames",
           f"Sec. 4.2, Fig. 6; {PIXELS_SETTING}, 3 seeds", (
-              Evidence(STATE_ABLATION, "solves", ("FAC",), SIX, note="the state prior-ablation grid"),
+              Evidence(STATE_ABLATION, "solves", ("FAC",), SIX,
+                       note="the state prior-ablation grid"),
               Evidence(ABLATION, "solves", ("FAC",), SIX),
               Evidence(STABILITY, "solves", (FAC,), STAB),
               Evidence(HAMMER, "solves", ("FAC",), ("hammer",)),
@@ -162,39 +163,33 @@ MAIN = (
                        command="python -m experiments.prior_rates --policies "
                        "\"expert+uniform(0.2)\" distilled"),)),
 )
+NO_SUCC = ("w/o success prior",) + tuple(v for v in ABL if v != "w/o success prior")
+
+
+def on_both_grids(test: str, variants: tuple[str, ...], note: str) -> tuple[Evidence, ...]:
+    """One Fig. 8a comparison on both state prior-ablation grids (paper-like priors, then the
+    clean ones), six tasks, on most of them."""
+    return tuple(Evidence(src, test, variants, SIX, need="most", note=note)
+                 for src in (STATE_ABLATION, ABLATION))
+
+
 ABLATIONS = (
     Claim("no-success-prior", "removing the success prior hurts most (drops or fails)",
           f"Sec. 4.3, Fig. 8a; {PIXELS_SETTING}", (
-              Evidence(STATE_ABLATION, "lowest", ("w/o success prior",) + tuple(
-                  v for v in ABL if v != "w/o success prior"), SIX, need="most",
-                  note="mean success over the run"),
-              Evidence(ABLATION, "lowest", ("w/o success prior",) + tuple(
-                  v for v in ABL if v != "w/o success prior"), SIX, need="most",
-                  note="mean success over the run"),
-              Evidence(CPU_VIP, "lowest", ("w/o success prior",) + tuple(
-                  v for v in ABL if v != "w/o success prior"), ("door-open",),
-                  note="mean success over the run")), tasks=SEVEN),
+              *on_both_grids("lowest", NO_SUCC, "mean success over the run"),
+              Evidence(CPU_VIP, "lowest", NO_SUCC, ("door-open",),
+                       note="mean success over the run")), tasks=SEVEN),
     Claim("no-policy-prior", "without the policy prior learning is slower on most tasks",
-          "Sec. 4.3, Fig. 8a; as above", (
-              Evidence(STATE_ABLATION, "below", ("FAC", "w/o policy prior"), SIX,
-                       need="most", note="FAC vs w/o policy prior, mean success over the run"),
-              Evidence(ABLATION, "below", ("FAC", "w/o policy prior"), SIX, need="most",
-                       note="FAC vs w/o policy prior, mean success over the run")),
-          tasks=SEVEN),
+          "Sec. 4.3, Fig. 8a; as above", on_both_grids(
+              "below", ("FAC", "w/o policy prior"),
+              "FAC vs w/o policy prior, mean success over the run"), tasks=SEVEN),
     Claim("no-value-prior-buffer", "removing the value prior or the success buffer lowers "
-          "sample efficiency", "Sec. 4.3, Fig. 8a; as above", (
-              Evidence(STATE_ABLATION, "below", ("FAC", "w/o value prior",
-                                                 "w/o success buffer"), SIX, need="most",
-                       note="FAC vs w/o value prior / w/o success buffer, mean success over "
-                       "the run"),
-              Evidence(ABLATION, "below", ("FAC", "w/o value prior", "w/o success buffer"), SIX,
-                       need="most", note="FAC vs w/o value prior / w/o success buffer, mean "
-                       "success over the run")), tasks=SEVEN),
-    Claim("all-priors-best", "all priors together are best", "Sec. 4.3, Fig. 8a; as above", (
-        Evidence(STATE_ABLATION, "highest", ABL, SIX, need="most",
-                 note="FAC's mean success over the run"),
-        Evidence(ABLATION, "highest", ABL, SIX, need="most",
-                 note="FAC's mean success over the run")), tasks=SEVEN),
+          "sample efficiency", "Sec. 4.3, Fig. 8a; as above", on_both_grids(
+              "below", ("FAC", "w/o value prior", "w/o success buffer"),
+              "FAC vs w/o value prior / w/o success buffer, mean success over the run"),
+          tasks=SEVEN),
+    Claim("all-priors-best", "all priors together are best", "Sec. 4.3, Fig. 8a; as above",
+          on_both_grids("highest", ABL, "FAC's mean success over the run"), tasks=SEVEN),
     Claim("discretized", "a discretized prior does about as well as the original one",
           "Sec. 4.3, Fig. 8b1; the distilled prior discretized", (
               Evidence(CPU_NOISE, "similar", ("clean", "discretized"), ("drawer-close",),

@@ -350,28 +350,6 @@ def test_bad_program_is_one_line_before_any_compile(tmp_path, capsys, bad, says)
     assert not os.path.exists(os.path.join(out, "runs"))
 
 
-def test_main_grids_fac_values_with_vip_on_what_it_sees_and_drqv2_keeps_its_mlps():
-    """`main`'s FAC: the calibrated `weak` policy prior, the state VIP on state runs and the pixel
-    VIP on pixel runs (Variant.by_obs), --set still replacing it; the DrQ-v2 variants keep
-    DrQ-v2's MLPs (no LayerNorm), FAC has LayerNorm by default."""
-    from fac_jax.sweep import BUILTIN, expand
-    from fac_jax.sweep.grids import Grid, Variant
-
-    runs = {r.variant: r.cfg for r in expand(BUILTIN["main"], tasks=["drawer-open"], seeds=1)}
-    fac = runs["FAC"]
-    assert (fac.prior.policy, fac.prior.value, fac.prior.success) == ("weak", "vip-state", "ground_truth")
-    assert fac.agent.layernorm_mlp
-    assert not runs["DrQ-v2"].agent.layernorm_mlp and not runs["DrQ-v2 warm-up"].agent.layernorm_mlp
-    assert runs["DrQ-v2"].prior.value == "none"
-    grid = Grid("g", (Variant("v", by_obs={"pixels": {"prior.value": "oracle(0)"}}),),
-                tasks=("drawer-open",), seeds=1)
-    (state,) = expand(grid)
-    (pixels,) = expand(grid, extra={"obs_type": "pixels"})
-    (given,) = expand(grid, extra={"obs_type": "pixels", "prior.value": "oracle"})
-    assert (state.cfg.prior.value, pixels.cfg.prior.value, given.cfg.prior.value) == (
-        "oracle", "oracle(0)", "oracle")
-
-
 def test_program_selection_keeps_the_order_given_and_checks_every_index():
     from fac_jax.sweep.run import program_selection
     from fac_jax.sweep.run import check_select

@@ -1,6 +1,7 @@
-"""Sweep variants that compile programs of their own (kept apart from test_sweep.py so the two
-test workers share the compile-heavy sweeps evenly): the prior alone and BC evaluated, a pixel
-sweep, and the batched ablations computing what the presets do."""
+"""Sweep variants: those that compile programs of their own (kept apart from test_sweep.py so
+the two test workers share the compile-heavy sweeps evenly): the prior alone and BC evaluated,
+a pixel sweep, and the batched ablations computing what the presets do; and what the `main`
+grid's variants resolve to."""
 
 import glob
 import os
@@ -108,3 +109,25 @@ def test_a_sweep_folder_is_named_after_its_grid_not_its_path():
     assert default_sweep_dir("main") == os.path.join("sweeps", "main")
     for spec in ("experiments/grids/door_open_swaps.py", "/elsewhere/grids/door_open_swaps.py"):
         assert default_sweep_dir(spec) == os.path.join("sweeps", "door_open_swaps")
+
+
+def test_main_grids_fac_values_with_vip_on_what_it_sees_and_drqv2_keeps_its_mlps():
+    """`main`'s FAC: the calibrated `weak` policy prior, the state VIP on state runs and the pixel
+    VIP on pixel runs (Variant.by_obs), --set still replacing it; the DrQ-v2 variants keep
+    DrQ-v2's MLPs (no LayerNorm), FAC has LayerNorm by default."""
+    from fac_jax.sweep import BUILTIN, expand
+    from fac_jax.sweep.grids import Grid, Variant
+
+    runs = {r.variant: r.cfg for r in expand(BUILTIN["main"], tasks=["drawer-open"], seeds=1)}
+    fac = runs["FAC"]
+    assert (fac.prior.policy, fac.prior.value, fac.prior.success) == ("weak", "vip-state", "ground_truth")
+    assert fac.agent.layernorm_mlp
+    assert not runs["DrQ-v2"].agent.layernorm_mlp and not runs["DrQ-v2 warm-up"].agent.layernorm_mlp
+    assert runs["DrQ-v2"].prior.value == "none"
+    grid = Grid("g", (Variant("v", by_obs={"pixels": {"prior.value": "oracle(0)"}}),),
+                tasks=("drawer-open",), seeds=1)
+    (state,) = expand(grid)
+    (pixels,) = expand(grid, extra={"obs_type": "pixels"})
+    (given,) = expand(grid, extra={"obs_type": "pixels", "prior.value": "oracle"})
+    assert (state.cfg.prior.value, pixels.cfg.prior.value, given.cfg.prior.value) == (
+        "oracle", "oracle(0)", "oracle")

@@ -16,9 +16,10 @@
 # FROM: an earlier sweep folder of the same grid and settings (e.g. one under
 # results/), copied into SWEEP_DIR first when SWEEP_DIR does not exist yet, so
 # its finished runs are skipped and the rest run; FROM=A:B:... adds the runs of B, ... (a run
-# in several: the first one's), for a grid whose cells were made on different machines. A FROM that holds no finished run of this
-# sweep (another grid, task or setting) is not used: the copy is removed and said so, so one
-# FROM serves the entry it belongs to in a paper.sh call of several.
+# in several: the first one's), for a grid whose cells were made on different machines. A
+# FROM that holds no finished run of this sweep (another grid, task or setting) is not used:
+# the copy is removed and said so, so one FROM serves the entry it belongs to in a paper.sh
+# call of several.
 # PARALLEL=N (default 1): N program processes at once on the same machine, each allowed 0.9/N
 # of a GPU's memory (XLA_PYTHON_CLIENT_MEM_FRACTION, taken as needed); once all are done one `--outputs-only` call
 # writes the outputs of every finished run (the report's device time counts programs that ran
