@@ -193,13 +193,12 @@ def train(cfg: BraxConfig, out: str, *, progress: bool = True, json_lines: bool 
     stdout is not a terminal) or `format_row`'s line after `label`."""
     import mjx_envs
     from fac_jax.progress import format_row, json_output
-    from fac_jax.run_files import write_rows
+    from fac_jax.run_files import write_rows, write_text
     from mjx_envs.brax import brax_env
 
     validate_brax(cfg)
     os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "config.json"), "w") as f:
-        f.write(config_json(cfg))
+    write_text(os.path.join(out, "config.json"), config_json(cfg))
     impl = cfg.impl or mjx_envs.default_impl()
     n_envs = max(cfg.ppo.num_envs if cfg.algo == "ppo" else cfg.sac.num_envs,
                  cfg.eval_episodes)

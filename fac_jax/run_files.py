@@ -37,6 +37,12 @@ def replace_file(path: str, write, mode: str = "w", **open_kw) -> None:
     os.replace(tmp, path)
 
 
+def write_text(path: str, text: str) -> None:
+    """`text` into `path` through `replace_file`: a sweep's process that reads every run's
+    config.json while another rewrites its own reads the old file or the new one, whole."""
+    replace_file(path, lambda f: f.write(text))
+
+
 def save_checkpoint(path: str, ts, iteration: int, wall: float) -> None:
     """Writes beside the previous checkpoint, then replaces it (a kill mid-save keeps the
     previous one), unless the disk cannot hold both: then the previous one goes first."""
@@ -86,7 +92,11 @@ def same_config(path: str, config_text: str) -> bool:
     with today's field names or as today's TrainConfig: a run written before a field's rename,
     or before a field was added (it ran what the field's default does), still matches."""
     with open(path) as f:
-        d = json.load(f)
+        try:
+            d = json.load(f)
+        except json.JSONDecodeError as e:
+            raise ValueError(f"{path} is not a run's config ({e}); delete that run folder "
+                             "to run it again") from e
     if upgrade_config_dict(d) == json.loads(config_text):  # also Brax trainers' configs
         return True
     try:

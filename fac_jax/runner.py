@@ -21,7 +21,7 @@ from fac_jax.config import TrainConfig
 from fac_jax.loggers import check_wandb, open_loggers
 from fac_jax.progress import Progress, sub_chunk
 from fac_jax.run_files import (config_json, eval_key, eval_schedule, plot_success, plot_terms,
-                               same_config, save_checkpoint, write_rows)
+                               same_config, save_checkpoint, write_rows, write_text)
 from fac_jax.train import make_train
 from fac_jax.video import write_eval_video
 
@@ -105,8 +105,7 @@ def _check_out(cfg: TrainConfig, out: str, resume: bool) -> str:
 
 def _write_config(cfg: TrainConfig, out: str) -> None:
     os.makedirs(out, exist_ok=True)
-    with open(os.path.join(out, "config.json"), "w") as f:
-        f.write(config_json(cfg))
+    write_text(os.path.join(out, "config.json"), config_json(cfg))
 
 
 def summary(rows: list[dict], out: str) -> dict:

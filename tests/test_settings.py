@@ -97,3 +97,34 @@ def test_an_occupied_out_or_a_resume_without_checkpoint_fails_before_any_env(tmp
     with pytest.raises(FileNotFoundError, match="--resume: no checkpoint"):
         runner.train_to_dir(TrainConfig(), str(tmp_path / "new"), resume=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["checkpoint.npz"]
+
+
+def test_a_sweep_rewrites_config_json_whole_for_processes_beside_it(tmp_path, monkeypatch):
+    """A program's process replaces its runs' config.json (a new file moved in): a process
+    beside it that checks every run's config.json (programs started side by side) reads the
+    old file or the new one, never a truncated one; a config.json that is not JSON is a clear
+    error naming it."""
+    import os
+
+    from fac_jax.run_files import same_config
+    from fac_jax.sweep import execute, expand, group, load_grid
+
+    grid = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "tiny_grid.py")
+    prog = group(expand(load_grid(grid)), 100)[0]
+    monkeypatch.setattr(execute.M, "entry", lambda fn: lambda *a, **k: True)  # no training
+    readers = []
+    for r in prog.runs:
+        os.makedirs(execute.run_dir(str(tmp_path), r))
+        path = os.path.join(execute.run_dir(str(tmp_path), r), "config.json")
+        with open(path, "w") as f:
+            f.write("{}")
+        readers.append((open(path), path, execute.run_config_json(r)))
+    assert execute.run_program(prog, str(tmp_path), execute.make_mesh())
+    for f, path, text in readers:
+        with f:
+            assert f.read() == "{}"  # the reader's file was not rewritten in place
+        assert same_config(path, text)
+    with open(path, "w") as f:
+        f.write('{"seed": ')  # as a reader of an in-place rewrite could see it
+    with pytest.raises(ValueError, match="config.json is not a run's config"):
+        same_config(path, text)

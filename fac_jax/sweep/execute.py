@@ -149,8 +149,7 @@ def run_program(prog: Program, out: str, mesh: Mesh, **options) -> bool:
     trainers). Returns True when the program finished, False when stopped early."""
     for r in prog.runs:
         os.makedirs(run_dir(out, r), exist_ok=True)
-        with open(os.path.join(run_dir(out, r), "config.json"), "w") as f:
-            f.write(run_config_json(r))
+        run_files.write_text(os.path.join(run_dir(out, r), "config.json"), run_config_json(r))
     return M.entry(M.get(prog.method).sweep)(prog, out, mesh, **options)
 
 
