@@ -12,7 +12,8 @@ from dataclasses import dataclass, replace
 EIGHT = ("drawer-open", "drawer-close", "button-press-topdown", "window-close", "door-open",
          "door-unlock", "bin-picking", "hammer")
 SEVEN = tuple(t for t in EIGHT if t != "bin-picking")  # the paper's 100k-frame tasks
-SIX = tuple(t for t in SEVEN if t != "hammer")  # the prior-ablation grids' finished tasks
+SIX = tuple(t for t in SEVEN if t != "hammer")  # the clean-prior ablation grid's tasks
+NOISE3 = ("drawer-open", "drawer-close", "button-press-topdown")  # state policy-noise so far
 STAB = ("drawer-close", "door-open", "window-close")
 # App. A.5, Tab. 6: the distilled prior policy's own success per task
 PAPER_PRIOR = {"bin-picking": 0.0, "button-press-topdown": 0.45, "door-open": 0.0,
@@ -101,9 +102,26 @@ STATE_MAIN_7 = replace(STATE_MAIN, paths=STATE_MAIN.paths + (
     commit="bee0816/5361c60 (hammer: eecea39/9d6704b; door-unlock warm-up: e4f6b98)",
     card="1 x NVIDIA H100 80GB HBM3 (hammer: 2-core CPU, C engine; door-unlock's DrQ-v2 "
     "warm-up: 1 x NVIDIA H200)")
-# the prior-ablation grid with the paper-like priors (the H100's ABLATION had expert + oracle)
-STATE_ABLATION = Source(("gpu/h200-2026-12-25/state/prior-ablation",), "summary", "e4f6b98",
-                        "2026-12-25T03:13", policy="weak", value="VIP (state)")
+# the prior-ablation grid with the paper-like priors (the H100's ABLATION had expert + oracle):
+# six tasks on an H200, hammer on an H100 and (w/o value prior) the CPU
+STATE_ABLATION = Source(("gpu/h200-2026-12-25/state/prior-ablation",
+                         "gpu/h100-2026-12-25/state/prior-ablation-hammer",
+                         "cpu/state-prior-ablation-hammer"), "summary",
+                        "e4f6b98 (hammer: 67ed0be; its w/o value prior: e4f6b98)",
+                        "2026-12-25T03:13", policy="weak", value="VIP (state)",
+                        card="1 x NVIDIA H200 (hammer: 1 x NVIDIA H100 80GB HBM3; its w/o "
+                        "value prior: 2-core CPU, C engine)")
+# the policy-noise grid: the expert corrupted, VIP (state) value, ground-truth success
+STATE_NOISE = Source(("gpu/h100-2026-12-25/state/policy-noise",), "summary", "67ed0be",
+                     "2026-12-25T05:18", value="VIP (state)")
+STATE_NOISE_UNIFORM = replace(STATE_NOISE, policy="expert+discretize+uniform(0.5)")
+# the success-only grid: its FAC runs are the state prior-ablation grid's FAC runs
+STATE_SUCCESS_ONLY = Source(("gpu/h100-2026-12-25/state/success-only",), "summary",
+                            "67ed0be (FAC on six tasks: e4f6b98)", "2026-12-25T05:18",
+                            policy="weak", value="VIP (state)", card="1 x NVIDIA H100 80GB "
+                            "HBM3 (FAC on six tasks: 1 x NVIDIA H200)")
+DRQV2_SUCCESS_ONLY = replace(STATE_SUCCESS_ONLY, commit="67ed0be", policy="none",
+                             card="1 x NVIDIA H100 80GB HBM3")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -114,7 +132,7 @@ PIXELS_SETTING = "pixels, VIP value, distilled prior (0-45% alone), ground-truth
 MAIN = (
     Claim("fac-100k", "FAC reaches 100% on 7 of the 8 tasks within 100k frames",
           f"Sec. 4.2, Fig. 6; {PIXELS_SETTING}, 3 seeds", (
-              Evidence(STATE_ABLATION, "solves", ("FAC",), SIX,
+              Evidence(STATE_ABLATION, "solves", ("FAC",), SEVEN,
                        note="the state prior-ablation grid"),
               Evidence(ABLATION, "solves", ("FAC",), SIX),
               Evidence(STABILITY, "solves", (FAC,), STAB),
@@ -167,10 +185,10 @@ NO_SUCC = ("w/o success prior",) + tuple(v for v in ABL if v != "w/o success pri
 
 
 def on_both_grids(test: str, variants: tuple[str, ...], note: str) -> tuple[Evidence, ...]:
-    """One Fig. 8a comparison on both state prior-ablation grids (paper-like priors, then the
-    clean ones), six tasks, on most of them."""
-    return tuple(Evidence(src, test, variants, SIX, need="most", note=note)
-                 for src in (STATE_ABLATION, ABLATION))
+    """One Fig. 8a comparison on both state prior-ablation grids (paper-like priors on seven
+    tasks, then the clean ones on six), on most of their tasks."""
+    return tuple(Evidence(src, test, variants, tasks, need="most", note=note)
+                 for src, tasks in ((STATE_ABLATION, SEVEN), (ABLATION, SIX)))
 
 
 ABLATIONS = (
@@ -192,6 +210,8 @@ ABLATIONS = (
           on_both_grids("highest", ABL, "FAC's mean success over the run"), tasks=SEVEN),
     Claim("discretized", "a discretized prior does about as well as the original one",
           "Sec. 4.3, Fig. 8b1; the distilled prior discretized", (
+              Evidence(STATE_NOISE, "similar", ("clean", "discretized"), NOISE3,
+                       note="discretized vs clean, mean success over the run"),
               Evidence(CPU_NOISE, "similar", ("clean", "discretized"), ("drawer-close",),
                        note="discretized vs clean, mean success over the run"),
               Evidence(CPU_NOISE_DOOR, "similar", ("clean", "discretized"), ("door-open",),
@@ -199,12 +219,15 @@ ABLATIONS = (
           tasks=SEVEN),
     Claim("uniform-noise", "uniform noise on the discretized prior slows learning, but with "
           "50% FAC still reaches 100% on many tasks", "Sec. 4.3, Fig. 8b1; as above", (
+              Evidence(STATE_NOISE_UNIFORM, "noisy_solves", ("clean", "disc+uniform(0.5)"),
+                       NOISE3, note="disc+uniform(0.5) vs clean, mean success over the run"),
               Evidence(STABILITY_NOISY, "noisy_solves", (FAC, NOISY), STAB,
                        note="disc+uniform(0.5) vs clean, mean success over the run"),
               Evidence(CPU_NOISE_DOOR, "noisy_solves", ("clean", "disc+uniform(0.5)"),
                        ("door-open",), note="mean success over the run")), tasks=EIGHT),
     Claim("inverted", "a 20%-inverted prior still works; 50%-inverted struggles",
           "Sec. 4.3, Fig. 8b2; as above", (
+              Evidence(STATE_NOISE, "invert", ("invert(0.2)", "invert(0.5)"), NOISE3),
               Evidence(PIXEL_NOISE, "invert", ("invert(0.2)", "invert(0.5)"), ("door-open",)),
               Evidence(CPU_NOISE, "invert", ("invert(0.2)", "invert(0.5)"), ("drawer-close",)),
               Evidence(CPU_NOISE_DOOR, "invert", ("invert(0.2)", "invert(0.5)"),
@@ -233,8 +256,11 @@ APPENDIX = (
           budget=200_000, priors_matter=False),
     Claim("success-only", "on the 0/1 success reward alone DrQ-v2*, ALIX* and TACO* fail on "
           "bin-picking and door-open; FAC solves all", "App. A.5, Fig. 13; pixels", (
-              Evidence(None, note="ALIX and TACO are not implemented",
-                       command="fac sweep success-only --seeds 3"),)),
+              Evidence(STATE_SUCCESS_ONLY, "solves", ("FAC",), SEVEN),
+              Evidence(DRQV2_SUCCESS_ONLY, "fails", ("DrQ-v2*",), ("door-open",),
+                       note="bin-picking not run; ALIX and TACO are not implemented"),
+              Evidence(None, setting="pixels, 3 seeds",
+                       command="fac sweep success-only --set obs_type=pixels")), tasks=EIGHT),
     Claim("bc", "BC on 100 prior demos is no better than the prior itself",
           "App. A.5, Tab. 6; the prior 0-45% alone", (
               Evidence(STATE_MAIN_7, "no_better", ("prior policy", "BC (prior demos)"), SEVEN,

@@ -45,6 +45,15 @@ def t_solves(stats, ev, rates):
                       f"{c['final']:.2f})" for t, c in cells))
 
 
+def t_fails(stats, ev, rates):
+    """No seed reaches 100% within the budget."""
+    (v,) = ev.variants
+    cells = [(t, _c(stats, v, t)) for t in ev.tasks]
+    return ([c["reached"] == 0 for _, c in cells],
+            "; ".join(f"{t} {v} 100% on {c['reached']}/{c['seeds']} seeds, final "
+                      f"{c['final']:.2f}" for t, c in cells))
+
+
 def t_below(stats, ev, rates):
     """Each variant's mean success over the run below the reference's."""
     ref, *others = ev.variants
@@ -178,6 +187,6 @@ def t_wall_under(stats, ev, rates):
     return [w <= 4277 for _, w in cells], "; ".join(f"{t} {w:.0f} s" for t, w in cells)
 
 
-TESTS = {f.__name__[2:]: f for f in (t_solves, t_below, t_lowest, t_highest, t_similar,
+TESTS = {f.__name__[2:]: f for f in (t_solves, t_fails, t_below, t_lowest, t_highest, t_similar,
                                      t_no_better, t_noisy_solves, t_invert, t_slower,
                                      t_few_solved, t_far_below, t_wall_ratio, t_wall_under)}

@@ -178,3 +178,15 @@ def test_no_better_allows_the_second_variant_at_most_0_1_above_the_first():
              ("prior", "b"): {"auc": 0.3}, ("BC", "b"): {"auc": 0.45}}
     ev = pc.Evidence(None, "no_better", ("prior", "BC"), ("a", "b"))
     assert TESTS["no_better"](stats, ev, {}) == ([True, False], "a 0.35 vs 0.30; b 0.45 vs 0.30")
+
+
+def test_fails_holds_only_where_no_seed_reaches_100():
+    from experiments.paper_compare import TESTS
+
+    stats = {("DrQ-v2*", "a"): {"reached": 0, "seeds": 3, "final": 0.2},
+             ("DrQ-v2*", "b"): {"reached": 1, "seeds": 3, "final": 0.4}}
+    ev = pc.Evidence(None, "fails", ("DrQ-v2*",), ("a", "b"))
+    flags, text = TESTS["fails"](stats, ev, {})
+    assert flags == [True, False]
+    assert text == ("a DrQ-v2* 100% on 0/3 seeds, final 0.20; "
+                    "b DrQ-v2* 100% on 1/3 seeds, final 0.40")
