@@ -113,16 +113,24 @@ def _sweep(args) -> int:
         check_fixed(grid, args.frames, over)
         quiet_warp(args)
         from fac_jax.sweep import processes, run_grid
-        from fac_jax.sweep.run import list_programs, program_selection
+        from fac_jax.sweep.run import copy_finished_runs, list_programs, program_selection
 
-        if args.outputs_only and (args.program or args.list_programs):
-            raise ValueError("--outputs-only runs no program: drop --program/--list-programs")
+        actions = [f for f, on in (("--outputs-only", args.outputs_only),
+                                   ("--copy-runs-from", args.copy_runs_from),
+                                   ("--list-programs", args.list_programs),
+                                   ("--program", args.program)) if on]
+        if len(actions) > 1 and actions[0] in ("--outputs-only", "--copy-runs-from"):
+            raise ValueError(f"{actions[0]} runs no program: drop {', '.join(actions[1:])}")
         select = () if args.outputs_only else program_selection(args.program)
-        processes.initialize(args.coordinator, args.num_processes, args.process_id,
-                             auto=args.distributed)
         out_dir = args.out or default_sweep_dir(args.grid)
         common = dict(tasks=args.tasks, seeds=args.seeds, frames=args.frames, overrides=over,
                       max_runs_per_program=args.max_runs_per_program)
+        if args.copy_runs_from:
+            print(json.dumps(copy_finished_runs(grid, out_dir, args.copy_runs_from, **common)),
+                  flush=True)
+            return 0
+        processes.initialize(args.coordinator, args.num_processes, args.process_id,
+                             auto=args.distributed)
         if args.list_programs:
             print(json.dumps(list_programs(grid, out_dir, **common)), flush=True)
             return 0
@@ -180,6 +188,10 @@ def _add_sweep(sub) -> None:
                     help="print the grid's programs (index, id, runs, missing, expected_s: "
                          "the median wall time of finished programs of its method and size) "
                          "as one JSON line and exit; compiles nothing")
+    sw.add_argument("--copy-runs-from", nargs="+", default=None, metavar="FOLDER",
+                    help="copy into --out each finished run of this sweep these sweep "
+                         "folders hold (same run, same config.json; the first folder's "
+                         "first), print how many as one JSON line and exit")
     sw.add_argument("--outputs-only", action="store_true",
                     help="write summary.csv, the figure and report.md of the runs finished "
                          "so far and exit; runs and compiles nothing")

@@ -62,7 +62,8 @@ def test_every_sweep_of_the_paper_queue_expands_to_valid_configs(tmp_path):
 
 # stands in for `python -m fac_jax.cli sweep` in sweep.sh: lists three programs (the second a
 # Brax baseline; expected to take 100 s, unknown and 5.4 s) and a finished fourth
-# (FAKE_MISSING_3=1: unfinished); the grid and --out it got in FAKE_LOG.plan; logs each
+# (FAKE_MISSING_3=1: unfinished); the grid and --out it got in FAKE_LOG.plan; "copies"
+# FAKE_COPIED (default 1) runs for --copy-runs-from (FAKE_COPY_RC: fails); logs each
 # program's start and end, exits with FAKE_RC_<K> (default 0)
 FAKE = r"""#!/usr/bin/env bash
 [[ $1 == -m ]] || exec "$REAL_PYTHON" "$@"
@@ -74,6 +75,12 @@ if [[ $args == *" --list-programs "* ]]; then
     {"index": 2, "method": "drqv2", "runs": 1, "missing": 1, "expected_s": 5.4},
     {"index": 3, "method": "fac", "runs": 1, "missing": '"${FAKE_MISSING_3:-0}"',
     "expected_s": 100}]}' | tr -d '\n'; echo; exit 0
+fi
+if [[ $args == *" --copy-runs-from "* ]]; then
+  [[ -n ${FAKE_COPY_RC:-} ]] && exit "$FAKE_COPY_RC"
+  from=${args#* --copy-runs-from }; echo "copy ${from%% --tasks *}" >> "$FAKE_LOG"
+  (( ${FAKE_COPIED:-1} )) && mkdir -p "$6/runs"
+  echo '{"copied": '"${FAKE_COPIED:-1}"'}'; exit 0
 fi
 if [[ $args == *" --outputs-only "* ]]; then echo "outputs" >> "$FAKE_LOG"; exit 0; fi
 k=${args##* --program }; k=${k%% *}
@@ -132,29 +139,22 @@ def test_sweep_fit_passes_over_a_program_expected_to_outlast_the_time_left(tmp_p
         "start 0 none", "start 2 none", "start 1 none"], log
 
 
-def test_sweep_uses_a_from_folder_only_where_it_holds_finished_runs(tmp_path):
-    src = tmp_path / "from"
-    src.mkdir()
-    (src / "sweep.json").write_text("{}")
-    (src / "mark").touch()
+def test_sweep_seeds_from_folders_only_where_they_hold_finished_runs(tmp_path):
+    src, other = tmp_path / "from", tmp_path / "other"
     dest = tmp_path / "res" / "sweeps" / "main"
-    r, log = _pool(tmp_path, FROM=str(src))  # program 3's run is finished there
-    assert r.returncode == 0 and (dest / "mark").exists(), r.stdout
+    r, log = _pool(tmp_path, FROM=f"{src}:{other}")  # `fac sweep --copy-runs-from`, in order
+    assert r.returncode == 0 and log[0] == f"copy {src} {other}", log
+    assert "1 finished runs copied from FROM" in r.stdout and dest.is_dir()
+    r, log = _pool(tmp_path, FROM=str(src))  # the sweep folder exists: nothing copied again
+    assert r.returncode == 0 and not log[0].startswith("copy"), log
     (tmp_path / "b").mkdir()
-    r, log = _pool(tmp_path / "b", FROM=str(src), FAKE_MISSING_3="1")  # none of its runs is
-    dest = tmp_path / "b" / "res" / "sweeps" / "main"
+    r, log = _pool(tmp_path / "b", FROM=str(src), FAKE_COPIED="0")  # none of its runs is there
     assert "holds no finished run of this sweep: not used" in r.stdout
-    assert not (dest / "mark").exists() and "start 0 none" in log
-    # several folders: the first one whole, the runs of the others added
-    other = tmp_path / "other"
-    (other / "runs" / "cell-s1").mkdir(parents=True)
-    (other / "sweep.json").write_text("{}")
-    (src / "runs" / "main-s1").mkdir(parents=True)
+    assert not (tmp_path / "b" / "res" / "sweeps" / "main").exists() and "start 0 none" in log
     (tmp_path / "c").mkdir()
-    r, log = _pool(tmp_path / "c", FROM=f"{src}:{other}")
-    dest = tmp_path / "c" / "res" / "sweeps" / "main"
-    assert r.returncode == 0, r.stderr
-    assert sorted(os.listdir(dest / "runs")) == ["cell-s1", "main-s1"] and (dest / "mark").exists()
+    r, log = _pool(tmp_path / "c", FROM=str(src), FAKE_COPY_RC="2")  # e.g. a FROM not a sweep
+    assert r.returncode == 2 and "not copied" in r.stdout and not any(
+        x.startswith("start") for x in log), log
 
 
 def test_sweep_of_a_grid_file_takes_its_name_wherever_the_file_is(tmp_path):

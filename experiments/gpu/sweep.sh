@@ -13,13 +13,13 @@
 # the runs finished so far (the last one: of all). Each call then archives the sweep folder
 # without checkpoints or compiled programs as RESULTS_DIR/GRID.tgz (summary, metrics, report,
 # figure) and logs to RESULTS_DIR/sweep-GRID.log (JSON lines: RESULTS_DIR/sweep-GRID.jsonl).
-# FROM: an earlier sweep folder of the same grid and settings (e.g. one under
-# results/), copied into SWEEP_DIR first when SWEEP_DIR does not exist yet, so
-# its finished runs are skipped and the rest run; FROM=A:B:... adds the runs of B, ... (a run
-# in several: the first one's), for a grid whose cells were made on different machines. A
-# FROM that holds no finished run of this sweep (another grid, task or setting) is not used:
-# the copy is removed and said so, so one FROM serves the entry it belongs to in a paper.sh
-# call of several.
+# FROM=A[:B...]: earlier sweep folders (e.g. committed ones under results/) whose finished runs
+# of this sweep (the same run and config.json; `fac sweep --copy-runs-from`) are copied into
+# SWEEP_DIR first when SWEEP_DIR does not exist yet, so they are skipped and the rest run: a
+# grid whose cells were made on different machines, or runs another grid shares (a run in
+# several folders: the first one's). Only those runs are copied, never another grid's runs
+# or outputs; a FROM holding none of them is said so and not used, so one FROM serves the
+# entries it belongs to in a paper.sh call of several.
 # PARALLEL=N (default 1): N program processes at once on the same machine, each allowed 0.9/N
 # of a GPU's memory (XLA_PYTHON_CLIENT_MEM_FRACTION, taken as needed); once all are done one `--outputs-only` call
 # writes the outputs of every finished run (the report's device time counts programs that ran
@@ -36,18 +36,21 @@ mkdir -p "$results"; results=$(cd "$results" && pwd)
 name=$(basename "$grid" .py)  # a grid file's sweep folder and logs take its name, not its path
 dir=${SWEEP_DIR:-$results/sweeps/$name}
 export PYTHONUNBUFFERED=1 PYTHONPATH=$here${PYTHONPATH:+:$PYTHONPATH}
-copied=
+log=$results/sweep-$name.log
+sweep() { (cd "$here" && python -m fac_jax.cli sweep "$grid" --out "$dir" "$@"); }
 if [[ -n ${FROM:-} && ! -e $dir ]]; then
   IFS=: read -ra froms <<< "$FROM"
-  for f in "${froms[@]}"; do
-    [[ -f $f/sweep.json ]] || { echo "FROM folder $f holds no sweep.json" >&2; exit 2; }
-  done
-  mkdir -p "$(dirname "$dir")" && cp -r "${froms[0]}" "$dir" && copied=1
-  for f in "${froms[@]:1}"; do
-    [[ -d $f/runs ]] && mkdir -p "$dir/runs" && cp -rn "$f/runs/." "$dir/runs/"
-  done
+  seeded=$(sweep --copy-runs-from "${froms[@]}" "$@" 2>>"$log" | grep '^{' | tail -1)
+  n=$(python -c 'import json, sys; print(json.loads(sys.argv[1])["copied"])' "$seeded" \
+      2>/dev/null) || { echo "sweep $name: FROM=$FROM not copied (see $log)" | tee -a "$log"
+                        exit 2; }
+  if (( n == 0 )); then
+    rm -rf "$dir"
+    echo "sweep $name: FROM=$FROM holds no finished run of this sweep: not used" | tee -a "$log"
+  else
+    echo "sweep $name: $n finished runs copied from FROM=$FROM" | tee -a "$log"
+  fi
 fi
-log=$results/sweep-$name.log
 end=$(( $(date +%s) + ${TIME_LIMIT:-0} ))
 parallel=${PARALLEL:-1}
 [[ $parallel =~ ^[1-9][0-9]*$ ]] || { echo "PARALLEL takes a count >= 1, got $parallel" >&2; exit 2; }
@@ -56,15 +59,7 @@ if (( parallel > 1 )); then  # the plan below sees the same memory as each progr
   export XLA_PYTHON_CLIENT_MEM_FRACTION=${XLA_PYTHON_CLIENT_MEM_FRACTION:-$(python -c \
     "print(round(0.9 / $parallel, 3))")}
 fi
-sweep() { (cd "$here" && python -m fac_jax.cli sweep "$grid" --out "$dir" "$@"); }
 plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
-if [[ -n $copied ]] && ! python -c 'import json, sys
-sys.exit(not any(p["missing"] < p["runs"] for p in json.loads(sys.argv[1])["list"]))' \
-    "$plan" 2>/dev/null; then  # no run of FROM is one of this sweep's (or their configs differ)
-  rm -rf "$dir"
-  echo "sweep $name: FROM=$FROM holds no finished run of this sweep: not used" | tee -a "$log"
-  plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
-fi
 # the programs with missing runs, the paper's methods first and the Brax baselines (not in the
 # paper) last, so that a time-boxed call spends its minutes on the paper's comparison
 # (K=S: program K and its expected wall time in seconds, 0 where unknown)

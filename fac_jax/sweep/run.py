@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import statistics
 import time
 from concurrent.futures import ThreadPoolExecutor
@@ -15,7 +16,8 @@ from fac_jax import run_files
 from fac_jax.progress import format_sweep_done, format_sweep_plan, json_output
 from fac_jax.sweep import processes
 from fac_jax.sweep.execute import (check_run_dirs, is_done, make_mesh, memory_estimates,
-                                   plot_runs, run_dir, run_program, runs_that_fit)
+                                   plot_runs, run_config_json, run_dir, run_program,
+                                   runs_that_fit)
 from fac_jax.sweep.grids import Grid, load_grid
 from fac_jax.sweep.programs import Program, Run, expand, group, renamed, share
 from fac_jax.sweep.report import collect, plot, write_report, write_summary
@@ -183,6 +185,34 @@ def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None =
              "expected_s": expected.get((p.method, len(p.runs)))} for i, p in enumerate(every)]
     return {"sweep": g.name, "programs": len(rows),
             "missing": sum(1 for r in rows if r["missing"]), "list": rows}
+
+
+def copy_finished_runs(grid: str | Grid, out: str, sources, *, tasks=None,
+                       seeds: int | None = None, frames: int | None = None,
+                       overrides: dict | None = None, **_) -> dict:
+    """Copies into out/runs each finished run of this sweep that a folder of `sources` (sweep
+    folders, e.g. committed ones) holds: the run's own folder, with its status.json and a
+    config.json equal to this sweep's run (another grid's run of the same name is left);
+    a run in several folders: the first one's; a run folder already in `out` is kept.
+    Nothing else is copied (the outputs are the sweep's own). -> {"copied": n, "from":
+    {folder: n}}"""
+    g = load_grid(grid) if isinstance(grid, str) else grid
+    runs = expand(g, tasks, seeds, frames, overrides)
+    missing = [s for s in sources if not os.path.isdir(os.path.join(s, "runs"))]
+    if missing:
+        raise FileNotFoundError(f"{missing[0]} holds no runs/ folder (not a sweep folder)")
+    counts = {}
+    for src in sources:
+        n = 0
+        for r in runs:
+            have, dest = run_dir(src, r), run_dir(out, r)
+            if os.path.exists(dest) or not is_done(src, r) or not run_files.same_config(
+                    os.path.join(have, "config.json"), run_config_json(r)):
+                continue
+            shutil.copytree(have, dest)
+            n += 1
+        counts[src] = n
+    return {"copied": sum(counts.values()), "from": counts}
 
 
 def expected_seconds(out: str, programs: list[Program]) -> dict:
