@@ -123,10 +123,10 @@ def _sweep(args) -> int:
             raise ValueError(f"{actions[0]} runs no program: drop {', '.join(actions[1:])}")
         select = () if args.outputs_only else program_selection(args.program)
         out_dir = args.out or default_sweep_dir(args.grid)
-        common = dict(tasks=args.tasks, seeds=args.seeds, frames=args.frames, overrides=over,
-                      max_runs_per_program=args.max_runs_per_program)
+        runs = dict(tasks=args.tasks, seeds=args.seeds, frames=args.frames, overrides=over)
+        common = runs | dict(max_runs_per_program=args.max_runs_per_program)
         if args.copy_runs_from:
-            print(json.dumps(copy_finished_runs(grid, out_dir, args.copy_runs_from, **common)),
+            print(json.dumps(copy_finished_runs(grid, out_dir, args.copy_runs_from, **runs)),
                   flush=True)
             return 0
         processes.initialize(args.coordinator, args.num_processes, args.process_id,

@@ -189,7 +189,7 @@ def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None =
 
 def copy_finished_runs(grid: str | Grid, out: str, sources, *, tasks=None,
                        seeds: int | None = None, frames: int | None = None,
-                       overrides: dict | None = None, **_) -> dict:
+                       overrides: dict | None = None) -> dict:
     """Copies into out/runs each finished run of this sweep that a folder of `sources` (sweep
     folders, e.g. committed ones) holds: the run's own folder, with its status.json and a
     config.json equal to this sweep's run (another grid's run of the same name is left);
