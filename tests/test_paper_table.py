@@ -120,7 +120,7 @@ def sources():
 def test_sources_code_dates_are_their_commits():
     """Each source's code_date (compared with CHANGES) is its commit's time."""
     for src in [*sources()] + [pc.Source((), "", c, w) for c, w, _ in pc.CHANGES]:
-        commit = src.commit.split("/")[0]
+        commit = re.findall(r"\b[0-9a-f]{7,40}\b", src.commit)[0]  # the first one named
         out = subprocess.run(["git", "log", "-1", "--format=%ad",
                               "--date=format:%Y-%m-%dT%H:%M", commit], cwd=pt.ROOT,
                              capture_output=True, text=True)
