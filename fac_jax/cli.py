@@ -115,12 +115,9 @@ def _sweep(args) -> int:
         from fac_jax.sweep import processes, run_grid
         from fac_jax.sweep.run import copy_finished_runs, list_programs, program_selection
 
-        actions = [f for f, on in (("--outputs-only", args.outputs_only),
-                                   ("--copy-runs-from", args.copy_runs_from),
-                                   ("--list-programs", args.list_programs),
-                                   ("--program", args.program)) if on]
-        if len(actions) > 1 and actions[0] in ("--outputs-only", "--copy-runs-from"):
-            raise ValueError(f"{actions[0]} runs no program: drop {', '.join(actions[1:])}")
+        if args.program is not None and (args.outputs_only or args.copy_runs_from):
+            flag = "--outputs-only" if args.outputs_only else "--copy-runs-from"
+            raise ValueError(f"{flag} runs no program: drop --program")
         select = () if args.outputs_only else program_selection(args.program)
         out_dir = args.out or default_sweep_dir(args.grid)
         runs = dict(tasks=args.tasks, seeds=args.seeds, frames=args.frames, overrides=over)
@@ -184,17 +181,18 @@ def _add_sweep(sub) -> None:
                     help="run only program K (or A..B-1, or a comma list of these, in the "
                          "order given) of the grid's programs, indexed as --list-programs "
                          "prints; finished runs are skipped")
-    sw.add_argument("--list-programs", action="store_true",
-                    help="print the grid's programs (index, id, runs, missing, expected_s: "
-                         "the median wall time of finished programs of its method and size) "
-                         "as one JSON line and exit; compiles nothing")
-    sw.add_argument("--copy-runs-from", nargs="+", default=None, metavar="FOLDER",
-                    help="copy into --out each finished run of this sweep these sweep "
-                         "folders hold (same run, same config.json; the first folder's "
-                         "first), print how many as one JSON line and exit")
-    sw.add_argument("--outputs-only", action="store_true",
-                    help="write summary.csv, the figure and report.md of the runs finished "
-                         "so far and exit; runs and compiles nothing")
+    one = sw.add_mutually_exclusive_group()  # each of these runs no program
+    one.add_argument("--list-programs", action="store_true",
+                     help="print the grid's programs (index, id, runs, missing, expected_s: "
+                          "the median wall time of finished programs of its method and size) "
+                          "as one JSON line and exit; compiles nothing")
+    one.add_argument("--copy-runs-from", nargs="+", default=None, metavar="FOLDER",
+                     help="copy into --out each finished run of this sweep these sweep "
+                          "folders hold (same run, same config.json; the first folder's "
+                          "first), print how many as one JSON line and exit")
+    one.add_argument("--outputs-only", action="store_true",
+                     help="write summary.csv, the figure and report.md of the runs finished "
+                          "so far and exit; runs and compiles nothing")
     mh = sw.add_argument_group("multi-process (jax.distributed; --out on a shared filesystem)")
     mh.add_argument("--coordinator", default=None, metavar="HOST:PORT",
                     help="process 0's address, the same on every process")
