@@ -13,7 +13,6 @@ EIGHT = ("drawer-open", "drawer-close", "button-press-topdown", "window-close", 
          "door-unlock", "bin-picking", "hammer")
 SEVEN = tuple(t for t in EIGHT if t != "bin-picking")  # the paper's 100k-frame tasks
 SIX = tuple(t for t in SEVEN if t != "hammer")  # the clean-prior ablation grid's tasks
-NOISE3 = ("drawer-open", "drawer-close", "button-press-topdown")  # state policy-noise so far
 STAB = ("drawer-close", "door-open", "window-close")
 # App. A.5, Tab. 6: the distilled prior policy's own success per task
 PAPER_PRIOR = {"bin-picking": 0.0, "button-press-topdown": 0.45, "door-open": 0.0,
@@ -112,8 +111,12 @@ STATE_ABLATION = Source(("gpu/h200-2026-12-25/state/prior-ablation",
                         card="1 x NVIDIA H200 (hammer: 1 x NVIDIA H100 80GB HBM3; its w/o "
                         "value prior: 2-core CPU, C engine)")
 # the policy-noise grid: the expert corrupted, VIP (state) value, ground-truth success
-STATE_NOISE = Source(("gpu/h100-2026-12-25/state/policy-noise",), "summary", "67ed0be",
-                     "2026-12-25T05:18", value="VIP (state)")
+# (three tasks on an H100, four on an H200)
+STATE_NOISE = Source(("gpu/h100-2026-12-25/state/policy-noise",
+                      "gpu/h200-2026-12-25/state/policy-noise"), "summary",
+                     "67ed0be (window-close, door-open, door-unlock, hammer: 0d61401)",
+                     "2026-12-25T05:18", value="VIP (state)", card="1 x NVIDIA H100 80GB HBM3 "
+                     "(window-close, door-open, door-unlock, hammer: 1 x NVIDIA H200)")
 STATE_NOISE_UNIFORM = replace(STATE_NOISE, policy="expert+discretize+uniform(0.5)")
 # the success-only grid: its FAC runs are the state prior-ablation grid's FAC runs
 STATE_SUCCESS_ONLY = Source(("gpu/h100-2026-12-25/state/success-only",), "summary",
@@ -122,6 +125,10 @@ STATE_SUCCESS_ONLY = Source(("gpu/h100-2026-12-25/state/success-only",), "summar
                             "HBM3 (FAC on six tasks: 1 x NVIDIA H200)")
 DRQV2_SUCCESS_ONLY = replace(STATE_SUCCESS_ONLY, commit="67ed0be", policy="none",
                              card="1 x NVIDIA H100 80GB HBM3")
+# the success-noise grid: the paper-like FAC with its success prior swapped (drawer-open so far)
+STATE_SUCCESS_NOISE = Source(("gpu/h200-2026-12-25/state/success-noise",), "summary", "0d61401",
+                             "2026-12-25T08:08", policy="weak", value="VIP (state)",
+                             success="the variant's")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -210,7 +217,7 @@ ABLATIONS = (
           on_both_grids("highest", ABL, "FAC's mean success over the run"), tasks=SEVEN),
     Claim("discretized", "a discretized prior does about as well as the original one",
           "Sec. 4.3, Fig. 8b1; the distilled prior discretized", (
-              Evidence(STATE_NOISE, "similar", ("clean", "discretized"), NOISE3,
+              Evidence(STATE_NOISE, "similar", ("clean", "discretized"), SEVEN,
                        note="discretized vs clean, mean success over the run"),
               Evidence(CPU_NOISE, "similar", ("clean", "discretized"), ("drawer-close",),
                        note="discretized vs clean, mean success over the run"),
@@ -220,21 +227,31 @@ ABLATIONS = (
     Claim("uniform-noise", "uniform noise on the discretized prior slows learning, but with "
           "50% FAC still reaches 100% on many tasks", "Sec. 4.3, Fig. 8b1; as above", (
               Evidence(STATE_NOISE_UNIFORM, "noisy_solves", ("clean", "disc+uniform(0.5)"),
-                       NOISE3, note="disc+uniform(0.5) vs clean, mean success over the run"),
+                       SEVEN, note="disc+uniform(0.5) vs clean, mean success over the run"),
               Evidence(STABILITY_NOISY, "noisy_solves", (FAC, NOISY), STAB,
                        note="disc+uniform(0.5) vs clean, mean success over the run"),
               Evidence(CPU_NOISE_DOOR, "noisy_solves", ("clean", "disc+uniform(0.5)"),
                        ("door-open",), note="mean success over the run")), tasks=EIGHT),
     Claim("inverted", "a 20%-inverted prior still works; 50%-inverted struggles",
           "Sec. 4.3, Fig. 8b2; as above", (
-              Evidence(STATE_NOISE, "invert", ("invert(0.2)", "invert(0.5)"), NOISE3),
+              Evidence(STATE_NOISE, "invert", ("invert(0.2)", "invert(0.5)"), SEVEN),
               Evidence(PIXEL_NOISE, "invert", ("invert(0.2)", "invert(0.5)"), ("door-open",)),
               Evidence(CPU_NOISE, "invert", ("invert(0.2)", "invert(0.5)"), ("drawer-close",)),
               Evidence(CPU_NOISE_DOOR, "invert", ("invert(0.2)", "invert(0.5)"),
                        ("door-open",))), tasks=EIGHT),
     Claim("learned-success", "a learned success model (1.7% FP, 9.9% FN) costs little against "
           "the ground truth and beats no success reward", "Sec. 4.3, Fig. 8c; pixels", (
-              Evidence(None, command="fac sweep success-noise --seeds 3"),)),
+              Evidence(STATE_SUCCESS_NOISE, "similar", ("ground truth", "learned"),
+                       ("drawer-open",), note="our learned classifier vs ground truth, mean "
+                       "success over the run"),
+              Evidence(STATE_SUCCESS_NOISE, "similar", ("ground truth", "noisy 1.7%/9.9%"),
+                       ("drawer-open",), note="the paper's error rates as independent flips "
+                       "vs ground truth, mean success over the run"),
+              Evidence(STATE_SUCCESS_NOISE, "below", ("learned", "w/o success prior"),
+                       ("drawer-open",), note="learned vs w/o success prior, mean success "
+                       "over the run"),
+              Evidence(None, setting="pixels, 3 seeds, all eight tasks",
+                       command="fac sweep success-noise --set obs_type=pixels")), tasks=SEVEN),
 )
 APPENDIX = (
     Claim("wall-time", "FAC takes about 2x DrQ-v2's wall time (1h11m17s against 32m2s for "

@@ -1,0 +1,23 @@
+"""Why the noisy success prior fails where the paper's proxy model did not: `noisy(0.017,
+0.099)` flips the ground-truth flag independently at every step, so under the default success
+buffer rule (`any_step`: an episode enters when M_R flags any of its steps) most failed episodes
+enter the buffer (1 - 0.983^62 = 65% of a 62-step episode's) and the actor's L_succ pulls toward
+them. With `final_step` only the 1.7% of failed episodes whose last step is flipped enter. The
+success-noise grid's paper-like FAC (`weak` policy, state VIP value) with the noisy prior under
+each rule, 3 seeds, 100k frames.
+
+    fac sweep experiments/grids/success_noise_rule.py --out sweeps/success-noise-rule
+"""
+
+from fac_jax.sweep import Grid, Variant
+from fac_jax.sweep.grids import MAIN_PRIOR, MAIN_VALUE
+
+NOISY = MAIN_PRIOR | {"prior.success": "noisy(0.017,0.099)"}
+
+GRID = Grid(
+    "success-noise-rule",
+    tuple(Variant(f"noisy 1.7%/9.9%, success buffer: {rule.replace('_', ' ')}",
+                  overrides=NOISY | {"agent.success_buffer_rule": rule}, by_obs=MAIN_VALUE)
+          for rule in ("any_step", "final_step")),
+    tasks=("drawer-open",), seeds=3, frames=100_000,
+    description="the noisy success prior under each success-buffer rule")
