@@ -184,8 +184,8 @@ def _add_sweep(sub) -> None:
     one = sw.add_mutually_exclusive_group()  # each of these runs no program
     one.add_argument("--list-programs", action="store_true",
                      help="print the grid's programs (index, id, runs, missing, expected_s: "
-                          "the median wall time of finished programs of its method and size) "
-                          "as one JSON line and exit; compiles nothing")
+                          "the median wall time of finished programs of its method and size, "
+                          "else a smaller size's) as one JSON line and exit; compiles nothing")
     one.add_argument("--copy-runs-from", nargs="+", default=None, metavar="FOLDER",
                      help="copy into --out each finished run of this sweep these sweep "
                           "folders hold (same run, same config.json; the first folder's "

@@ -294,10 +294,12 @@ def test_one_process_per_program_gives_the_one_sweep_runs(tiny_sweep, tmp_path, 
     after = list_programs(GRID, out)["list"]
     assert [p["missing"] for p in after] == [6, 0]
     wall = json.load(open(glob.glob(f"{out}/runs/*invert*/status.json")[0]))
-    # expected wall time: known for the finished program's method and size only
+    # expected wall time: known once a program of its method and size (or smaller) finished
     assert [p["expected_s"] for p in listing["list"]] == [None, None]
     assert after[1]["expected_s"] == round(wall["program_wall_time_s"], 1)
-    assert after[0]["expected_s"] is None  # a 6-run program: none of that size has finished
+    # a 6-run program, none of that size finished: at least the 4-run one's (a lower bound)
+    assert listing["list"][0]["method"] == listing["list"][1]["method"]
+    assert after[0]["expected_s"] == after[1]["expected_s"]
     kept = {p: os.path.getmtime(p) for p in glob.glob(f"{out}/runs/*invert*/metrics.csv")}
     for k in range(listing["programs"]):
         assert cli.main(["sweep", GRID, "--out", out, "--program", str(k)]) == 0
@@ -385,3 +387,25 @@ def test_a_sweeps_memory_estimates_are_kept_so_later_processes_plan_alike(tmp_pa
         [(p.id, [r.name for r in p.runs]) for p in first]
     with pytest.raises(AssertionError, match="traced init again"):
         plan(runs, mesh, 64, str(tmp_path / "other"))  # nothing kept there
+
+
+def test_expected_seconds_bounds_an_unfinished_size_by_a_smaller_finished_one(tmp_path):
+    """A size none has finished gets the largest median of a smaller finished size of its
+    method (a lower bound); a larger one, or another method's, says nothing."""
+    from types import SimpleNamespace
+
+    from fac_jax.sweep.programs import Program
+    from fac_jax.sweep.run import expected_seconds
+
+    def prog(i, method, n, wall=None):
+        runs = tuple(SimpleNamespace(name=f"p{i}-r{j}") for j in range(n))
+        for r in runs if wall is not None else ():
+            os.makedirs(tmp_path / "runs" / r.name)
+            with open(tmp_path / "runs" / r.name / "status.json", "w") as f:
+                json.dump({"status": "done", "program_wall_time_s": wall}, f)
+        return Program(f"p{i}", method, runs)
+
+    got = expected_seconds(str(tmp_path), [
+        prog(0, "fac", 3, 300.0), prog(1, "fac", 3, 400.0), prog(2, "fac", 9),
+        prog(3, "fac", 2), prog(4, "drqv2", 9), prog(5, "fac", 18, 600.0)])
+    assert got == {("fac", 3): 350.0, ("fac", 9): 350.0, ("fac", 18): 600.0}

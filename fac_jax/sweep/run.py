@@ -217,7 +217,9 @@ def copy_finished_runs(grid: str | Grid, out: str, sources, *, tasks=None,
 
 def expected_seconds(out: str, programs: list[Program]) -> dict:
     """(method, runs per program) -> the median wall time of the finished programs of that
-    method and size in `out` (their status.json); sizes none has finished are absent."""
+    method and size in `out` (their status.json); for a size none has finished, the largest
+    such median of a smaller size of its method (more runs vmapped never take less time: a
+    lower bound); sizes with neither are absent."""
     times: dict = {}
     for p in programs:
         if all(is_done(out, r) for r in p.runs):
@@ -225,7 +227,13 @@ def expected_seconds(out: str, programs: list[Program]) -> dict:
                 wall = json.load(f).get("program_wall_time_s")
             if wall is not None:
                 times.setdefault((p.method, len(p.runs)), []).append(wall)
-    return {k: round(statistics.median(v), 1) for k, v in times.items()}
+    known = {k: round(statistics.median(v), 1) for k, v in times.items()}
+    bounds = {}
+    for key in {(p.method, len(p.runs)) for p in programs} - set(known):
+        smaller = [t for (m, n), t in known.items() if m == key[0] and n < key[1]]
+        if smaller:
+            bounds[key] = max(smaller)
+    return known | bounds
 
 
 def _write_plan(out, g, runs, count, mesh) -> None:
