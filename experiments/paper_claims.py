@@ -242,7 +242,8 @@ ABLATIONS = (
     Claim("learned-success", "a learned success model (1.7% FP, 9.9% FN) costs little against "
           "the ground truth and beats no success reward", "Sec. 4.3, Fig. 8c; pixels", (
               Evidence(STATE_SUCCESS_NOISE, "similar", ("ground truth", "learned"),
-                       ("drawer-open",), note="our learned classifier vs ground truth, mean "
+                       ("drawer-open",), note="our learned classifier, distilled from scripted "
+                       "rollouts (the paper's: from replay data), vs ground truth, mean "
                        "success over the run"),
               Evidence(STATE_SUCCESS_NOISE, "similar", ("ground truth", "noisy 1.7%/9.9%"),
                        ("drawer-open",), note="the paper's error rates as independent flips "
