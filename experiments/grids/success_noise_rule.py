@@ -1,10 +1,10 @@
-"""Why the noisy success prior fails where the paper's proxy model did not: `noisy(0.017,
-0.099)` flips the ground-truth flag independently at every step, so under the default success
-buffer rule (`any_step`: an episode enters when M_R flags any of its steps) most failed episodes
-enter the buffer (1 - 0.983^62 = 65% of a 62-step episode's) and the actor's L_succ pulls toward
-them. With `final_step` only the 1.7% of failed episodes whose last step is flipped enter. The
-success-noise grid's paper-like FAC (`weak` policy, state VIP value) with the noisy prior under
-each rule, 3 seeds, 100k frames.
+"""The noisy success prior under each success-buffer rule: `noisy(0.017, 0.099)` flips the
+ground-truth flag independently at every step, so under the default rule (`any_step`: an
+episode enters when M_R flags any of its steps) most failed episodes enter the buffer
+(1 - 0.983^62 = 65% of a 62-step episode's), under `final_step` only the 1.7% whose last step
+is flipped. The success-noise grid's paper-like FAC (`weak` policy, state VIP value) with
+that prior under each rule, 3 seeds, 100k frames, drawer-open (where it ends at 0.00 under
+either rule: docs/results.md, "The policy-noise, success-only and success-noise grids").
 
     fac sweep experiments/grids/success_noise_rule.py --out sweeps/success-noise-rule
 """
