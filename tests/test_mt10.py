@@ -166,7 +166,7 @@ def test_missing_learned_priors_fail_before_compile(new_task):
     assert priors.available("drawer-open")["learned_success"]
     cfg = replace_path(TrainConfig(), "task", new_task)
     with pytest.raises(ValueError, match="not trained on"):
-        resolve(replace_path(cfg, "prior.success", f"learned:{LEARNED_SUCCESS}"))
+        resolve(replace_path(cfg, "prior.success", LEARNED_SUCCESS))
     distilled = priors.weights_path("distilled.msgpack")
     with pytest.raises(ValueError, match="not trained on"):
         resolve(replace_path(cfg, "prior.policy", f"distilled:{distilled}"))

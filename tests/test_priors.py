@@ -197,8 +197,7 @@ def test_shipped_learned_priors_cover_every_task():
     import os
 
     from conftest import compiled
-    from fac_jax.sweep.grids import LEARNED_SUCCESS
-    shipped = os.path.dirname(LEARNED_SUCCESS)
+    shipped = os.path.dirname(priors.weights_path("success.msgpack"))
     success_info = json.load(open(os.path.join(shipped, "success.json")))
     assert set(success_info["tasks"]) == set(mjx_envs.PAPER_TASKS)
     for task, rates in success_info["held_out_per_task"].items():
@@ -262,7 +261,6 @@ def test_a_new_prior_in_a_few_lines():
 
 
 def test_shipped_weights_go_by_name():
-    import os
 
     import jax
 

@@ -388,24 +388,3 @@ def test_a_sweeps_memory_estimates_are_kept_so_later_processes_plan_alike(tmp_pa
     with pytest.raises(AssertionError, match="traced init again"):
         plan(runs, mesh, 64, str(tmp_path / "other"))  # nothing kept there
 
-
-def test_expected_seconds_bounds_an_unfinished_size_by_a_smaller_finished_one(tmp_path):
-    """A size none has finished gets the largest median of a smaller finished size of its
-    method (a lower bound); a larger one, or another method's, says nothing."""
-    from types import SimpleNamespace
-
-    from fac_jax.sweep.programs import Program
-    from fac_jax.sweep.run import expected_seconds
-
-    def prog(i, method, n, wall=None):
-        runs = tuple(SimpleNamespace(name=f"p{i}-r{j}") for j in range(n))
-        for r in runs if wall is not None else ():
-            os.makedirs(tmp_path / "runs" / r.name)
-            with open(tmp_path / "runs" / r.name / "status.json", "w") as f:
-                json.dump({"status": "done", "program_wall_time_s": wall}, f)
-        return Program(f"p{i}", method, runs)
-
-    got = expected_seconds(str(tmp_path), [
-        prog(0, "fac", 3, 300.0), prog(1, "fac", 3, 400.0), prog(2, "fac", 9),
-        prog(3, "fac", 2), prog(4, "drqv2", 9), prog(5, "fac", 18, 600.0)])
-    assert got == {("fac", 3): 350.0, ("fac", 9): 350.0, ("fac", 18): 600.0}

@@ -1,13 +1,17 @@
-"""`fac sweep --copy-runs-from`: a sweep seeded with the finished runs of earlier sweep folders
-(its own runs only, configs checked), as experiments/gpu/sweep.sh's FROM does."""
+"""What a sweep takes from finished run folders: `fac sweep --copy-runs-from` seeds it with
+the finished runs of earlier sweep folders (its own runs only, configs checked), as
+experiments/gpu/sweep.sh's FROM does; their status.json gives the wall time expected of a
+program (`--list-programs`' expected_s, sweep.sh's FIT)."""
 
 import json
 import os
+from types import SimpleNamespace
 
 from fac_jax import cli
 from fac_jax.sweep import expand, load_grid
 from fac_jax.sweep.execute import run_config_json, run_dir
-from fac_jax.sweep.run import copy_finished_runs
+from fac_jax.sweep.programs import Program
+from fac_jax.sweep.run import copy_finished_runs, expected_seconds
 
 GRID = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "tiny_grid.py")
 
@@ -52,3 +56,20 @@ def test_copy_runs_from_is_one_json_line_and_bad_input_is_rc_2(tmp_path, capsys)
     assert cli.main(["sweep", GRID, "--out", out, "--copy-runs-from", str(tmp_path / "src"),
                      "--program", "0"]) == 2
     assert "--copy-runs-from runs no program: drop --program" in capsys.readouterr().err
+
+
+def test_expected_seconds_bounds_an_unfinished_size_by_a_smaller_finished_one(tmp_path):
+    """A size none has finished gets the largest median of a smaller finished size of its
+    method (a lower bound); a larger one, or another method's, says nothing."""
+    def prog(i, method, n, wall=None):
+        runs = tuple(SimpleNamespace(name=f"p{i}-r{j}") for j in range(n))
+        for r in runs if wall is not None else ():
+            os.makedirs(tmp_path / "runs" / r.name)
+            with open(tmp_path / "runs" / r.name / "status.json", "w") as f:
+                json.dump({"status": "done", "program_wall_time_s": wall}, f)
+        return Program(f"p{i}", method, runs)
+
+    got = expected_seconds(str(tmp_path), [
+        prog(0, "fac", 3, 300.0), prog(1, "fac", 3, 400.0), prog(2, "fac", 9),
+        prog(3, "fac", 2), prog(4, "drqv2", 9), prog(5, "fac", 18, 600.0)])
+    assert got == {("fac", 3): 350.0, ("fac", 9): 350.0, ("fac", 18): 600.0}

@@ -28,7 +28,7 @@ GRID = Grid(
              overrides=CLEAN_POLICY | {"prior.success": "noisy(0.017,0.099)"}),
      Variant("success: none", overrides=CLEAN_POLICY | {"prior.success": "noisy(0,1)"}),
      Variant("success: learned",
-             overrides=CLEAN_POLICY | {"prior.success": f"learned:{LEARNED_SUCCESS}"}),
+             overrides=CLEAN_POLICY | {"prior.success": LEARNED_SUCCESS}),
      Variant("DrQ-v2 on the success reward", method="drqv2-success")),
     description="Figs. 5b, 5c and 6 in one sweep: FAC with corrupted policy priors, with "
                 "success priors of the paper's error rates, our learned classifier or none, "

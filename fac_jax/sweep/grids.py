@@ -15,7 +15,6 @@ import os
 from dataclasses import dataclass, field
 
 import mjx_envs
-import priors
 
 
 @dataclass(frozen=True)
@@ -69,9 +68,10 @@ POLICY_NOISE = (
     V("invert(0.2)", overrides={"prior.policy": policy_prior(invert=0.2)}),
     V("invert(0.5)", overrides={"prior.policy": policy_prior(invert=0.5)}),
 )
-# our distilled success classifier (python -m priors.learned_success; its training record and
-# held-out error rates: priors/weights/success.json)
-LEARNED_SUCCESS = priors.weights_path("success.msgpack")
+# our distilled success classifier by its shipped name (priors/weights/success.msgpack, from
+# python -m priors.learned_success; its training record and held-out error rates: success.json),
+# so a run's config.json names it the same on every machine
+LEARNED_SUCCESS = "learned"
 # the paper's policy prior succeeds alone 0-45% of the time, per task (App. A.5, Tab. 6): `weak` is
 # the corrupted expert calibrated to each task's rate (priors.weak; priors/weights/weak.json)
 MAIN_PRIOR = {"prior.policy": "weak"}
@@ -114,7 +114,7 @@ BUILTIN: dict[str, Grid] = {
         V(name, overrides=MAIN_PRIOR | o, by_obs=MAIN_VALUE) for name, o in (
         ("ground truth", {"prior.success": "noisy(0,0)"}),
         ("noisy 1.7%/9.9%", {"prior.success": "noisy(0.017,0.099)"}),
-        ("learned", {"prior.success": f"learned:{LEARNED_SUCCESS}"}),
+        ("learned", {"prior.success": LEARNED_SUCCESS}),
         ("w/o success prior", {"prior.success": "noisy(0,1)"}))),
         description="Fig. 8c: the paper-like FAC's success-reward prior: ground truth, flipped "
                     "at the paper's error rates, our learned classifier, none"),
