@@ -72,11 +72,13 @@ def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list
 
 # names of shipped weights: spec name -> file in priors/weights/
 SHIPPED = {"distilled": "distilled.msgpack", "vip": "vip.msgpack", "vip-state": "vip-state.msgpack",
-           "learned": "success.msgpack", "weak": "weak.json"}
+           "vip-state-door-open": "vip-state-door-open.msgpack", "learned": "success.msgpack",
+           "weak": "weak.json"}
 # spec name -> (the command that trains its weights, the spec that loads them from a path)
 _TRAIN = {"distilled": ("python -m priors.distilled", "distilled"),
           "vip": ("python -m priors.vip --obs-type pixels", "vip"),
           "vip-state": ("python -m priors.vip --obs-type state", "vip"),
+          "vip-state-door-open": ("python -m priors.vip --obs-type state --tasks door-open", "vip"),
           "learned": ("python -m priors.learned_success", "learned")}
 
 
@@ -127,10 +129,11 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
 def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
     """`vip:PATH` loads a phi trained by `python -m priors.vip` (refused for a `task` it has
     no goal for); `vip` the shipped pixel one, `vip-state` the shipped one on the 39-float
-    state (it serves pixel runs too: priors read the state the env keeps)."""
+    state (it serves pixel runs too: priors read the state the env keeps), `vip-state-door-open`
+    a state one trained on door-open alone."""
     if spec in _REGISTERED["value"]:
         return _REGISTERED["value"][spec]()
-    if spec in ("vip", "vip-state"):
+    if spec in ("vip", "vip-state", "vip-state-door-open"):
         spec = "vip:" + _shipped(spec)
     if spec.startswith("vip:"):
         from priors.learned import load_vip

@@ -279,10 +279,13 @@ def test_shipped_weights_go_by_name():
         assert (a == b).all()
     with pytest.raises(ValueError, match="no goal for reach"):
         make_value("vip-state", "reach")
-    door = make_value("vip:" + weights_path("vip-state-door-open.msgpack"), "door-open")
+    door = make_value("vip-state-door-open", "door-open")
     assert door.reads == "state"  # experiments/grids/prior_ablation_vip.py's, door-open only
+    by_path = make_value("vip:" + weights_path("vip-state-door-open.msgpack"), "door-open")
+    for a, b in zip(jax.tree.leaves(door.params), jax.tree.leaves(by_path.params)):
+        assert (a == b).all()
     with pytest.raises(ValueError, match="no goal for drawer-close"):
-        make_value("vip:" + weights_path("vip-state-door-open.msgpack"), "drawer-close")
+        make_value("vip-state-door-open", "drawer-close")
     pix = make_value("vip", "drawer-close")  # the shipped pixel VIP: the paper's 8 tasks
     assert pix.reads == "pixels"
     with pytest.raises(ValueError, match="no goal for reach"):

@@ -82,7 +82,7 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     for name in BUILTIN:  # every built-in grid's configs validate (the learned weights load)
         assert expand(BUILTIN[name], tasks=["drawer-close"], seeds=1)
     vip = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "prior_ablation_vip.py")))
-    assert {r.cfg.prior.value.split(":")[0] for r in vip} == {"vip", "oracle(0)"}
+    assert {r.cfg.prior.value for r in vip} == {"vip-state-door-open", "oracle(0)"}
     assert sorted(len(p.runs) for p in group(vip, max_runs=64)) == [3, 12]
     paper = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "paper_state.py")),
                    tasks=["drawer-close", "door-open"])

@@ -5,16 +5,15 @@ state VIP instead).
 
     fac sweep experiments/grids/prior_ablation_vip.py --tasks door-open
 
-The weights, shipped as `priors/weights/vip-state-door-open.msgpack`, were trained on door-open
-only (python -m priors.vip --tasks door-open --obs-type state --out
-priors/weights/vip-state-door-open.msgpack); for other tasks train a VIP on them and point VIP
-at it.
+The weights, shipped as `priors/weights/vip-state-door-open.msgpack` and named
+`vip-state-door-open`, were trained on door-open only (python -m priors.vip --tasks door-open
+--obs-type state --out priors/weights/vip-state-door-open.msgpack); for other tasks train a VIP
+on them and point VIP at it (`vip:PATH`).
 """
 
-import priors
 from fac_jax.sweep import Grid, Variant
 
-VIP = {"prior.value": "vip:" + priors.weights_path("vip-state-door-open.msgpack")}
+VIP = {"prior.value": "vip-state-door-open"}
 
 GRID = Grid(
     "prior-ablation-vip", (
