@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from flax import struct
 
 from mjx_envs.names import ACTION_SIZE
@@ -29,6 +30,8 @@ class Replay:
     reward: jax.Array        # [E, C]
     prior_action: jax.Array  # [E, C, 4] M_pi(s) at acting time (stateful priors need this)
     last: jax.Array          # [E, C] bool: the episode ended after this row
+    env_success: jax.Array   # [E, C] bool: the env's own success flag after the step (not the
+                             # success prior's): labels for a classifier trained on replay
     t_in_ep: jax.Array       # [E, C] int32: agent step within its episode
     final_slot: jax.Array    # [E, C] int32: episode number (pixels: its final frame's slot)
     episodes: jax.Array      # [E] int32 finished episodes per env
@@ -47,16 +50,16 @@ def replay_init(num_envs: int, capacity: int, obs_example: jax.Array, pixels: bo
                   next_obs=z((e, n_final) + frame.shape, frame.dtype),
                   action=z((e, c, ACTION_SIZE), jnp.float32), reward=z((e, c), jnp.float32),
                   prior_action=z((e, c, ACTION_SIZE), jnp.float32), last=z((e, c), bool),
-                  t_in_ep=z((e, c), jnp.int32), final_slot=z((e, c), jnp.int32),
+                  env_success=z((e, c), bool), t_in_ep=z((e, c), jnp.int32), final_slot=z((e, c), jnp.int32),
                   episodes=z((e,), jnp.int32), slot_owner=jnp.full((e, n_final), -1, jnp.int32),
                   ptr=jnp.int32(0), size=jnp.int32(0))
 
 
 def replay_add(buf: Replay, obs, action, reward, prior_action, last, t_in_ep, next_obs,
-               pixels: bool) -> Replay:
+               pixels: bool, env_success=None) -> Replay:
     """One row per env. `obs`: the observation acted on (pixels: its newest frame is stored);
     `next_obs`: the observation after the step, before any auto-reset (the final one if
-    `last`)."""
+    `last`); `env_success`: the env's success flag after the step (None: False)."""
     p = buf.ptr
     put = lambda a, x: jax.lax.dynamic_update_index_in_dim(a, x.astype(a.dtype), p, 1)  # noqa: E731
     e = jnp.arange(obs.shape[0])
@@ -73,10 +76,24 @@ def replay_add(buf: Replay, obs, action, reward, prior_action, last, t_in_ep, ne
     cap = buf.obs.shape[1]
     return buf.replace(obs=put(buf.obs, frame), next_obs=next_store, action=put(buf.action, action),
                        reward=put(buf.reward, reward), prior_action=put(buf.prior_action, prior_action),
-                       last=put(buf.last, last), t_in_ep=put(buf.t_in_ep, t_in_ep),
+                       last=put(buf.last, last),
+                       env_success=put(buf.env_success, jnp.zeros_like(last) if env_success is None
+                                       else env_success > 0),
+                       t_in_ep=put(buf.t_in_ep, t_in_ep),
                        final_slot=put(buf.final_slot, buf.episodes), slot_owner=owner,
                        episodes=buf.episodes + last.astype(jnp.int32),
                        ptr=(p + 1) % cap, size=jnp.minimum(buf.size + 1, cap))
+
+
+def labelled_states(buf: Replay, envs=None):
+    """A state replay's written rows as (next states [N, 39], the env's success flag [N]),
+    env by env in row order; `envs` picks which envs (e.g. a held-out few)."""
+    if buf.next_obs.ndim != 3:
+        raise ValueError("labelled_states reads a state replay (pixels keep frames)")
+    envs = range(buf.next_obs.shape[0]) if envs is None else envs
+    n = int(buf.size)
+    states = np.concatenate([np.asarray(buf.next_obs[e, :n]) for e in envs])
+    return states, np.concatenate([np.asarray(buf.env_success[e, :n]) for e in envs])
 
 
 def _stack(buf: Replay, env, row, frame_stack: int):

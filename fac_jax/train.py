@@ -286,7 +286,7 @@ def store(su: Setup, ts: TrainState, ns, action, r, prior_a, m_r, carry, key) ->
     episode ended; counters advanced."""
     s, last = ts.env_state, ns.done > 0
     replay = buffers.replay_add(ts.replay, s.obs, action, r, prior_a, last, ts.t_in_ep,
-                                ns.info["final_obs"], su.pixels)
+                                ns.info["final_obs"], su.pixels, ns.metrics["success"])
     sbuf = ts.success_buffer
     if su.cfg.agent.use_success_buffer:
         sbuf = buffers.success_stage(sbuf, s.obs, action, ts.t_in_ep, last, m_r,

@@ -128,6 +128,29 @@ def test_circular_pointer_and_size():
     assert float(buf.obs[0, 3, 0]) == 19 and float(buf.obs[0, 4, 0]) == 4
 
 
+def test_replay_keeps_the_env_success_flag_as_labels_of_next_states():
+    ex, add = jnp.zeros(39), jax.jit(buffers.replay_add, static_argnames="pixels")
+    buf = buffers.replay_init(2, 8, ex, False, episode_steps=5)
+    for t in range(5):  # env 1 succeeds from step 3 on; env 0 never
+        nxt = jnp.zeros((2, 39)).at[:, 0].set(t + 1).at[1, 1].set(1.0)
+        buf = add(buf, jnp.zeros((2, 39)), jnp.zeros((2, 4)), jnp.zeros(2), jnp.zeros((2, 4)),
+                  jnp.zeros(2, bool), jnp.zeros(2, jnp.int32), nxt, pixels=False,
+                  env_success=jnp.array([0.0, float(t >= 3)]))
+    states, success = buffers.labelled_states(buf)
+    assert states.shape == (10, 39)  # only the 5 written rows of each env, env by env
+    assert list(states[:, 0]) == [1, 2, 3, 4, 5] * 2 and list(states[:, 1]) == [0] * 5 + [1] * 5
+    assert list(success) == [False] * 8 + [True] * 2
+    held, flags = buffers.labelled_states(buf, envs=[1])
+    assert held.shape == (5, 39) and flags.sum() == 2
+    unlabelled = add(buf, jnp.zeros((2, 39)), jnp.zeros((2, 4)), jnp.zeros(2), jnp.zeros((2, 4)),
+                     jnp.zeros(2, bool), jnp.zeros(2, jnp.int32), jnp.zeros((2, 39)),
+                     pixels=False)
+    assert not bool(unlabelled.env_success[:, 5].any())
+    pix = buffers.replay_init(1, 8, jnp.zeros((84, 84, 9), jnp.uint8), True, episode_steps=5)
+    with pytest.raises(ValueError, match="state replay"):
+        buffers.labelled_states(pix)
+
+
 def test_success_buffer_keeps_only_judged_episodes():
     sb = buffers.success_init(3, 2, 4, jnp.zeros(39))
     for t in range(4):
