@@ -20,7 +20,7 @@ def _file(path, task, envs=4, rows=10, seed=0):
 
 def test_replay_dataset_holds_out_whole_envs_and_subsamples_the_rest(tmp_path):
     a, b = _file(tmp_path / "a.npz", "drawer-open"), _file(tmp_path / "b.npz", "hammer", seed=1)
-    (xs, ts, ys), (hx, ht, hy) = ls.replay_dataset([a, b], samples=10_000, held_out_envs=1,
+    (xs, ts, _), (hx, ht, hy) = ls.replay_dataset([a, b], samples=10_000, held_out_envs=1,
                                                    seed=0)
     assert len(xs) == 2 * 30 and len(hx) == 2 * 10  # env 3 of each file held out
     drawer, hammer = mjx_envs.task_id("drawer-open"), mjx_envs.task_id("hammer")
