@@ -179,13 +179,13 @@ def _add_sweep(sub) -> None:
     sw.add_argument("--json", action="store_true", help=JSON_HELP)
     sw.add_argument("--program", default=None, metavar="K|A:B[,...]",
                     help="run only program K (or A..B-1, or a comma list of these, in the "
-                         "order given) of the grid's programs, indexed as --list-programs "
-                         "prints; finished runs are skipped")
+                         "order given) of the programs --list-programs prints; finished runs "
+                         "are skipped")
     one = sw.add_mutually_exclusive_group()  # each of these runs no program
     one.add_argument("--list-programs", action="store_true",
-                     help="print the grid's programs (index, id, runs, missing, expected_s: "
-                          "the median wall time of finished programs of its method and size, "
-                          "else a smaller size's) as one JSON line and exit; compiles nothing")
+                     help="print the programs (index, id, runs, missing, expected_s: median "
+                          "wall time of finished ones of its method and size or a smaller's, "
+                          "done: share a checkpoint resumes from, left_s) as a JSON line, exit")
     one.add_argument("--copy-runs-from", nargs="+", default=None, metavar="FOLDER",
                      help="copy into --out each finished run of this sweep these sweep "
                           "folders hold (same run, same config.json; the first folder's "

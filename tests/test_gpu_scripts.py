@@ -62,7 +62,7 @@ def test_every_sweep_of_the_paper_queue_expands_to_valid_configs(tmp_path):
 
 # stands in for `python -m fac_jax.cli sweep` in sweep.sh: lists three programs (the second a
 # Brax baseline; expected to take 100 s, unknown and 5.4 s) and a finished fourth
-# (FAKE_MISSING_3=1: unfinished); the grid and --out it got in FAKE_LOG.plan; "copies"
+# (FAKE_MISSING_3=1: unfinished, 80% done at a checkpoint, 20 s left); the grid and --out it got in FAKE_LOG.plan; "copies"
 # FAKE_COPIED (default 1) runs for --copy-runs-from (FAKE_COPY_RC: fails); logs each
 # program's start and end, exits with FAKE_RC_<K> (default 0)
 FAKE = r"""#!/usr/bin/env bash
@@ -70,11 +70,14 @@ FAKE = r"""#!/usr/bin/env bash
 args=" $* "
 if [[ $args == *" --list-programs "* ]]; then
   echo "$4 $6" >> "$FAKE_LOG.plan"
-  echo '{"list": [{"index": 0, "method": "fac", "runs": 1, "missing": 1, "expected_s": 100},
-    {"index": 1, "method": "brax-ppo", "runs": 1, "missing": 1, "expected_s": null},
-    {"index": 2, "method": "drqv2", "runs": 1, "missing": 1, "expected_s": 5.4},
+  echo '{"list": [{"index": 0, "method": "fac", "runs": 1, "missing": 1, "expected_s": 100,
+    "done": 0, "left_s": 100},
+    {"index": 1, "method": "brax-ppo", "runs": 1, "missing": 1, "expected_s": null, "done": 0,
+    "left_s": null},
+    {"index": 2, "method": "drqv2", "runs": 1, "missing": 1, "expected_s": 5.4, "done": 0,
+    "left_s": 5.4},
     {"index": 3, "method": "fac", "runs": 1, "missing": '"${FAKE_MISSING_3:-0}"',
-    "expected_s": 100}]}' | tr -d '\n'; echo; exit 0
+    "expected_s": 100, "done": 0.8, "left_s": 20}]}' | tr -d '\n'; echo; exit 0
 fi
 if [[ $args == *" --copy-runs-from "* ]]; then
   [[ -n ${FAKE_COPY_RC:-} ]] && exit "$FAKE_COPY_RC"
@@ -137,6 +140,11 @@ def test_sweep_fit_passes_over_a_program_expected_to_outlast_the_time_left(tmp_p
     r, log = _pool(tmp_path, TIME_LIMIT="95", FAKE_SLEEP="0.1")  # without FIT every one starts
     assert r.returncode == 0 and [x for x in log if x.startswith("start")] == [
         "start 0 none", "start 2 none", "start 1 none"], log
+    # a program its checkpoint has 80% done goes first, judged by the 20 s it has left
+    r, log = _pool(tmp_path, TIME_LIMIT="95", FIT="1", FAKE_SLEEP="0.1", FAKE_MISSING_3="1")
+    assert [x for x in log if x.startswith("start")] == [
+        "start 3 none", "start 2 none", "start 1 none"], log
+    assert "programs to run: 3 0 2 1" in r.stdout
 
 
 def test_sweep_seeds_from_folders_only_where_they_hold_finished_runs(tmp_path):

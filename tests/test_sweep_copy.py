@@ -7,11 +7,13 @@ import json
 import os
 from types import SimpleNamespace
 
+import pytest
+
 from fac_jax import cli
 from fac_jax.sweep import expand, load_grid
 from fac_jax.sweep.execute import run_config_json, run_dir
 from fac_jax.sweep.programs import Program
-from fac_jax.sweep.run import copy_finished_runs, expected_seconds
+from fac_jax.sweep.run import copy_finished_runs, expected_seconds, resumed_share
 
 GRID = os.path.join(os.path.dirname(os.path.abspath(__file__)), "data", "tiny_grid.py")
 
@@ -73,3 +75,20 @@ def test_expected_seconds_bounds_an_unfinished_size_by_a_smaller_finished_one(tm
         prog(0, "fac", 3, 300.0), prog(1, "fac", 3, 400.0), prog(2, "fac", 9),
         prog(3, "fac", 2), prog(4, "drqv2", 9), prog(5, "fac", 18, 600.0)])
     assert got == {("fac", 3): 350.0, ("fac", 9): 350.0, ("fac", 18): 600.0}
+
+
+def test_resumed_share_is_the_least_frames_a_checkpointed_programs_runs_reached(tmp_path):
+    a, b, *_ = expand(load_grid(GRID))
+    prog, out = Program("p", "fac", (a, b)), str(tmp_path)
+    for r, share in ((a, 2), (b, 4)):  # half and a quarter of their frames
+        os.makedirs(run_dir(out, r))
+        with open(os.path.join(run_dir(out, r), "metrics.csv"), "w") as f:
+            f.write(f"frames,eval_success_rate\n{r.cfg.frames // share},0.0\n")
+    assert resumed_share(out, prog) == 0.0  # rows but no checkpoint: a rerun starts over
+    os.makedirs(tmp_path / "programs" / "p")
+    (tmp_path / "programs" / "p" / "checkpoint.npz").write_bytes(b"")
+    assert resumed_share(out, prog) == pytest.approx(b.cfg.frames // 4 / b.cfg.frames)
+    for r in (a, b):
+        with open(os.path.join(run_dir(out, r), "status.json"), "w") as f:
+            json.dump({"status": "done"}, f)
+    assert resumed_share(out, prog) == 1.0

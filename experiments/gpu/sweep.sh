@@ -61,13 +61,13 @@ if (( parallel > 1 )); then  # the plan below sees the same memory as each progr
     "print(round(0.9 / $parallel, 3))")}
 fi
 plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
-# the programs with missing runs, the paper's methods first and the Brax baselines (not in the
-# paper) last, so that a time-boxed call spends its minutes on the paper's comparison
-# (K=S: program K and its expected wall time in seconds, 0 where unknown)
+# the programs with missing runs: those a checkpoint resumes first (they end soonest), the Brax
+# baselines (not in the paper) last, so that a time-boxed call spends its minutes on the paper's
+# comparison (K=S: program K and its expected wall time left in seconds, 0 where unknown)
 todo=$(python -c 'import json, sys
 todo = [p for p in json.loads(sys.argv[1])["list"] if p["missing"]]
-todo.sort(key=lambda p: p["method"].startswith("brax"))
-print(*("%d=%d" % (p["index"], round(p.get("expected_s") or 0)) for p in todo))' "$plan") || {
+todo.sort(key=lambda p: (p["method"].startswith("brax"), not p.get("done")))
+print(*("%d=%d" % (p["index"], round(p.get("left_s") or 0)) for p in todo))' "$plan") || {
   echo "sweep $name: no program list (see $log) $(date -u +%FT%T)" | tee -a "$log"; exit 2; }
 declare -A expect
 for kv in $todo; do expect[${kv%=*}]=${kv#*=}; done

@@ -180,9 +180,13 @@ def list_programs(grid: str | Grid, out: str, *, tasks=None, seeds: int | None =
     check_run_dirs(out, runs)
     every = plan(runs, make_mesh(devices), max_runs_per_program, out)
     expected = expected_seconds(out, every)
-    rows = [{"index": i, "id": p.id, "method": p.method, "runs": len(p.runs),
-             "missing": sum(not is_done(out, r) for r in p.runs),
-             "expected_s": expected.get((p.method, len(p.runs)))} for i, p in enumerate(every)]
+    rows = []
+    for i, p in enumerate(every):
+        whole, done = expected.get((p.method, len(p.runs))), resumed_share(out, p)
+        rows.append({"index": i, "id": p.id, "method": p.method, "runs": len(p.runs),
+                     "missing": sum(not is_done(out, r) for r in p.runs), "expected_s": whole,
+                     "done": round(done, 3),
+                     "left_s": None if whole is None else round(whole * (1 - done), 1)})
     return {"sweep": g.name, "programs": len(rows),
             "missing": sum(1 for r in rows if r["missing"]), "list": rows}
 
@@ -213,6 +217,21 @@ def copy_finished_runs(grid: str | Grid, out: str, sources, *, tasks=None,
             n += 1
         counts[src] = n
     return {"copied": sum(counts.values()), "from": counts}
+
+
+def resumed_share(out: str, prog: Program) -> float:
+    """The share of `prog`'s frames a resume starts from: with a checkpoint in `out`, the fewest
+    frames its runs' metrics.csv reach over their budget (rows written after the checkpoint
+    count too: a sweep checkpoints at its evaluations); 0 without one."""
+    if all(is_done(out, r) for r in prog.runs):
+        return 1.0
+    if not os.path.exists(os.path.join(out, "programs", prog.id, "checkpoint.npz")):
+        return 0.0
+    reached = []
+    for r in prog.runs:
+        rows = run_files.read_rows(os.path.join(run_dir(out, r), "metrics.csv"))
+        reached.append(rows[-1]["frames"] / r.cfg.frames if rows else 0.0)
+    return min(1.0, min(reached))
 
 
 def expected_seconds(out: str, programs: list[Program]) -> dict:
