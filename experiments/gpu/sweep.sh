@@ -26,9 +26,10 @@
 # side by side once, from the times each run's status.json gives).
 # FIT=1 (with TIME_LIMIT): start a program only if it is expected to end in the time left (the
 # median wall time of this sweep's finished programs of its method and size, else of the
-# largest smaller size of its method, a lower bound; a program with no finished one of its
-# method at its size or smaller always starts), else pass over it to the next, so a call's last minutes go to programs that
-# finish rather than to checkpoints lost when the machine goes back.
+# largest smaller size of its method, a lower bound, less the share its checkpoint has done; a
+# program with no finished one of its method at its size or smaller always starts), else pass
+# over it to the next, so a call's last minutes go to programs that finish rather than to
+# checkpoints lost when the machine goes back. Programs a checkpoint resumes start first.
 #   e.g. TIME_LIMIT=540 bash experiments/gpu/sweep.sh gpu-results prior-ablation --seeds 3
 set -u -o pipefail
 results=${1:?usage: sweep.sh RESULTS_DIR GRID [fac sweep args...]}; grid=${2:?grid}; shift 2
