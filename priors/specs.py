@@ -1,9 +1,9 @@
 """Priors by name: `make_policy/make_value/make_success(spec)` parse a spec string
 ("expert+invert(0.2)", "oracle(0.5)", "noisy(0.017,0.099)", "learned:PATH") into a prior;
 `register_policy/register_value/register_success` add names. The shipped weights
-(`priors/weights/`) go by name: the `distilled` policy, the `learned` success classifier, the
-`vip-state` and `vip` (pixels) values, the `weak` policy's
-calibration."""
+(`priors/weights/`) go by name: the `distilled` policy, the `learned` and `learned-replay`
+success classifiers, the `vip-state`, `vip-state-door-open` and `vip` (pixels) values, the `weak`
+policy's calibration."""
 
 from __future__ import annotations
 
@@ -73,13 +73,15 @@ def _split_call(spec: str, known: tuple[str, ...], what: str) -> tuple[str, list
 # names of shipped weights: spec name -> file in priors/weights/
 SHIPPED = {"distilled": "distilled.msgpack", "vip": "vip.msgpack", "vip-state": "vip-state.msgpack",
            "vip-state-door-open": "vip-state-door-open.msgpack", "learned": "success.msgpack",
-           "weak": "weak.json"}
+           "learned-replay": "success-replay.msgpack", "weak": "weak.json"}
 # spec name -> (the command that trains its weights, the spec that loads them from a path)
 _TRAIN = {"distilled": ("python -m priors.distilled", "distilled"),
           "vip": ("python -m priors.vip --obs-type pixels", "vip"),
           "vip-state": ("python -m priors.vip --obs-type state", "vip"),
           "vip-state-door-open": ("python -m priors.vip --obs-type state --tasks door-open", "vip"),
-          "learned": ("python -m priors.learned_success", "learned")}
+          "learned": ("python -m priors.learned_success", "learned"),
+          "learned-replay": ("python -m experiments.success_replay --out DIR && python -m "
+                             "priors.learned_success --data DIR/*.npz", "learned")}
 
 
 def _shipped(name: str) -> str:
@@ -146,11 +148,12 @@ def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
 
 def make_success(spec: str = "ground_truth", task: str | None = None) -> SuccessPrior:
     """`learned:PATH` loads a classifier trained by `python -m priors.learned_success`
-    (refused for a `task` it was not trained on); `learned` the shipped one."""
+    (refused for a `task` it was not trained on); `learned` the shipped one trained on scripted
+    rollouts, `learned-replay` the shipped one trained on FAC runs' replay (the paper's way)."""
     if spec in _REGISTERED["success"]:
         return _REGISTERED["success"][spec]()
-    if spec == "learned":
-        spec = "learned:" + _shipped("learned")
+    if spec in ("learned", "learned-replay"):
+        spec = "learned:" + _shipped(spec)
     if spec.startswith("learned:"):
         from priors.learned import load_learned_success
         return load_learned_success(spec[len("learned:"):], task)

@@ -204,12 +204,20 @@ def test_shipped_learned_priors_cover_every_task():
         assert rates["false_positive"] < 0.02 and rates["false_negative"] < 0.1, (task, rates)
     assert set(json.load(open(os.path.join(shipped, "distilled.json")))["tasks"]) == set(
         mjx_envs.PAPER_TASKS)
+    # the replay-trained one: the paper's error rates or better on the held-out envs' replay
+    replay_info = json.load(open(os.path.join(shipped, "success-replay.json")))
+    assert set(replay_info["tasks"]) == set(mjx_envs.PAPER_TASKS)
+    assert replay_info["train"]["samples"] == 50_000  # the paper's 50k
+    held = replay_info["held_out"]
+    assert held["false_positive"] < 0.017 and held["false_negative"] < 0.099, held
     success = priors.make_success(f"learned:{os.path.join(shipped, 'success.msgpack')}")
+    replay = priors.make_success("learned-replay", "drawer-open")
     policy = priors.make_policy(f"distilled:{os.path.join(shipped, 'distilled.msgpack')}")
     for task in mjx_envs.PAPER_TASKS:
         _, reset, _ = compiled(task)
         inp = priors.prior_input(reset(jax.random.key(0)).obs[None], task)
         assert float(priors.success(success, inp, jax.random.key(0))[0]) == 0.0, task
+        assert float(priors.success(replay, inp, jax.random.key(0))[0]) == 0.0, task
         action, _ = priors.act(policy, inp, (), jax.random.key(0))
         assert action.shape == (1, 4) and bool(jnp.all(jnp.abs(action) <= 1.0)), task
 

@@ -78,7 +78,8 @@ def test_runs_share_a_program_only_when_seed_and_hparams_differ():
     ablation = group(expand(BUILTIN["prior-ablation"], tasks=["drawer-close"]), max_runs=64)
     # one program of the VIP-shaped variants (their removals are numbers), one of oracle(0)
     assert sorted(len(p.runs) for p in ablation) == [3, 12]
-    assert len(group(expand(BUILTIN["success-noise"], tasks=["drawer-close"]), 64)) == 2
+    noise = group(expand(BUILTIN["success-noise"], tasks=["drawer-close"]), 64)
+    assert sorted(len(p.runs) for p in noise) == [6, 9]  # the two classifiers' weights vmap
     for name in BUILTIN:  # every built-in grid's configs validate (the learned weights load)
         assert expand(BUILTIN[name], tasks=["drawer-close"], seeds=1)
     vip = expand(load_grid(os.path.join(ROOT, "experiments", "grids", "prior_ablation_vip.py")))

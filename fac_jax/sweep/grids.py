@@ -72,6 +72,9 @@ POLICY_NOISE = (
 # python -m priors.learned_success; its training record and held-out error rates: success.json),
 # so a run's config.json names it the same on every machine
 LEARNED_SUCCESS = "learned"
+# the same network trained the paper's way, on paper-like FAC runs' replay
+# (priors/weights/success-replay.msgpack: experiments.success_replay, priors.learned_success --data)
+REPLAY_SUCCESS = "learned-replay"
 # the paper's policy prior succeeds alone 0-45% of the time, per task (App. A.5, Tab. 6): `weak` is
 # the corrupted expert calibrated to each task's rate (priors.weak; priors/weights/weak.json)
 MAIN_PRIOR = {"prior.policy": "weak"}
@@ -115,9 +118,11 @@ BUILTIN: dict[str, Grid] = {
         ("ground truth", {"prior.success": "noisy(0,0)"}),
         ("noisy 1.7%/9.9%", {"prior.success": "noisy(0.017,0.099)"}),
         ("learned", {"prior.success": LEARNED_SUCCESS}),
+        ("learned on replay", {"prior.success": REPLAY_SUCCESS}),
         ("w/o success prior", {"prior.success": "noisy(0,1)"}))),
         description="Fig. 8c: the paper-like FAC's success-reward prior: ground truth, flipped "
-                    "at the paper's error rates, our learned classifier, none"),
+                    "at the paper's error rates, our classifier learned on scripted rollouts "
+                    "and on FAC's replay (the paper's way), none"),
     "success-only": Grid("success-only", (
         V("FAC", overrides=MAIN_PRIOR, by_obs=MAIN_VALUE), V("DrQ-v2*", method="drqv2-success"),
     ), description="Fig. 13: the paper-like FAC against DrQ-v2 on the 0/1 success reward"),
