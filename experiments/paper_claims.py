@@ -127,12 +127,14 @@ DRQV2_SUCCESS_ONLY = replace(STATE_SUCCESS_ONLY, commit="67ed0be", policy="none"
                              card="1 x NVIDIA H100 80GB HBM3")
 # the success-noise grid: the paper-like FAC with its success prior swapped (drawer-open so far)
 STATE_SUCCESS_NOISE = Source(("gpu/h200-2026-12-25/state/success-noise",
-                              "gpu/h100-2026-12-25/state/success-noise"), "summary",
-                             "0d61401 (`learned` on five tasks: e561e5b)", "2026-12-25T08:08",
+                              "gpu/h100-2026-12-25/state/success-noise",
+                              "cpu/success-noise-replay"), "summary",
+                             "0d61401 (`learned` on five tasks: e561e5b; `learned on replay`: "
+                             "995a3c1)", "2026-12-25T08:08",
                              policy="weak", value="VIP (state)", success="the variant's",
                              card="1 x NVIDIA H200 (`learned` on button-press-topdown, "
                              "window-close, door-open, door-unlock, hammer: 1 x NVIDIA H100 80GB "
-                             "HBM3)")
+                             "HBM3; `learned on replay`: a 2-core CPU)")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -258,9 +260,15 @@ ABLATIONS = (
               Evidence(STATE_SUCCESS_NOISE, "solves", ("learned",), SEVEN,
                        note="the scripted-rollout classifier on every task (ground truth in "
                        "the same setting: the state prior-ablation grid's FAC, 7 of 7)"),
-              Evidence(None, setting="state, the grid's `learned on replay` variant: the "
-                       "classifier trained on FAC runs' replay (the paper's way; 1.3% FP / 3.4% "
-                       "FN held out), 3 seeds", command="fac sweep success-noise"),
+              Evidence(STATE_SUCCESS_NOISE, "similar", ("ground truth", "learned on replay"),
+                       ("drawer-open",), note="the classifier trained on FAC runs' replay (the "
+                       "paper's way; 1.3% FP / 3.4% FN held out) vs ground truth, mean success "
+                       "over the run"),
+              Evidence(STATE_SUCCESS_NOISE, "below", ("learned on replay", "w/o success prior"),
+                       ("drawer-open",), note="learned on replay vs w/o success prior, mean "
+                       "success over the run"),
+              Evidence(None, setting="state, the grid's `learned on replay` variant on the "
+                       "other six tasks, 3 seeds", command="fac sweep success-noise"),
               Evidence(None, setting="pixels, 3 seeds, all eight tasks",
                        command="fac sweep success-noise --set obs_type=pixels")), tasks=SEVEN),
 )
