@@ -12,7 +12,6 @@ metrics.csv, checkpoint.npz); a stopped call resumes where it stopped.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import time
@@ -20,16 +19,13 @@ import time
 import jax
 import numpy as np
 
+import mjx_envs
 from fac_jax import buffers, run_files
 from fac_jax.config import TrainConfig, parse_sets, replace_paths, resolve
 from fac_jax.runner import train_to_dir
 from fac_jax.settings import add_set_argument
 from fac_jax.sweep.grids import MAIN_PRIOR, MAIN_VALUE
 from fac_jax.train import make_train
-
-PAPER_TASKS = ("drawer-open", "drawer-close", "button-press-topdown", "window-close",
-               "door-open", "door-unlock", "bin-picking", "hammer")
-
 
 def task_config(task: str, frames: int, seed: int, sets: dict) -> TrainConfig:
     """The paper-like FAC on state at `frames`, its replay holding the whole run."""
@@ -42,12 +38,8 @@ def task_config(task: str, frames: int, seed: int, sets: dict) -> TrainConfig:
 
 
 def _finished(run: str, cfg: TrainConfig) -> bool:
-    path = os.path.join(run, "metrics.csv")
-    if not os.path.exists(path):
-        return False
-    with open(path) as f:
-        rows = list(csv.DictReader(f))
-    return bool(rows) and int(float(rows[-1]["frames"])) >= cfg.frames
+    rows = run_files.read_rows(os.path.join(run, "metrics.csv"))
+    return bool(rows) and rows[-1]["frames"] >= cfg.frames
 
 
 def replay_of(cfg: TrainConfig, run: str):
@@ -75,7 +67,7 @@ def collect_task(task: str, out: str, frames: int, seed: int, sets: dict) -> dic
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--out", required=True)
-    p.add_argument("--tasks", nargs="+", default=list(PAPER_TASKS))
+    p.add_argument("--tasks", nargs="+", default=list(mjx_envs.PAPER_TASKS))
     p.add_argument("--frames", type=int, default=30_000)
     p.add_argument("--seed", type=int, default=1)
     add_set_argument(p)

@@ -90,10 +90,10 @@ def labelled_states(buf: Replay, envs=None):
     env by env in row order; `envs` picks which envs (e.g. a held-out few)."""
     if buf.next_obs.ndim != 3:
         raise ValueError("labelled_states reads a state replay (pixels keep frames)")
-    envs = range(buf.next_obs.shape[0]) if envs is None else envs
+    envs = np.arange(buf.next_obs.shape[0]) if envs is None else np.asarray(envs)
     n = int(buf.size)
-    states = np.concatenate([np.asarray(buf.next_obs[e, :n]) for e in envs])
-    return states, np.concatenate([np.asarray(buf.env_success[e, :n]) for e in envs])
+    states = np.asarray(buf.next_obs)[envs, :n]
+    return states.reshape(-1, states.shape[-1]), np.asarray(buf.env_success)[envs, :n].reshape(-1)
 
 
 def _stack(buf: Replay, env, row, frame_stack: int):

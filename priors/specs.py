@@ -80,8 +80,14 @@ _TRAIN = {"distilled": ("python -m priors.distilled", "distilled"),
           "vip-state": ("python -m priors.vip --obs-type state", "vip"),
           "vip-state-door-open": ("python -m priors.vip --obs-type state --tasks door-open", "vip"),
           "learned": ("python -m priors.learned_success", "learned"),
-          "learned-replay": ("python -m experiments.success_replay --out DIR && python -m "
-                             "priors.learned_success --data DIR/*.npz", "learned")}
+          "learned-replay": (("python -m experiments.success_replay --out DIR && python -m "
+                              "priors.learned_success --data DIR/*.npz"), "learned")}
+
+
+def _by_name(spec: str, loader: str) -> str:
+    """A shipped name whose weights `loader:PATH` loads ("vip-state" for "vip") -> that spec
+    with the shipped path; any other spec unchanged."""
+    return f"{loader}:{_shipped(spec)}" if _TRAIN.get(spec, ("", ""))[1] == loader else spec
 
 
 def _shipped(name: str) -> str:
@@ -112,8 +118,7 @@ def make_policy(spec: str = "expert", task: str | None = None) -> PolicyPrior:
         return apply_corruptions(prior.replace(name=f"weak[{resolved}]"), corruptions)
     if base in _REGISTERED["policy"]:
         return apply_corruptions(_REGISTERED["policy"][base](), corruptions)
-    if base == "distilled":
-        base = "distilled:" + _shipped("distilled")
+    base = _by_name(base, "distilled")
     if base.startswith("distilled:"):
         from priors.learned import load_distilled  # flax, loaded when a trained prior is
         return apply_corruptions(load_distilled(base.split(":", 1)[1], task), corruptions)
@@ -135,8 +140,7 @@ def make_value(spec: str = "oracle", task: str | None = None) -> ValuePrior:
     a state one trained on door-open alone."""
     if spec in _REGISTERED["value"]:
         return _REGISTERED["value"][spec]()
-    if spec in ("vip", "vip-state", "vip-state-door-open"):
-        spec = "vip:" + _shipped(spec)
+    spec = _by_name(spec, "vip")
     if spec.startswith("vip:"):
         from priors.learned import load_vip
         return load_vip(spec.split(":", 1)[1], task)
@@ -152,8 +156,7 @@ def make_success(spec: str = "ground_truth", task: str | None = None) -> Success
     rollouts, `learned-replay` the shipped one trained on FAC runs' replay (the paper's way)."""
     if spec in _REGISTERED["success"]:
         return _REGISTERED["success"][spec]()
-    if spec in ("learned", "learned-replay"):
-        spec = "learned:" + _shipped(spec)
+    spec = _by_name(spec, "learned")
     if spec.startswith("learned:"):
         from priors.learned import load_learned_success
         return load_learned_success(spec[len("learned:"):], task)
