@@ -217,3 +217,15 @@ def test_many_programs_modes_set_each_capture_and_count_what_finished(tmp_path):
                          text=True, env=env | {"MODES": "nofix nope"})
     assert bad.returncode == 2 and "unknown mode nope" in bad.stderr
     assert not (tmp_path / "res2").exists()
+
+
+def test_sweep_runs_only_the_programs_named_in_their_order(tmp_path):
+    r, log = _pool(tmp_path, PROGRAMS="2 3 0", FAKE_SLEEP="0.1")  # 3 is finished: skipped
+    assert r.returncode == 0, r.stderr
+    assert [x for x in log if x.startswith("start")] == ["start 2 none", "start 0 none"], log
+    assert "programs to run: 2 0" in r.stdout
+    for i, (bad, why) in enumerate((("1 7", "lacks: [7] (it has 0-3)"),
+                                    ("1,2", "takes program indices"))):
+        (tmp_path / str(i)).mkdir()
+        r, log = _pool(tmp_path / str(i), PROGRAMS=bad)
+        assert r.returncode == 2 and why in r.stdout and log == [], (r.stdout, log)

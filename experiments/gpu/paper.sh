@@ -12,6 +12,7 @@
 # made 202 state runs of 100k frames per hour of sweep time). A finished entry leaves
 # RESULTS_DIR/ENTRY/complete and is skipped after. FIT=1 starts only programs expected to end
 # inside the time left (sweep.sh), for a call after which the machine goes back.
+# PROGRAMS="K K..." (sweep.sh) runs only those programs of each entry: name one entry with it.
 # FROM=FOLDER[:FOLDER...] (committed sweep folders) seeds the entry whose finished runs they
 # hold (sweep.sh). With DRY_RUN=1 it prints the sweeps it would run and runs nothing.
 # The queue: the five state grids on the seven tasks other than bin-picking at 100k frames, then

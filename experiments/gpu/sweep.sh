@@ -30,6 +30,8 @@
 # program with no finished one of its method at its size or smaller always starts), else pass
 # over it to the next, so a call's last minutes go to programs that finish rather than to
 # checkpoints lost when the machine goes back. Programs a checkpoint resumes start first.
+# PROGRAMS="K K..." (indices from `fac sweep GRID ... --list-programs`): only these programs, in
+# that order (finished ones skipped), for a call that can finish only part of a grid.
 #   e.g. TIME_LIMIT=540 bash experiments/gpu/sweep.sh gpu-results prior-ablation --seeds 3
 set -u -o pipefail
 results=${1:?usage: sweep.sh RESULTS_DIR GRID [fac sweep args...]}; grid=${2:?grid}; shift 2
@@ -66,10 +68,23 @@ plan=$(sweep --list-programs "$@" 2>>"$log" | grep '^{' | tail -1)
 # baselines (not in the paper) last, so that a time-boxed call spends its minutes on the paper's
 # comparison (K=S: program K and its expected wall time left in seconds, 0 where unknown)
 todo=$(python -c 'import json, sys
-todo = [p for p in json.loads(sys.argv[1])["list"] if p["missing"]]
+plan = json.loads(sys.argv[1])["list"]
+todo = [p for p in plan if p["missing"]]
 todo.sort(key=lambda p: (p["method"].startswith("brax"), not p.get("done")))
-print(*("%d=%d" % (p["index"], round(p.get("left_s") or 0)) for p in todo))' "$plan") || {
-  echo "sweep $name: no program list (see $log) $(date -u +%FT%T)" | tee -a "$log"; exit 2; }
+if sys.argv[2].split():  # PROGRAMS: these, in the order given
+    if not all(k.isdigit() for k in sys.argv[2].split()):
+        sys.exit("PROGRAMS takes program indices, got %r" % sys.argv[2])
+    pick = [int(k) for k in sys.argv[2].split()]
+    bad = sorted(set(pick) - {p["index"] for p in plan})
+    if bad:
+        sys.exit("PROGRAMS names programs this sweep lacks: %s (it has 0-%d)"
+                 % (bad, len(plan) - 1))
+    by_index = {p["index"]: p for p in todo}
+    todo = [by_index[k] for k in dict.fromkeys(pick) if k in by_index]
+print(*("%d=%d" % (p["index"], round(p.get("left_s") or 0)) for p in todo))' "$plan" \
+  "${PROGRAMS:-}" 2>&1) || {
+  echo "sweep $name: no program list: $todo (see $log) $(date -u +%FT%T)" | tee -a "$log"
+  exit 2; }
 declare -A expect
 for kv in $todo; do expect[${kv%=*}]=${kv#*=}; done
 todo=$(for kv in $todo; do printf '%s ' "${kv%=*}"; done); todo=${todo% }
