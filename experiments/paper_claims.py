@@ -130,12 +130,12 @@ STATE_SUCCESS_NOISE = Source(("gpu/h200-2026-12-25/state/success-noise",
                               "gpu/h100-2026-12-25/state/success-noise",
                               "cpu/success-noise-replay"), "summary",
                              "0d61401 (`learned` on five tasks: e561e5b; `learned on replay`: "
-                             "995a3c1, window-close 883740b)", "2026-12-25T08:08",
+                             "995a3c1, window-close 883740b, button-press-topdown 6e6ee90)", "2026-12-25T08:08",
                              policy="weak", value="VIP (state)", success="the variant's",
                              card="1 x NVIDIA H200 (`learned` on button-press-topdown, "
                              "window-close, door-open, door-unlock, hammer: 1 x NVIDIA H100 80GB "
                              "HBM3; `learned on replay`: a 2-core CPU)")
-REPLAY_TASKS = ("drawer-open", "window-close")  # `learned on replay` runs so far
+REPLAY_TASKS = ("drawer-open", "button-press-topdown", "window-close")  # `learned on replay` runs so far
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 
@@ -270,9 +270,9 @@ ABLATIONS = (
                        "success over the run"),
               Evidence(STATE_SUCCESS_NOISE, "solves", ("learned on replay",), REPLAY_TASKS,
                        note="the classifier trained on FAC runs' replay, where it has run (the "
-                       "scripted-rollout one: 0 of 3 on both)"),
+                       "scripted-rollout one: 0 of 3 on each)"),
               Evidence(None, setting="state, the grid's `learned on replay` variant on the "
-                       "other five tasks, 3 seeds", command="fac sweep success-noise"),
+                       "other four tasks, 3 seeds", command="fac sweep success-noise"),
               Evidence(None, setting="pixels, 3 seeds, all eight tasks",
                        command="fac sweep success-noise --set obs_type=pixels")), tasks=SEVEN),
 )
