@@ -125,17 +125,19 @@ STATE_SUCCESS_ONLY = Source(("gpu/h100-2026-12-25/state/success-only",), "summar
                             "HBM3 (FAC on six tasks: 1 x NVIDIA H200)")
 DRQV2_SUCCESS_ONLY = replace(STATE_SUCCESS_ONLY, commit="67ed0be", policy="none",
                              card="1 x NVIDIA H100 80GB HBM3")
-# the success-noise grid: the paper-like FAC with its success prior swapped (drawer-open so far)
+# the success-noise grid: the paper-like FAC with its success prior swapped
 STATE_SUCCESS_NOISE = Source(("gpu/h200-2026-12-25/state/success-noise",
                               "gpu/h100-2026-12-25/state/success-noise",
                               "cpu/success-noise-replay"), "summary",
                              "0d61401 (`learned` on five tasks: e561e5b; `learned on replay`: "
-                             "995a3c1, window-close 883740b, button-press-topdown 6e6ee90)", "2026-12-25T08:08",
+                             "995a3c1, window-close 883740b, button-press-topdown 6e6ee90)",
+                             "2026-12-25T08:08",
                              policy="weak", value="VIP (state)", success="the variant's",
                              card="1 x NVIDIA H200 (`learned` on button-press-topdown, "
                              "window-close, door-open, door-unlock, hammer: 1 x NVIDIA H100 80GB "
                              "HBM3; `learned on replay`: a 2-core CPU)")
-REPLAY_TASKS = ("drawer-open", "button-press-topdown", "window-close")  # `learned on replay` runs so far
+# the tasks whose `learned on replay` runs are committed
+REPLAY_TASKS = ("drawer-open", "button-press-topdown", "window-close")
 CPU_VIP = Source(("cpu/door-open/prior-ablation-vip",), "summary", "d10e8b8",
                  "2026-12-15T00:44", hidden=256, value="VIP (state, door-open)")
 

@@ -92,8 +92,8 @@ def labelled_states(buf: Replay, envs=None):
         raise ValueError("labelled_states reads a state replay (pixels keep frames)")
     envs = np.arange(buf.next_obs.shape[0]) if envs is None else np.asarray(envs)
     n = int(buf.size)
-    states = np.asarray(buf.next_obs)[envs, :n]
-    return states.reshape(-1, states.shape[-1]), np.asarray(buf.env_success)[envs, :n].reshape(-1)
+    states = np.asarray(buf.next_obs[envs, :n])  # index first: only those rows leave the device
+    return states.reshape(-1, states.shape[-1]), np.asarray(buf.env_success[envs, :n]).reshape(-1)
 
 
 def _stack(buf: Replay, env, row, frame_stack: int):
